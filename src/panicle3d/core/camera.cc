@@ -1,0 +1,60 @@
+#include "panicle3d/core/camera.h"
+
+#include <cmath>
+#include <string>
+
+#include "panicle3d/core/error.h"
+
+namespace panicle3d {
+
+void Camera::Check(const std::string& source) const {
+  if (width <= 0 || height <= 0 || width > 100000 || height > 100000) {
+    ThrowInputError("{}: image size {}x{} is impossible; give image_width and image_height in pixels",
+                    source, width, height);
+  }
+  for (double v : {fx, fy, cx, cy, k1, k2, p1, p2, k3}) {
+    if (!std::isfinite(v)) {
+      ThrowInputError("{}: camera parameters contain a non-finite value; recalibrate", source);
+    }
+  }
+  if (fx <= 0 || fy <= 0) {
+    ThrowInputError("{}: focal lengths fx={} fy={} must be positive", source, fx, fy);
+  }
+}
+
+Eigen::Vector2d Camera::Distort(const Eigen::Vector2d& p) const {
+  const double x = p.x(), y = p.y();
+  const double r2 = x * x + y * y;
+  const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
+          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+}
+
+Eigen::Vector2d Camera::Undistort(const Eigen::Vector2d& distorted) const {
+  if (!HasDistortion()) return distorted;
+  Eigen::Vector2d p = distorted;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    const double x = p.x(), y = p.y();
+    const double r2 = x * x + y * y;
+    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double dx = 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    const double dy = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    const Eigen::Vector2d next((distorted.x() - dx) / radial, (distorted.y() - dy) / radial);
+    const double change = (next - p).squaredNorm();
+    p = next;
+    if (change < 1e-24) break;
+  }
+  return p;
+}
+
+Eigen::Vector2d Camera::Project(const Eigen::Vector3d& point_camera) const {
+  const Eigen::Vector2d d = Distort({point_camera.x() / point_camera.z(), point_camera.y() / point_camera.z()});
+  return {fx * d.x() + cx, fy * d.y() + cy};
+}
+
+Eigen::Vector3d Camera::Unproject(const Eigen::Vector2d& pixel) const {
+  const Eigen::Vector2d n = Undistort({(pixel.x() - cx) / fx, (pixel.y() - cy) / fy});
+  return {n.x(), n.y(), 1.0};
+}
+
+}  // namespace panicle3d

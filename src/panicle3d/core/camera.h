@@ -1,0 +1,40 @@
+#pragma once
+// OpenCV's pinhole camera with the five-coefficient distortion model (k1 k2 p1 p2 k3),
+// implemented here (not via cv::projectPoints) so the hot loops of carving and
+// rendering can call it per point without allocation; tests check it against OpenCV.
+#include <string>
+
+#include <Eigen/Core>
+
+namespace panicle3d {
+
+struct Camera {
+  int width = 0;   // image size in pixels
+  int height = 0;
+  double fx = 0, fy = 0, cx = 0, cy = 0;              // camera matrix, pixels
+  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;      // OpenCV distortion coefficients
+
+  // Throws InputError (naming `source`) when sizes or focal lengths are impossible or
+  // any value is not finite.
+  void Check(const std::string& source = "camera") const;
+
+  // Normalised image coordinates (x/z, y/z) -> distorted normalised coordinates.
+  Eigen::Vector2d Distort(const Eigen::Vector2d& undistorted) const;
+  // Inverse of Distort by fixed-point iteration (as cv::undistortPoints), refined
+  // until the residual is below 1e-12 or 50 iterations.
+  Eigen::Vector2d Undistort(const Eigen::Vector2d& distorted) const;
+
+  // Camera-frame point (OpenCV axes, z forward, z > 0) -> pixel coordinates, where the
+  // centre of pixel (u, v) is at (u, v) as in OpenCV.
+  Eigen::Vector2d Project(const Eigen::Vector3d& point_camera) const;
+  // Pixel -> viewing ray direction in the camera frame, scaled so that z = 1.
+  Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const;
+
+  bool InImage(const Eigen::Vector2d& pixel) const {
+    return pixel.x() >= -0.5 && pixel.y() >= -0.5 && pixel.x() < width - 0.5 &&
+           pixel.y() < height - 0.5;
+  }
+  bool HasDistortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }
+};
+
+}  // namespace panicle3d

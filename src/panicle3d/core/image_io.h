@@ -1,0 +1,35 @@
+#pragma once
+// Image and mask files. Decoding is the slowest part of loading a 90-view, 24-MP plant, so
+// reduced-resolution reads let libjpeg skip most of the work instead of decoding at full
+// size and shrinking afterwards.
+#include <filesystem>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace panicle3d {
+
+// 8-bit BGR. reduction 1, 2, 4 or 8: JPEG is decoded at reduced size by libjpeg's DCT
+// scaling (IMREAD_REDUCED_COLOR_N, size ceil(w/n) x ceil(h/n)); other formats are decoded
+// then resized with INTER_AREA to the same ceil(w/n) x ceil(h/n). Throws InputError for a
+// missing, unreadable, corrupt or truncated file ("cannot decode ...; re-export or remove it").
+cv::Mat ReadImage(const std::filesystem::path& path, int reduction = 1);
+
+// 8-bit single-channel, returned as 0/255. Accepts 0 = background and 1 or 255 =
+// foreground; rejects any other value, multi-channel or non-8-bit masks, and (when
+// expected_size is not empty) a size different from expected_size, naming both sizes.
+cv::Mat ReadMask(const std::filesystem::path& path, cv::Size expected_size = {});
+
+// Writes a PNG (the path must end in .png) with every non-zero pixel as 255, atomically.
+// Throws InputError unless mask is non-empty CV_8UC1.
+void WriteMask(const std::filesystem::path& path, const cv::Mat& mask);
+
+// Writes 8-bit BGR (or 8-bit grey) as .jpg/.jpeg/.png/.tif/.tiff by the path's extension,
+// atomically.
+void WriteImage(const std::filesystem::path& path, const cv::Mat& bgr, int jpeg_quality = 95);
+
+// Regular files ending in .jpg .jpeg .png .tif .tiff (any case), not starting with '.',
+// sorted by file name. Throws InputError if dir is missing, unreadable or holds no image.
+std::vector<std::filesystem::path> ListImages(const std::filesystem::path& dir);
+
+}  // namespace panicle3d

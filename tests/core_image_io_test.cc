@@ -1,0 +1,241 @@
+#include "panicle3d/core/image_io.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "panicle3d/core/error.h"
+
+namespace panicle3d {
+namespace {
+namespace fs = std::filesystem;
+
+class CoreImageIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static std::atomic<int> counter{0};
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("panicle3d-imageio-" + std::string(info->name()) + "-" +
+                                        std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Smooth gradient: compresses well and survives JPEG with small errors.
+  static cv::Mat Gradient(int width, int height) {
+    cv::Mat image(height, width, CV_8UC3);
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        image.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(x * 255 / width),
+                                              static_cast<uchar>(y * 255 / height), 128);
+      }
+    }
+    return image;
+  }
+
+  static void ExpectInputError(const std::function<void()>& call, const std::string& file,
+                               const std::string& needle) {
+    try {
+      call();
+      ADD_FAILURE() << "expected InputError containing '" << needle << "'";
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find(file), std::string::npos) << message;
+      EXPECT_NE(message.find(needle), std::string::npos) << message;
+      EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    }
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(CoreImageIoTest, JpegReducedDecodeSizes) {
+  const fs::path path = dir_ / "view.jpg";
+  const cv::Mat image = Gradient(600, 400);
+  WriteImage(path, image);
+  const cv::Mat full = ReadImage(path);
+  ASSERT_EQ(full.type(), CV_8UC3);
+  EXPECT_EQ(full.size(), cv::Size(600, 400));
+  EXPECT_LT(cv::norm(full, image, cv::NORM_INF), 12.0);
+  EXPECT_EQ(ReadImage(path, 2).size(), cv::Size(300, 200));
+  EXPECT_EQ(ReadImage(path, 4).size(), cv::Size(150, 100));
+  EXPECT_EQ(ReadImage(path, 8).size(), cv::Size(75, 50));
+  const cv::Mat half = ReadImage(path, 2);
+  EXPECT_EQ(half.type(), CV_8UC3);
+  // Pixel (100, 50) of the half-size image covers full-size pixels (200..201, 100..101).
+  const cv::Vec3b centre = half.at<cv::Vec3b>(50, 100);
+  EXPECT_NEAR(centre[0], 200 * 255 / 600, 6);
+  EXPECT_NEAR(centre[1], 100 * 255 / 400, 6);
+}
+
+TEST_F(CoreImageIoTest, JpegReducedSizeRoundsUpLikeLibjpeg) {
+  const fs::path path = dir_ / "odd.jpeg";
+  WriteImage(path, Gradient(601, 399));
+  EXPECT_EQ(ReadImage(path, 2).size(), cv::Size(301, 200));
+  EXPECT_EQ(ReadImage(path, 8).size(), cv::Size(76, 50));
+}
+
+TEST_F(CoreImageIoTest, PngIsLosslessAndReducedWithAreaAveraging) {
+  const fs::path path = dir_ / "view.png";
+  cv::Mat image(4, 6, CV_8UC3, cv::Scalar(0, 0, 0));
+  image(cv::Rect(0, 0, 2, 2)).setTo(cv::Scalar(100, 200, 40));
+  image.at<cv::Vec3b>(0, 2) = cv::Vec3b(40, 80, 120);  // block (2..3, 0..1) averages to a quarter
+  WriteImage(path, image);
+  const cv::Mat full = ReadImage(path);
+  EXPECT_EQ(cv::norm(full, image, cv::NORM_INF), 0.0);
+  const cv::Mat half = ReadImage(path, 2);
+  ASSERT_EQ(half.size(), cv::Size(3, 2));
+  EXPECT_EQ(half.at<cv::Vec3b>(0, 0), cv::Vec3b(100, 200, 40));
+  EXPECT_EQ(half.at<cv::Vec3b>(0, 1), cv::Vec3b(10, 20, 30));
+  EXPECT_EQ(half.at<cv::Vec3b>(1, 2), cv::Vec3b(0, 0, 0));
+}
+
+TEST_F(CoreImageIoTest, GreyTiffIsReturnedAsBgr) {
+  const fs::path path = dir_ / "grey.TIF";
+  cv::Mat grey(10, 20, CV_8UC1, cv::Scalar(77));
+  WriteImage(path, grey);
+  const cv::Mat back = ReadImage(path, 4);
+  ASSERT_EQ(back.type(), CV_8UC3);
+  EXPECT_EQ(back.size(), cv::Size(5, 3));
+  EXPECT_EQ(back.at<cv::Vec3b>(2, 4), cv::Vec3b(77, 77, 77));
+}
+
+TEST_F(CoreImageIoTest, BadReductionIsInputError) {
+  const fs::path path = dir_ / "view.png";
+  WriteImage(path, Gradient(8, 8));
+  ExpectInputError([&] { ReadImage(path, 3); }, "view.png", "reduction 3");
+}
+
+TEST_F(CoreImageIoTest, MissingImageIsInputError) {
+  ExpectInputError([&] { ReadImage(dir_ / "absent.jpg"); }, "absent.jpg", "not found");
+}
+
+TEST_F(CoreImageIoTest, CorruptImageIsInputError) {
+  const fs::path path = dir_ / "noise.jpg";
+  std::mt19937 random(7);
+  std::string bytes(5000, '\0');
+  for (char& c : bytes) c = static_cast<char>(random());
+  bytes[0] = 'N';  // not accidentally a JPEG/PNG signature
+  std::ofstream(path, std::ios::binary) << bytes;
+  ExpectInputError([&] { ReadImage(path); }, "noise.jpg", "cannot decode");
+  ExpectInputError([&] { ReadImage(path); }, "noise.jpg", "re-export or remove it");
+  std::ofstream(dir_ / "empty.png", std::ios::binary).flush();
+  ExpectInputError([&] { ReadImage(dir_ / "empty.png"); }, "empty.png", "cannot decode");
+}
+
+TEST_F(CoreImageIoTest, TruncatedJpegIsInputError) {
+  std::vector<unsigned char> jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", Gradient(200, 200), jpeg));
+  const fs::path path = dir_ / "cut.jpg";
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(jpeg.data()), static_cast<std::streamsize>(jpeg.size() / 2));
+  ExpectInputError([&] { ReadImage(path); }, "cut.jpg", "truncated");
+}
+
+TEST_F(CoreImageIoTest, MaskRoundTripIs0And255) {
+  cv::Mat mask(40, 60, CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(10, 5, 20, 15)).setTo(1);    // any non-zero is written as foreground
+  mask(cv::Rect(40, 20, 5, 5)).setTo(200);
+  const fs::path path = dir_ / "view.png";
+  WriteMask(path, mask);
+  const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(raw.type(), CV_8UC1);
+  EXPECT_EQ(raw.at<uchar>(5, 10), 255);
+  EXPECT_EQ(raw.at<uchar>(22, 42), 255);
+  EXPECT_EQ(raw.at<uchar>(0, 0), 0);
+  const cv::Mat back = ReadMask(path, cv::Size(60, 40));
+  ASSERT_EQ(back.type(), CV_8UC1);
+  cv::Mat expected;
+  cv::compare(mask, 0, expected, cv::CMP_NE);
+  EXPECT_EQ(cv::countNonZero(back != expected), 0);
+  EXPECT_EQ(cv::countNonZero(back), 20 * 15 + 5 * 5);
+  EXPECT_EQ(fs::directory_iterator(dir_)->path().filename(), "view.png");  // no temp file left
+}
+
+TEST_F(CoreImageIoTest, MaskWithValueOneIsAccepted) {
+  cv::Mat mask(8, 8, CV_8UC1, cv::Scalar(0));
+  mask.at<uchar>(3, 4) = 1;
+  mask.at<uchar>(7, 7) = 255;
+  const fs::path path = dir_ / "ones.png";
+  ASSERT_TRUE(cv::imwrite(path.string(), mask));
+  const cv::Mat back = ReadMask(path);
+  EXPECT_EQ(back.at<uchar>(3, 4), 255);
+  EXPECT_EQ(back.at<uchar>(7, 7), 255);
+  EXPECT_EQ(cv::countNonZero(back), 2);
+}
+
+TEST_F(CoreImageIoTest, MaskWithOtherValueIsRejected) {
+  cv::Mat mask(8, 8, CV_8UC1, cv::Scalar(0));
+  mask.at<uchar>(2, 5) = 7;
+  const fs::path path = dir_ / "seven.png";
+  ASSERT_TRUE(cv::imwrite(path.string(), mask));
+  ExpectInputError([&] { ReadMask(path); }, "seven.png", "value 7 at pixel (5, 2)");
+}
+
+TEST_F(CoreImageIoTest, MaskWithWrongSizeNamesBothSizes) {
+  const fs::path path = dir_ / "small.png";
+  WriteMask(path, cv::Mat(400, 600, CV_8UC1, cv::Scalar(255)));
+  ExpectInputError([&] { ReadMask(path, cv::Size(640, 480)); }, "small.png",
+                   "mask is 600x400 but its image is 640x480");
+}
+
+TEST_F(CoreImageIoTest, MultiChannelOr16BitMaskIsRejected) {
+  const fs::path colour = dir_ / "colour.png";
+  ASSERT_TRUE(cv::imwrite(colour.string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(255, 255, 255))));
+  ExpectInputError([&] { ReadMask(colour); }, "colour.png", "3 channels");
+  const fs::path deep = dir_ / "deep.png";
+  ASSERT_TRUE(cv::imwrite(deep.string(), cv::Mat(4, 4, CV_16UC1, cv::Scalar(255))));
+  ExpectInputError([&] { ReadMask(deep); }, "deep.png", "not 8-bit");
+  ExpectInputError([&] { ReadMask(dir_ / "absent.png"); }, "absent.png", "not found");
+}
+
+TEST_F(CoreImageIoTest, WriteMaskRejectsBadInput) {
+  ExpectInputError([&] { WriteMask(dir_ / "m.png", cv::Mat(4, 4, CV_8UC3, cv::Scalar(0))); }, "m.png",
+                   "8-bit single-channel");
+  ExpectInputError([&] { WriteMask(dir_ / "m.png", cv::Mat()); }, "m.png", "8-bit single-channel");
+  ExpectInputError([&] { WriteMask(dir_ / "m.jpg", cv::Mat(4, 4, CV_8UC1, cv::Scalar(0))); }, "m.jpg",
+                   ".png");
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+TEST_F(CoreImageIoTest, WriteImageRejectsUnknownExtensionAndBadType) {
+  ExpectInputError([&] { WriteImage(dir_ / "a.bmp", Gradient(4, 4)); }, "a.bmp", "extension");
+  ExpectInputError([&] { WriteImage(dir_ / "a.png", cv::Mat(4, 4, CV_32FC3)); }, "a.png", "8-bit");
+  ExpectInputError([&] { WriteImage(dir_ / "a.jpg", Gradient(4, 4), 0); }, "a.jpg", "quality");
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+TEST_F(CoreImageIoTest, ListImagesFiltersCaseInsensitivelyAndSortsByName) {
+  for (const char* name : {"b.JPG", "a.png", "c.TiFf", "d.jpeg", "e.tif", "notes.txt", ".hidden.jpg",
+                           "f.bmp", "noext"}) {
+    std::ofstream(dir_ / name) << "x";
+  }
+  fs::create_directories(dir_ / "sub.jpg");  // a folder, not an image
+  const auto images = ListImages(dir_);
+  std::vector<std::string> names;
+  for (const auto& path : images) {
+    EXPECT_EQ(path.parent_path(), dir_);
+    names.push_back(path.filename().string());
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"a.png", "b.JPG", "c.TiFf", "d.jpeg", "e.tif"}));
+}
+
+TEST_F(CoreImageIoTest, ListImagesRejectsMissingOrEmptyFolder) {
+  ExpectInputError([&] { ListImages(dir_ / "absent"); }, "absent", "not found");
+  std::ofstream(dir_ / "readme.txt") << "x";
+  ExpectInputError([&] { ListImages(dir_); }, dir_.filename().string(), "holds no image");
+  ExpectInputError([&] { ListImages(dir_ / "readme.txt"); }, "readme.txt", "not a folder");
+}
+
+}  // namespace
+}  // namespace panicle3d

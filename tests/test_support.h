@@ -1,0 +1,65 @@
+#pragma once
+// Helpers shared by the tests: a scratch folder per test and running the CLI.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace panicle3d::testing {
+
+// A fresh folder under the system temp dir, removed when the object goes away.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "suite";
+    for (char& c : name) {
+      if (c == '/') c = '_';
+    }
+    path_ = std::filesystem::temp_directory_path() / ("panicle3d-test-" + name + "-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string stderr_text;
+  std::string stdout_text;
+};
+
+// Runs `panicle3d <arguments>` with output captured.
+inline CommandResult RunCli(const std::string& arguments, const std::filesystem::path& scratch) {
+  const auto out = scratch / "cli.stdout", err = scratch / "cli.stderr";
+  const std::string command = std::string(PANICLE3D_CLI_PATH) + " " + arguments + " >" + out.string() + " 2>" +
+                              err.string() + " </dev/null";
+  const int status = std::system(command.c_str());
+  CommandResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto slurp = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  result.stdout_text = slurp(out);
+  result.stderr_text = slurp(err);
+  return result;
+}
+
+}  // namespace panicle3d::testing
