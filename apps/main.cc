@@ -1,0 +1,76 @@
+// panicle3d: one subcommand per pipeline stage. Commands only parse arguments and call
+// the library; every failure ends here as a one-line message and an exit code
+// (DESIGN.md: 1 bad input or usage, 2 internal error).
+#include <cstdio>
+#include <exception>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "cli_common.h"
+#include "panicle3d/core/error.h"
+
+int main(int argc, char** argv) {
+  using namespace panicle3d;
+  CLI::App app{"panicle3d " PANICLE3D_VERSION ": 3D rice panicle models from turntable images (Panicle-3D)"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  app.set_version_flag("--version", PANICLE3D_VERSION);
+  cli::GlobalFlags flags;
+  app.add_flag("-q,--quiet", flags.quiet, "no progress output on stderr");
+  app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error or off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  cli::Action action;
+  cli::RegisterSimulate(app, flags, &action);
+
+  // CLI11 reports a mistyped command as "a subcommand is required"; name it instead.
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--log-level") {
+      ++i;
+      continue;
+    }
+    if (arg.empty() || arg[0] == '-') continue;
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == arg;
+    }
+    if (!known) {
+      std::fprintf(stderr, "panicle3d: error: unknown command '%s'; commands are: %s\n", arg.c_str(), names.c_str());
+      return 1;
+    }
+    break;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "panicle3d: error: %s (see panicle3d --help)\n", e.what());
+    return 1;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "panicle3d: error: %s\n", e.what());
+    return 1;
+  }
+
+  auto logger = spdlog::stderr_color_mt("panicle3d");
+  logger->set_pattern("panicle3d: %l: %v");
+  logger->set_level(spdlog::level::from_str(flags.log_level));
+  spdlog::set_default_logger(logger);
+  try {
+    if (action) action();
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "panicle3d: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "panicle3d: internal error: %s (please report it)\n", e.what());
+    return 2;
+  }
+}
