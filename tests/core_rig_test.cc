@@ -1,9 +1,14 @@
+#include <fstream>
+
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/rig.h"
+#include "panicle3d/core/view_source.h"
 #include "panicle3d/core/voxel_grid.h"
 #include "panicle3d/simulation/simulated_rig.h"
+#include "test_support.h"
 
 namespace panicle3d {
 namespace {
@@ -78,6 +83,71 @@ TEST(VoxelGrid, CheckRejectsImpossibleGrids) {
   EXPECT_THROW(grid.Check(), InputError);
   grid.dims = {65536, 65536, 65536};
   EXPECT_THROW(grid.Check(), InputError);
+}
+
+}  // namespace
+}  // namespace panicle3d
+
+
+namespace panicle3d {
+namespace {
+
+TEST(ResolveViews, FromTimestampsAnglesOrEvenly) {
+  testing::ScratchDir scratch;
+  std::filesystem::create_directories(scratch / "images");
+  for (const char* name : {"b.png", "a.png", "c.png"}) {
+    cv::imwrite((scratch / "images" / name).string(), cv::Mat(4, 6, CV_8UC3, cv::Scalar(1, 2, 3)));
+  }
+  std::ofstream(scratch / "timestamps.txt") << "c.png 5000\na.png 1000\nb.png 3000\n";
+  std::ofstream(scratch / "angles.txt") << "a.png 10\nb.png 130\nc.png 250\n";
+  Rig rig;
+  rig.camera.width = 6;
+  rig.camera.height = 4;
+  rig.camera.fx = rig.camera.fy = 10;
+  rig.angular_speed_deg_per_s = -2.0;
+  ViewSourceOptions source;
+  source.timestamps = scratch / "timestamps.txt";
+  auto views = ResolveViews(scratch / "images", source, rig);
+  ASSERT_EQ(views.size(), 3u);
+  EXPECT_EQ(views[0].file_name, "a.png");
+  EXPECT_DOUBLE_EQ(views[2].theta_deg, -8.0);
+  EXPECT_EQ(views[1].image_path, scratch / "images" / "b.png");
+  source = {};
+  source.angles_file = scratch / "angles.txt";
+  EXPECT_DOUBLE_EQ(ResolveViews(scratch / "images", source, rig)[1].theta_deg, 130.0);
+  source = {};
+  source.views_evenly = 3;
+  views = ResolveViews(scratch / "images", source, rig);
+  EXPECT_DOUBLE_EQ(views[2].theta_deg, 240.0);
+  EXPECT_EQ(views[2].file_name, "c.png");
+  source.views_evenly = 4;
+  EXPECT_THROW(ResolveViews(scratch / "images", source, rig), InputError);
+  source.timestamps = scratch / "timestamps.txt";
+  EXPECT_THROW(ResolveViews(scratch / "images", source, rig), InputError) << "two sources at once";
+}
+
+TEST(ResolveViews, MissingOrUnlistedImagesAreErrors) {
+  testing::ScratchDir scratch;
+  std::filesystem::create_directories(scratch / "images");
+  cv::imwrite((scratch / "images" / "a.png").string(), cv::Mat(4, 6, CV_8UC3, cv::Scalar(1, 2, 3)));
+  cv::imwrite((scratch / "images" / "b.png").string(), cv::Mat(4, 6, CV_8UC3, cv::Scalar(1, 2, 3)));
+  Rig rig;
+  ViewSourceOptions source;
+  source.timestamps = scratch / "t.txt";
+  std::ofstream(scratch / "t.txt") << "a.png 0\nb.png 2000\nz.png 4000\n";
+  try {
+    ResolveViews(scratch / "images", source, rig);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("z.png"), std::string::npos) << e.what();
+  }
+  std::ofstream(scratch / "t.txt") << "a.png 0\n";
+  try {
+    ResolveViews(scratch / "images", source, rig);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("b.png"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

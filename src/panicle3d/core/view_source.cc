@@ -1,0 +1,58 @@
+#include "panicle3d/core/view_source.h"
+
+#include <set>
+
+#include "panicle3d/core/error.h"
+#include "panicle3d/core/image_io.h"
+#include "panicle3d/core/timestamps.h"
+
+namespace panicle3d {
+
+void ViewSourceOptions::Check() const {
+  const int given = int(!timestamps.empty()) + int(!angles_file.empty()) + int(views_evenly != 0);
+  if (given != 1) {
+    ThrowInputError("give exactly one of --timestamps FILE, --angles-file FILE or --views-evenly N (got {})", given);
+  }
+  if (views_evenly < 0) ThrowInputError("--views-evenly {}: must be a positive number of views", views_evenly);
+}
+
+std::vector<PosedView> ResolveViews(const std::filesystem::path& images_dir, const ViewSourceOptions& source,
+                                    const Rig& rig) {
+  source.Check();
+  const std::vector<std::filesystem::path> images = ListImages(images_dir);
+  std::vector<ViewPose> poses;
+  std::string listing;
+  if (!source.timestamps.empty()) {
+    poses = ViewsFromTimestamps(ReadTimestamps(source.timestamps), rig.angular_speed_deg_per_s);
+    listing = source.timestamps.string();
+  } else if (!source.angles_file.empty()) {
+    poses = ViewsFromAngles(ReadAnglesFile(source.angles_file));
+    listing = source.angles_file.string();
+  } else {
+    std::vector<std::string> names;
+    for (const auto& image : images) names.push_back(image.filename().string());
+    poses = ViewsEvenly(names, source.views_evenly);
+    listing = "--views-evenly";
+  }
+  std::set<std::string> present;
+  for (const auto& image : images) present.insert(image.filename().string());
+  std::set<std::string> listed;
+  std::vector<PosedView> views;
+  for (const ViewPose& pose : poses) {
+    if (!present.count(pose.file_name)) {
+      ThrowInputError("{}: names {}, which is not in {}; fix the list or add the image", listing, pose.file_name,
+                      images_dir.string());
+    }
+    listed.insert(pose.file_name);
+    views.push_back({pose.file_name, images_dir / pose.file_name, pose.theta_deg, pose.time_ms});
+  }
+  for (const std::string& name : present) {
+    if (!listed.count(name)) {
+      ThrowInputError("{}: image {} has no entry in {}; add its line or move the image away", images_dir.string(),
+                      name, listing);
+    }
+  }
+  return views;
+}
+
+}  // namespace panicle3d
