@@ -15,13 +15,22 @@ double SurfaceArea(const Bounds& b) {
   return 2.0 * (e.x() * e.y() + e.y() * e.z() + e.z() * e.x());
 }
 
+// Float rounding in the slab test is ~1e-4 mm at booth distances; this padding keeps the
+// test conservative (a box is never missed by a ray that enters it).
+constexpr double kBoxPaddingMm = 0.05;
+
+struct FloatRay {
+  float origin[3];
+  float inverse_direction[3];
+};
+
 // Slab test; returns the entry distance or +inf when the box is missed.
-inline double EnterBox(const Eigen::Vector3d& min, const Eigen::Vector3d& max, const Eigen::Vector3d& origin,
-                       const Eigen::Vector3d& inverse_direction, double t_max) {
-  double t0 = 0.0, t1 = t_max;
+inline float EnterBox(const std::array<float, 3>& min, const std::array<float, 3>& max, const FloatRay& ray,
+                      float t_max) {
+  float t0 = 0.0f, t1 = t_max;
   for (int k = 0; k < 3; ++k) {
-    double near = (min[k] - origin[k]) * inverse_direction[k];
-    double far = (max[k] - origin[k]) * inverse_direction[k];
+    float near = (min[k] - ray.origin[k]) * ray.inverse_direction[k];
+    float far = (max[k] - ray.origin[k]) * ray.inverse_direction[k];
     if (near > far) std::swap(near, far);
     t0 = near > t0 ? near : t0;
     t1 = far < t1 ? far : t1;
@@ -54,8 +63,10 @@ void Bvh::Build(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end
     node_bounds.Extend(bounds[order_[i]]);
     centre_bounds.Extend(centres[order_[i]]);
   }
-  nodes_[node_index].min = node_bounds.min;
-  nodes_[node_index].max = node_bounds.max;
+  for (int k = 0; k < 3; ++k) {
+    nodes_[node_index].min[k] = float(node_bounds.min[k] - kBoxPaddingMm);
+    nodes_[node_index].max[k] = float(node_bounds.max[k] + kBoxPaddingMm);
+  }
   const std::uint32_t count = end - begin;
   auto make_leaf = [&] {
     nodes_[node_index].first = begin;
@@ -116,12 +127,18 @@ void Bvh::Build(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end
 
 bool Bvh::ClosestHit(const Ray& ray, double t_max, Hit* hit, std::uint32_t* primitive_index) const {
   if (order_.empty()) return false;
-  const Eigen::Vector3d inverse_direction = ray.direction.cwiseInverse();
+  FloatRay float_ray;
+  for (int k = 0; k < 3; ++k) {
+    float_ray.origin[k] = float(ray.origin[k]);
+    // A zero component gives +-inf, which the slab test handles (no 0 * inf: boxes are
+    // padded, so min - origin is never exactly zero in practice, and NaN compares false).
+    float_ray.inverse_direction[k] = 1.0f / float(ray.direction[k]);
+  }
   double closest = t_max;
   bool found = false;
   std::array<std::uint32_t, 128> stack;
   int top = 0;
-  if (EnterBox(nodes_[0].min, nodes_[0].max, ray.origin, inverse_direction, closest) == INFINITY) return false;
+  if (EnterBox(nodes_[0].min, nodes_[0].max, float_ray, float(closest)) == INFINITY) return false;
   stack[top++] = 0;
   Hit candidate;
   while (top > 0) {
@@ -139,8 +156,9 @@ bool Bvh::ClosestHit(const Ray& ray, double t_max, Hit* hit, std::uint32_t* prim
     }
     const Node& left = nodes_[node.first];
     const Node& right = nodes_[node.first + 1];
-    const double t_left = EnterBox(left.min, left.max, ray.origin, inverse_direction, closest);
-    const double t_right = EnterBox(right.min, right.max, ray.origin, inverse_direction, closest);
+    const float limit = float(closest) + float(kBoxPaddingMm);
+    const float t_left = EnterBox(left.min, left.max, float_ray, limit);
+    const float t_right = EnterBox(right.min, right.max, float_ray, limit);
     // Push the farther child first so the nearer one is visited first.
     if (t_left <= t_right) {
       if (t_right != INFINITY) stack[top++] = node.first + 1;

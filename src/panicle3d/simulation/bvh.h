@@ -1,6 +1,7 @@
 #pragma once
 // Bounding-volume hierarchy over the scene's primitives (binned SAH build, nearest-first
 // traversal), so a ray costs O(log n) box tests instead of one test per primitive.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -18,8 +19,10 @@ class Bvh {
   const Bounds& SceneBounds() const { return scene_bounds_; }
 
  private:
+  // Boxes are stored in float, padded outward so the float slab test stays conservative;
+  // 32-byte nodes keep traversal in cache.
   struct Node {
-    Eigen::Vector3d min, max;
+    std::array<float, 3> min, max;
     std::uint32_t first = 0;  // leaf: first index into order_; inner: index of left child
     std::uint32_t count = 0;  // primitives in a leaf; 0 for inner nodes (right child = first + 1)
   };

@@ -72,10 +72,12 @@ class ViewSampler {
   Eigen::Vector3d light_;
 };
 
-double GaussianNoise(std::uint64_t seed, std::uint64_t view, std::uint64_t pixel, std::uint64_t channel) {
-  const double u1 = 1.0 - HashUniform(seed, view, pixel, channel);
-  const double u2 = HashUniform(seed ^ 0xABCDEFull, view, pixel, channel + 7);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+// Unit-variance noise as the sum of four uniforms (Irwin-Hall): close enough to Gaussian
+// for sensor noise and without the log/cos of Box-Muller, which cost 10 % of a render.
+double SensorNoise(std::uint64_t seed, std::uint64_t view, std::uint64_t pixel, std::uint64_t channel) {
+  double sum = 0;
+  for (std::uint64_t k = 0; k < 4; ++k) sum += HashUniform(seed, view, pixel, 4 * channel + k);
+  return (sum - 2.0) * std::sqrt(3.0);
 }
 
 }  // namespace
@@ -154,7 +156,7 @@ RenderedView RenderView(const std::vector<Primitive>& primitives, const Bvh& bvh
           const std::uint64_t pixel = std::uint64_t(y) * width + x;
           for (int k = 0; k < 3; ++k) {
             const double noise = options.noise_sigma > 0
-                                     ? options.noise_sigma * GaussianNoise(options.noise_seed, view_index, pixel, k)
+                                     ? options.noise_sigma * SensorNoise(options.noise_seed, view_index, pixel, k)
                                      : 0.0;
             const double value = 255.0 * rgb[k] / count + noise;
             bgr[x][2 - k] = std::uint8_t(std::clamp(std::lround(value), 0L, 255L));

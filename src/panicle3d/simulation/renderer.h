@@ -18,7 +18,7 @@ struct RenderOptions {
   // Samples per pixel side where a pixel's 3x3 neighbourhood sees more than one object
   // (edges); uniform pixels take one sample at the centre.
   int supersampling = 3;
-  // Gaussian sensor noise, standard deviation in 8-bit units.
+  // Sensor noise (near-Gaussian), standard deviation in 8-bit units.
   double noise_sigma = 2.0;
   // Lambert lighting from a lamp fixed in the room: ambient + diffuse * max(0, n.l).
   double ambient = 0.45;
