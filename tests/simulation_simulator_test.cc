@@ -3,6 +3,7 @@
 #include <iterator>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
@@ -11,6 +12,7 @@
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/timestamps.h"
 #include "panicle3d/simulation/simulator.h"
+#include "simulation_cache.h"
 #include "test_support.h"
 
 namespace panicle3d::simulation {
@@ -39,21 +41,22 @@ std::string ReadBytes(const fs::path& path) {
 class SimulatedPlant : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    scratch_ = new testing::ScratchDir();
-    SimulateOptions o = SmallPlant(scratch_->path() / "plant", 6, 1200, 800);
+    SimulateOptions o = SmallPlant("", 6, 1200, 800);
     o.stage = GrowthStage::kMature;
-    result_ = new SimulateResult(Simulate(o));
+    root_ = new fs::path(testing::CachedSimulation(o, "consistency"));
+    summary_ = new nlohmann::json(nlohmann::json::parse(ReadBytes(*root_ / "simulation.json")));
   }
   static void TearDownTestSuite() {
-    delete result_;
-    delete scratch_;
+    delete summary_;
+    delete root_;
   }
-  static fs::path Root() { return scratch_->path() / "plant"; }
-  static testing::ScratchDir* scratch_;
-  static SimulateResult* result_;
+  static const fs::path& Root() { return *root_; }
+  static const nlohmann::json& Summary() { return *summary_; }
+  static fs::path* root_;
+  static nlohmann::json* summary_;
 };
-testing::ScratchDir* SimulatedPlant::scratch_ = nullptr;
-SimulateResult* SimulatedPlant::result_ = nullptr;
+fs::path* SimulatedPlant::root_ = nullptr;
+nlohmann::json* SimulatedPlant::summary_ = nullptr;
 
 TEST_F(SimulatedPlant, WritesTheDocumentedLayout) {
   for (const char* file : {"timestamps.txt", "truth/rig.yml", "truth/camera.yml", "truth/voxels.ply",
@@ -72,9 +75,9 @@ TEST_F(SimulatedPlant, WritesTheDocumentedLayout) {
   EXPECT_EQ(rig.camera.width, 1200);
   EXPECT_NEAR(rig.camera.fx, 18.0 / 22.3 * 1200, 1e-9);
   EXPECT_DOUBLE_EQ(rig.angular_speed_deg_per_s, 2.0);
-  EXPECT_GE(result_->tillers, 12);
-  EXPECT_LE(result_->tillers, 14);
-  EXPECT_GT(result_->grains, 500);
+  EXPECT_GE(Summary()["plant"]["tillers"].get<int>(), 12);
+  EXPECT_LE(Summary()["plant"]["tillers"].get<int>(), 14);
+  EXPECT_GT(Summary()["plant"]["grains"].get<int>(), 500);
 }
 
 TEST_F(SimulatedPlant, PanicleMaskIsInsideTheSilhouette) {
@@ -100,8 +103,8 @@ TEST_F(SimulatedPlant, TruthVoxelsProjectIntoEverySilhouette) {
   const PointCloud truth = ReadPly(Root() / "truth" / "voxels.ply");
   const PlyScalarField* label = truth.FindScalar("label");
   ASSERT_NE(label, nullptr);
-  ASSERT_EQ(truth.points.size(), result_->truth_voxels);
-  ASSERT_GT(result_->truth_panicle_voxels, 1000u);
+  ASSERT_EQ(truth.points.size(), Summary()["truth_voxels"]["total"].get<std::size_t>());
+  ASSERT_GT(Summary()["truth_voxels"]["panicle"].get<std::size_t>(), 1000u);
   std::vector<int> hidden_views(truth.points.size(), 0);
   for (const auto& view : views) {
     const std::string stem = fs::path(view.file_name).stem().string();
