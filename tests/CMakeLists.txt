@@ -7,3 +7,7 @@ target_compile_definitions(panicle3d_tests PRIVATE
   PANICLE3D_CLI_PATH="$<TARGET_FILE:panicle3d_cli>")
 add_dependencies(panicle3d_tests panicle3d_cli)
 gtest_discover_tests(panicle3d_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# reconstruct_simulated_test.cc reads SRM.ply/SSRM.ply back with PCL (a reader other than ours).
+find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+target_include_directories(panicle3d_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(panicle3d_tests PRIVATE pcl_io pcl_common)

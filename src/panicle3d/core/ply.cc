@@ -759,4 +759,14 @@ PointCloud ReadPly(const fs::path& path) {
   return cloud;
 }
 
+PointCloud VoxelCentresCloud(const VoxelGrid& grid, const std::vector<std::uint64_t>& indices) {
+  PointCloud cloud;
+  cloud.points.reserve(indices.size());
+  for (const std::uint64_t index : indices) {
+    const Eigen::Vector3i v = grid.Coordinates(index);
+    cloud.points.push_back(grid.Centre(v.x(), v.y(), v.z()).cast<float>());
+  }
+  return cloud;
+}
+
 }  // namespace panicle3d

@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "panicle3d/core/voxel_grid.h"
+
 namespace panicle3d {
 
 enum class PlyScalarType { kUChar, kInt, kFloat };
@@ -51,5 +53,8 @@ void WritePly(const std::filesystem::path& path, const PointCloud& cloud,
 // exactly uchar/uint8 or int/int32, kFloat otherwise). Elements after the vertex element
 // are ignored. Throws InputError naming the file for anything malformed.
 PointCloud ReadPly(const std::filesystem::path& path);
+
+// Voxel centres (mm) of grid indices, uncoloured: how SRM, SSRM, PM and SPM are written.
+PointCloud VoxelCentresCloud(const VoxelGrid& grid, const std::vector<std::uint64_t>& indices);
 
 }  // namespace panicle3d

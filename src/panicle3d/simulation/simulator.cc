@@ -1,7 +1,5 @@
 #include "panicle3d/simulation/simulator.h"
 
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -16,6 +14,7 @@
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/core/rig_io.h"
+#include "panicle3d/core/staging_directory.h"
 #include "panicle3d/core/timestamps.h"
 #include "panicle3d/simulation/bvh.h"
 #include "panicle3d/simulation/random.h"
@@ -28,44 +27,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// Removes the staging folder unless the run completed and renamed it.
-class StagingDirectory {
- public:
-  explicit StagingDirectory(fs::path path) : path_(std::move(path)) {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-    fs::create_directories(path_);
-  }
-  ~StagingDirectory() {
-    if (!committed_) {
-      std::error_code ignored;
-      fs::remove_all(path_, ignored);
-    }
-  }
-  const fs::path& path() const { return path_; }
-  void CommitTo(const fs::path& destination, bool overwrite) {
-    std::error_code error;
-    fs::path old;
-    if (fs::exists(destination)) {
-      if (!overwrite && !fs::is_empty(destination)) {
-        ThrowInputError("--out {}: already exists and is not empty; remove it, choose another folder or pass --overwrite",
-                        destination.string());
-      }
-      old = destination;
-      old += ".old-" + std::to_string(getpid());
-      fs::rename(destination, old, error);
-      if (error) ThrowInputError("--out {}: cannot replace it ({})", destination.string(), error.message());
-    }
-    fs::rename(path_, destination, error);
-    if (error) ThrowInternalError("cannot move {} to {}: {}", path_.string(), destination.string(), error.message());
-    committed_ = true;
-    if (!old.empty()) fs::remove_all(old, error);
-  }
-
- private:
-  fs::path path_;
-  bool committed_ = false;
-};
 
 void WriteMatrix(cv::FileStorage& storage, const std::string& key, const Eigen::MatrixXd& m) {
   cv::Mat mat;
@@ -83,16 +44,8 @@ std::vector<TimedImage> MakeTimestamps(const SimulateOptions& o, const std::stri
 }
 
 PointCloud TruthCloud(const TruthVoxels& truth, const VoxelGrid& grid) {
-  PointCloud cloud;
-  cloud.points.reserve(truth.indices.size());
-  PlyScalarField label{"label", PlyScalarType::kUChar, {}};
-  label.values.reserve(truth.indices.size());
-  for (std::size_t i = 0; i < truth.indices.size(); ++i) {
-    const Eigen::Vector3i v = grid.Coordinates(truth.indices[i]);
-    cloud.points.push_back(grid.Centre(v.x(), v.y(), v.z()).cast<float>());
-    label.values.push_back(truth.is_panicle[i]);
-  }
-  cloud.scalars.push_back(std::move(label));
+  PointCloud cloud = VoxelCentresCloud(grid, truth.indices);
+  cloud.scalars.push_back({"label", PlyScalarType::kUChar, std::vector<double>(truth.is_panicle.begin(), truth.is_panicle.end())});
   return cloud;
 }
 
@@ -224,17 +177,7 @@ SimulateResult Simulate(const SimulateOptions& options, const ProgressCallback& 
   result.rig = MakeSimulatedRig(options.rig);
   const Rig& rig = result.rig;
 
-  const fs::path out_dir = fs::absolute(options.out_dir).lexically_normal();
-  const fs::path parent = out_dir.parent_path();
-  EnsureWritableDirectory(parent, "--out");
-  if (fs::exists(out_dir) && !fs::is_directory(out_dir)) {
-    ThrowInputError("--out {}: exists and is not a folder; choose another path", out_dir.string());
-  }
-  if (fs::exists(out_dir) && !options.overwrite && !fs::is_empty(out_dir)) {
-    ThrowInputError("--out {}: already exists and is not empty; remove it, choose another folder or pass --overwrite",
-                    out_dir.string());
-  }
-  StagingDirectory staging(parent / (out_dir.filename().string() + ".partial-" + std::to_string(getpid())));
+  StagingDirectory staging(options.out_dir, options.overwrite);
   const fs::path& root = staging.path();
   for (const char* sub : {"images", "masks/silhouette", "masks/panicle", "truth"}) fs::create_directories(root / sub);
 
@@ -315,7 +258,7 @@ SimulateResult Simulate(const SimulateOptions& options, const ProgressCallback& 
                    {"voxelize", result.seconds_voxelize}, {"calibration", result.seconds_calibration}}},
       {"warnings", result.warnings}};
   WriteBytesAtomically(root / "simulation.json", summary.dump(2) + "\n");
-  staging.CommitTo(out_dir, options.overwrite);
+  staging.Commit();
   result.seconds_total = SecondsSince(start);
   return result;
 }

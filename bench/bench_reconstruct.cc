@@ -1,0 +1,170 @@
+// Reconstruction at paper scale: 90 views of 6000x4000 of the simulated plant (rendered
+// once and cached in build/bench-cache/paper-plant), eq. 1 silhouettes, then on the 1 mm
+// paper grid and on 2 mm and 0.5 mm grids: image decode (+ silhouettes) time per
+// reduction, dense brute-force SFS (timed on a block of z slices and extrapolated
+// linearly to the whole grid), hierarchical SFS, SSRM, and peak RSS. Prints one table.
+//   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices N]
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+
+#include "panicle3d/carving/sfs.h"
+#include "panicle3d/core/image_io.h"
+#include "panicle3d/core/rig_io.h"
+#include "panicle3d/core/view_source.h"
+#include "panicle3d/pipeline/peak_rss.h"
+#include "panicle3d/pipeline/reconstruct.h"
+#include "panicle3d/simulation/simulator.h"
+#include "panicle3d/surface/ssrm.h"
+
+namespace fs = std::filesystem;
+using namespace panicle3d;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+fs::path DefaultCache(const char* argv0) {
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) exe = fs::absolute(argv0);
+  return exe.parent_path().parent_path().parent_path() / "bench-cache" / "paper-plant";  // build/<dir>/bench/x
+}
+
+fs::path EnsurePlant(const fs::path& cache) {
+  if (fs::exists(cache / "timestamps.txt")) return cache;
+  std::fprintf(stderr, "rendering the paper-scale plant into %s (10-40 min on 2 cores)...\n", cache.c_str());
+  simulation::SimulateOptions o;  // 90 views of 6000x4000, seed 1: `panicle3d simulate --views 90`
+  o.out_dir = cache;
+  fs::create_directories(cache.parent_path());
+  simulation::Simulate(o);
+  return cache;
+}
+
+struct Row {
+  double voxel_mm = 0;
+  int reduction = 0;
+  double decode_s = 0;
+  double dense_s = 0;
+  int dense_slices = 0;
+  bool dense_matches = false;
+  double sfs_s = 0;
+  std::size_t srm = 0;
+  double ssrm_s = 0;
+  std::size_t ssrm_voxels = 0;
+  std::uint64_t rss = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  fs::path cache = DefaultCache(argv[0]);
+  int dense_slices = 8;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--cache") cache = argv[i + 1];
+    if (a == "--dense-slices") dense_slices = std::stoi(argv[i + 1]);
+  }
+  try {
+    const fs::path root = EnsurePlant(cache);
+    pipeline::ReconstructOptions options;
+    options.images_dir = root / "images";
+    options.rig_path = root / "truth" / "rig.yml";
+    options.views.timestamps = root / "timestamps.txt";
+    const Rig rig = ReadRigYaml(options.rig_path);
+    const std::vector<PosedView> posed = ResolveViews(options.images_dir, options.views, rig);
+
+    // Pure decode at every reduction (all views, parallel).
+    std::vector<std::pair<int, double>> decode;
+    for (const int r : {1, 2, 4, 8}) {
+      const auto t = Clock::now();
+      tbb::parallel_for(std::size_t(0), posed.size(), [&](std::size_t i) { (void)ReadImage(posed[i].image_path, r); });
+      decode.push_back({r, Since(t)});
+      std::fprintf(stderr, "decode 1/%d: %.2f s\n", r, decode.back().second);
+    }
+
+    std::vector<Row> rows;
+    for (const double voxel_mm : {1.0, 2.0, 0.5}) {
+      Row row;
+      row.voxel_mm = voxel_mm;
+      carving::SfsOptions sfs;
+      sfs.grid.voxel_mm = voxel_mm;
+      sfs.grid.dims = (Eigen::Vector3d(1024, 1024, 1000) / voxel_mm).cast<int>();
+      // The rule `reconstruct` applies by default: the far corner of the grid decides.
+      double max_depth = 0;
+      for (const PosedView& v : posed) {
+        for (int c = 0; c < 8; ++c) {
+          const Eigen::Vector3d corner((c & 1) ? 512 : -512, (c & 2) ? 512 : -512, (c & 4) ? 1000 : 0);
+          max_depth = std::max(max_depth, (rig.CameraFromPlant(v.theta_deg) * corner).z());
+        }
+      }
+      row.reduction = surface::ChooseDecodeReduction(std::max(rig.camera.fx, rig.camera.fy), voxel_mm, max_depth);
+      auto t = Clock::now();
+      pipeline::LoadedViews loaded = pipeline::LoadViews(options, rig, posed, row.reduction);
+      row.decode_s = Since(t);
+      std::fprintf(stderr, "%.1f mm: views loaded at 1/%d in %.1f s\n", voxel_mm, row.reduction, row.decode_s);
+
+      t = Clock::now();
+      const carving::Occupancy srm = carving::CarveHierarchical(loaded.views, sfs);
+      row.sfs_s = Since(t);
+      row.srm = srm.indices.size();
+      std::fprintf(stderr, "  hierarchical SFS %.2f s, %zu voxels\n", row.sfs_s, row.srm);
+
+      // Dense reference on a block of slices through the middle of the plant.
+      row.dense_slices = std::max(1, int(dense_slices / voxel_mm));
+      const int k0 = int(400 / voxel_mm);
+      t = Clock::now();
+      const carving::Occupancy block = carving::CarveDense(loaded.views, sfs, k0, k0 + row.dense_slices);
+      row.dense_s = Since(t) * double(sfs.grid.dims.z()) / row.dense_slices;
+      std::vector<std::uint64_t> expected;
+      const std::uint64_t lo = sfs.grid.Index(0, 0, k0), hi = sfs.grid.Index(0, 0, k0 + row.dense_slices);
+      for (const auto i : srm.indices) {
+        if (i >= lo && i < hi) expected.push_back(i);
+      }
+      row.dense_matches = expected == block.indices;
+      std::fprintf(stderr, "  dense SFS (extrapolated) %.1f s, block %s\n", row.dense_s,
+                   row.dense_matches ? "matches" : "DIFFERS");
+
+      t = Clock::now();
+      const surface::SurfaceModel ssrm = surface::ColourSurface(loaded.views, loaded.colours, srm);
+      row.ssrm_s = Since(t);
+      row.ssrm_voxels = ssrm.indices.size();
+      row.rss = pipeline::PeakRssBytes();
+      std::fprintf(stderr, "  SSRM %.2f s, %zu voxels, peak RSS %.2f GB\n", row.ssrm_s, row.ssrm_voxels, row.rss / 1e9);
+      rows.push_back(row);
+    }
+
+    char host[256] = {0};
+    gethostname(host, sizeof(host) - 1);
+    fmt::print("bench_reconstruct: {} views of {}x{} ({}), {} hardware threads on {}\n", posed.size(),
+               rig.camera.width, rig.camera.height, root.string(), std::thread::hardware_concurrency(), host);
+    fmt::print("image decode, all views (libjpeg DCT scaling):");
+    for (const auto& [r, s] : decode) fmt::print("  1/{}: {:.1f} s", r, s);
+    fmt::print("\n\n");
+    fmt::print("| voxel | grid | decode R | decode+eq1 s | dense SFS s (extrap.) | hier. SFS s | speed-up | SRM voxels | "
+               "SSRM s | SSRM voxels | peak RSS GB |\n");
+    fmt::print("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const Row& r : rows) {
+      const int n = int(1024 / r.voxel_mm);
+      fmt::print("| {} mm | {}x{}x{} | 1/{} | {:.1f} | {:.1f} ({} slices{}) | {:.2f} | {:.0f}x | {} | {:.2f} | {} | {:.2f} |\n",
+                 r.voxel_mm, n, n, int(1000 / r.voxel_mm), r.reduction, r.decode_s, r.dense_s, r.dense_slices,
+                 r.dense_matches ? ", equal" : ", DIFFERENT", r.sfs_s, r.dense_s / r.sfs_s, r.srm, r.ssrm_s,
+                 r.ssrm_voxels, r.rss / 1e9);
+    }
+    fmt::print("\npeak RSS is cumulative over the rows (VmHWM); dense SFS timed on the listed slices at z = 400 mm "
+               "and scaled by nz / slices.\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_reconstruct: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

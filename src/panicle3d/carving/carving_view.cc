@@ -1,0 +1,74 @@
+#include "panicle3d/carving/carving_view.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "panicle3d/core/error.h"
+
+namespace panicle3d::carving {
+
+CarvingView::CarvingView(std::string name, const Camera& camera, const Eigen::Isometry3d& camera_from_plant,
+                         const cv::Mat& mask, int block_px)
+    : name_(std::move(name)),
+      camera_(camera),
+      rotation_(camera_from_plant.linear()),
+      translation_(camera_from_plant.translation()),
+      block_px_(block_px) {
+  if (mask.type() != CV_8UC1 || mask.cols != camera.width || mask.rows != camera.height) {
+    ThrowInputError("{}: the silhouette is {}x{} but the camera expects {}x{}; check the rig and the images", name_,
+                    mask.cols, mask.rows, camera.width, camera.height);
+  }
+  if (block_px < 1) ThrowInternalError("CarvingView: block_px must be >= 1");
+  cv::Mat binary = mask != 0;
+  box_ = cv::boundingRect(binary);
+  binary(box_).copyTo(mask_);
+  mask_ /= 255;
+  foreground_ = std::uint64_t(cv::countNonZero(mask_));
+  if (box_.empty()) return;
+  block_x0_ = box_.x / block_px;
+  block_y0_ = box_.y / block_px;
+  const int bx1 = (box_.x + box_.width - 1) / block_px, by1 = (box_.y + box_.height - 1) / block_px;
+  cv::Mat counts = cv::Mat::zeros(by1 - block_y0_ + 1, bx1 - block_x0_ + 1, CV_32S);
+  for (int y = 0; y < mask_.rows; ++y) {
+    const std::uint8_t* row = mask_.ptr<std::uint8_t>(y);
+    int* out = counts.ptr<int>((y + box_.y) / block_px - block_y0_);
+    for (int x = 0; x < mask_.cols; ++x) out[(x + box_.x) / block_px - block_x0_] += row[x];
+  }
+  integral_ = cv::Mat::zeros(counts.rows + 1, counts.cols + 1, CV_32S);
+  for (int y = 0; y < counts.rows; ++y) {
+    int running = 0;
+    for (int x = 0; x < counts.cols; ++x) {
+      running += counts.at<int>(y, x);
+      integral_.at<int>(y + 1, x + 1) = integral_.at<int>(y, x + 1) + running;
+    }
+  }
+}
+
+bool CarvingView::PixelOf(const Eigen::Vector3d& plant_point, int* u, int* v) const {
+  const Eigen::Vector3d c = ToCamera(plant_point);
+  if (!(c.z() > 0)) return false;
+  const Eigen::Vector2d p = camera_.Project(c);
+  const double fu = std::floor(p.x() + 0.5), fv = std::floor(p.y() + 0.5);
+  // Clamp before converting so far-away projections cannot overflow an int.
+  *u = int(std::clamp(fu, -1e9, 1e9));
+  *v = int(std::clamp(fv, -1e9, 1e9));
+  return true;
+}
+
+std::uint64_t CarvingView::CountInBlocks(const PixelRect& rect, std::uint64_t* enclosing_area) const {
+  const int b = block_px_;
+  const int bx0 = rect.u0 / b, bx1 = rect.u1 / b, by0 = rect.v0 / b, by1 = rect.v1 / b;
+  const int eu1 = std::min(bx1 * b + b - 1, camera_.width - 1), ev1 = std::min(by1 * b + b - 1, camera_.height - 1);
+  *enclosing_area = std::uint64_t(eu1 - bx0 * b + 1) * std::uint64_t(ev1 - by0 * b + 1);
+  if (integral_.empty()) return 0;
+  const int x0 = std::max(bx0 - block_x0_, 0), y0 = std::max(by0 - block_y0_, 0);
+  const int x1 = std::min(bx1 - block_x0_, integral_.cols - 2), y1 = std::min(by1 - block_y0_, integral_.rows - 2);
+  if (x1 < x0 || y1 < y0) return 0;
+  const std::int64_t sum = std::int64_t(integral_.at<int>(y1 + 1, x1 + 1)) - integral_.at<int>(y0, x1 + 1) -
+                           integral_.at<int>(y1 + 1, x0) + integral_.at<int>(y0, x0);
+  return std::uint64_t(sum);
+}
+
+}  // namespace panicle3d::carving

@@ -1,0 +1,69 @@
+#pragma once
+// One view as the carver sees it: the camera at the mask's resolution, the plant-to-camera
+// pose, and the silhouette cropped to its foreground bounding box with a block-summed
+// integral image for "how many silhouette pixels in this rectangle" queries. Pixels outside
+// the box are background. Memory is ~1 byte per box pixel (plus 4/B^2 for the integral).
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "panicle3d/core/camera.h"
+
+namespace panicle3d::carving {
+
+// Inclusive pixel rectangle [u0, u1] x [v0, v1].
+struct PixelRect {
+  int u0 = 0, v0 = 0, u1 = -1, v1 = -1;
+  bool Empty() const { return u1 < u0 || v1 < v0; }
+  std::uint64_t Area() const { return Empty() ? 0 : std::uint64_t(u1 - u0 + 1) * std::uint64_t(v1 - v0 + 1); }
+};
+
+class CarvingView {
+ public:
+  CarvingView() = default;
+  // mask: CV_8UC1 of camera.width x camera.height, non-zero = silhouette. block_px >= 1
+  // is the integral image's cell: counts are only asked for block-aligned rectangles
+  // enclosing the query (block_px = 1 is exact).
+  CarvingView(std::string name, const Camera& camera, const Eigen::Isometry3d& camera_from_plant, const cv::Mat& mask,
+              int block_px = 4);
+
+  const std::string& name() const { return name_; }
+  const Camera& camera() const { return camera_; }
+  const Eigen::Matrix3d& rotation() const { return rotation_; }        // camera from plant
+  const Eigen::Vector3d& translation() const { return translation_; }  // mm
+  const cv::Rect& box() const { return box_; }                         // foreground bounding box
+  std::uint64_t foreground_pixels() const { return foreground_; }
+  const cv::Mat& mask_crop() const { return mask_; }                   // 0/1 over box()
+
+  Eigen::Vector3d ToCamera(const Eigen::Vector3d& plant_point) const { return rotation_ * plant_point + translation_; }
+  // Pixel whose square contains the projection (u = floor(x + 0.5)); false when the
+  // point is not in front of the camera (z <= 0).
+  bool PixelOf(const Eigen::Vector3d& plant_point, int* u, int* v) const;
+  bool InImage(int u, int v) const { return u >= 0 && v >= 0 && u < camera_.width && v < camera_.height; }
+  bool IsForeground(int u, int v) const {
+    const int x = u - box_.x, y = v - box_.y;
+    return x >= 0 && y >= 0 && x < box_.width && y < box_.height && mask_.at<std::uint8_t>(y, x) != 0;
+  }
+  // Silhouette pixels in the block-aligned rectangle enclosing `rect`, which must lie in
+  // the image; *enclosing_area receives that rectangle's area clipped to the image. So
+  // count == 0 proves `rect` is background, count == *enclosing_area proves it is all
+  // silhouette; anything else decides nothing.
+  std::uint64_t CountInBlocks(const PixelRect& rect, std::uint64_t* enclosing_area) const;
+
+ private:
+  std::string name_;
+  Camera camera_;
+  Eigen::Matrix3d rotation_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation_ = Eigen::Vector3d::Zero();
+  cv::Rect box_;
+  cv::Mat mask_;      // CV_8UC1 0/1 over box_
+  int block_px_ = 4;
+  cv::Mat integral_;  // CV_32S, (blocks_y + 1) x (blocks_x + 1), blocks anchored at the image origin
+  int block_x0_ = 0, block_y0_ = 0;  // first block covered by integral_
+  std::uint64_t foreground_ = 0;
+};
+
+}  // namespace panicle3d::carving

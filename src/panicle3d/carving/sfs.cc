@@ -1,0 +1,250 @@
+#include "panicle3d/carving/sfs.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include "panicle3d/core/error.h"
+
+namespace panicle3d::carving {
+
+void SfsOptions::Check() const {
+  grid.Check();
+  if (top_cell_voxels < 1 || top_cell_voxels > 1024) {
+    ThrowInputError("--sfs-top-cell: {} is out of range; give 1..1024 voxels", top_cell_voxels);
+  }
+  if (leaf_cell_voxels < 1 || leaf_cell_voxels > top_cell_voxels) {
+    ThrowInputError("--sfs-leaf-cell: {} is out of range; give 1..top cell size", leaf_cell_voxels);
+  }
+  if (!(pad_px >= 0) || !(pad_fraction >= 0) || !std::isfinite(pad_px) || !std::isfinite(pad_fraction)) {
+    ThrowInputError("SFS padding must be finite and >= 0");
+  }
+}
+
+bool SurvivesView(const CarvingView& view, const Eigen::Vector3d& centre, bool outside_image_carves) {
+  int u, v;
+  if (!view.PixelOf(centre, &u, &v) || !view.InImage(u, v)) return !outside_image_carves;
+  return view.IsForeground(u, v);
+}
+
+std::vector<int> CarvingOrder(const std::vector<CarvingView>& views) {
+  const int n = int(views.size());
+  std::vector<Eigen::Vector3d> directions(n);
+  for (int i = 0; i < n; ++i) {
+    // Optical axis in the plant frame.
+    directions[i] = views[i].rotation().transpose() * Eigen::Vector3d::UnitZ();
+  }
+  std::vector<int> order;
+  std::vector<double> best_cos(n, -2.0);  // max cosine to any chosen view
+  std::vector<bool> used(n, false);
+  for (int step = 0; step < n; ++step) {
+    int pick = -1;
+    for (int i = 0; i < n; ++i) {
+      if (!used[i] && (pick < 0 || best_cos[i] < best_cos[pick])) pick = i;
+    }
+    used[pick] = true;
+    order.push_back(pick);
+    for (int i = 0; i < n; ++i) best_cos[i] = std::max(best_cos[i], directions[i].dot(directions[pick]));
+  }
+  return order;
+}
+
+namespace {
+
+enum class Verdict { kCarved, kPass, kStraddle };
+
+struct Cell {
+  Eigen::Vector3i lo, hi;  // voxel range [lo, hi)
+};
+
+class HierarchicalCarver {
+ public:
+  HierarchicalCarver(const std::vector<CarvingView>& views, const SfsOptions& options)
+      : views_(views), options_(options) {}
+
+  Verdict Classify(const CarvingView& view, const Cell& cell) const {
+    const VoxelGrid& g = options_.grid;
+    const Eigen::Vector3d lo = g.Centre(cell.lo.x(), cell.lo.y(), cell.lo.z());
+    const Eigen::Vector3d hi = g.Centre(cell.hi.x() - 1, cell.hi.y() - 1, cell.hi.z() - 1);
+    double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+    int behind = 0;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+      const Eigen::Vector3d q = view.ToCamera(p);
+      if (!(q.z() > 1e-6)) {
+        ++behind;
+        continue;
+      }
+      const Eigen::Vector2d px = view.camera().Project(q);
+      x0 = std::min(x0, px.x());
+      x1 = std::max(x1, px.x());
+      y0 = std::min(y0, px.y());
+      y1 = std::max(y1, px.y());
+    }
+    if (behind == 8) return options_.outside_image_carves ? Verdict::kCarved : Verdict::kPass;
+    if (behind > 0 || !std::isfinite(x0 + x1 + y0 + y1)) return Verdict::kStraddle;
+    const double pad = options_.pad_px + options_.pad_fraction * std::max(x1 - x0, y1 - y0);
+    const Camera& cam = view.camera();
+    // Far outside the image: everything is outside (guards the int conversions).
+    if (x1 + pad < -1.0 || y1 + pad < -1.0 || x0 - pad > cam.width + 1.0 || y0 - pad > cam.height + 1.0) {
+      return options_.outside_image_carves ? Verdict::kCarved : Verdict::kPass;
+    }
+    const double limit = 4.0 * (cam.width + cam.height) + 16.0;
+    PixelRect rect;
+    rect.u0 = int(std::floor(std::max(x0 - pad, -limit) + 0.5));
+    rect.u1 = int(std::floor(std::min(x1 + pad, limit) + 0.5));
+    rect.v0 = int(std::floor(std::max(y0 - pad, -limit) + 0.5));
+    rect.v1 = int(std::floor(std::min(y1 + pad, limit) + 0.5));
+    const bool fully_inside =
+        rect.u0 >= 0 && rect.v0 >= 0 && rect.u1 < cam.width && rect.v1 < cam.height;
+    PixelRect clipped{std::max(rect.u0, 0), std::max(rect.v0, 0), std::min(rect.u1, cam.width - 1),
+                      std::min(rect.v1, cam.height - 1)};
+    if (clipped.Empty()) return options_.outside_image_carves ? Verdict::kCarved : Verdict::kPass;
+    std::uint64_t area = 0;
+    const std::uint64_t count = view.CountInBlocks(clipped, &area);
+    if (count == 0 && (fully_inside || options_.outside_image_carves)) return Verdict::kCarved;
+    if (count == area && (fully_inside || !options_.outside_image_carves)) {
+      // The enclosing block rectangle is all silhouette; it contains `clipped`.
+      return Verdict::kPass;
+    }
+    return Verdict::kStraddle;
+  }
+
+  // Appends surviving voxel indices of `cell` given the views still undecided.
+  void Carve(const Cell& cell, const std::vector<int>& active, int depth, std::vector<std::vector<int>>* scratch,
+             std::vector<std::uint64_t>* out) const {
+    if (int(scratch->size()) <= depth) scratch->resize(depth + 1);
+    std::vector<int>& remaining = (*scratch)[depth];
+    remaining.clear();
+    for (const int v : active) {
+      const Verdict verdict = Classify(views_[v], cell);
+      if (verdict == Verdict::kCarved) return;
+      if (verdict == Verdict::kStraddle) remaining.push_back(v);
+    }
+    const VoxelGrid& g = options_.grid;
+    const Eigen::Vector3i size = cell.hi - cell.lo;
+    if (remaining.empty()) {
+      for (int k = cell.lo.z(); k < cell.hi.z(); ++k)
+        for (int j = cell.lo.y(); j < cell.hi.y(); ++j)
+          for (int i = cell.lo.x(); i < cell.hi.x(); ++i) out->push_back(g.Index(i, j, k));
+      return;
+    }
+    if (size.maxCoeff() <= options_.leaf_cell_voxels) {
+      for (int k = cell.lo.z(); k < cell.hi.z(); ++k)
+        for (int j = cell.lo.y(); j < cell.hi.y(); ++j)
+          for (int i = cell.lo.x(); i < cell.hi.x(); ++i) {
+            const Eigen::Vector3d centre = g.Centre(i, j, k);
+            bool survives = true;
+            for (const int v : remaining) {
+              if (!SurvivesView(views_[v], centre, options_.outside_image_carves)) {
+                survives = false;
+                break;
+              }
+            }
+            if (survives) out->push_back(g.Index(i, j, k));
+          }
+      return;
+    }
+    // Split every axis longer than one voxel in two; the copy keeps `remaining` valid
+    // while deeper levels reuse the scratch buffers.
+    const std::vector<int> undecided = remaining;
+    const Eigen::Vector3i mid = cell.lo + (size.array() / 2).max(1).matrix();
+    for (int c = 0; c < 8; ++c) {
+      Cell child;
+      bool empty = false;
+      for (int a = 0; a < 3; ++a) {
+        const bool upper = (c >> a) & 1;
+        if (upper && size[a] == 1) empty = true;
+        child.lo[a] = upper ? mid[a] : cell.lo[a];
+        child.hi[a] = upper ? cell.hi[a] : (size[a] == 1 ? cell.hi[a] : mid[a]);
+      }
+      if (!empty) Carve(child, undecided, depth + 1, scratch, out);
+    }
+  }
+
+ private:
+  const std::vector<CarvingView>& views_;
+  const SfsOptions& options_;
+};
+
+void CheckViews(const std::vector<CarvingView>& views) {
+  if (views.empty()) ThrowInputError("no views to carve with; give at least one image");
+}
+
+}  // namespace
+
+Occupancy CarveHierarchical(const std::vector<CarvingView>& views, const SfsOptions& options,
+                            const ProgressCallback& progress) {
+  options.Check();
+  CheckViews(views);
+  const VoxelGrid& g = options.grid;
+  const int s = options.top_cell_voxels;
+  const Eigen::Vector3i cells = (g.dims.array() + s - 1) / s;
+  const std::size_t cell_count = std::size_t(cells.x()) * cells.y() * cells.z();
+  const std::vector<int> order = CarvingOrder(views);
+  const HierarchicalCarver carver(views, options);
+
+  std::vector<std::vector<std::uint64_t>> per_cell(cell_count);
+  std::atomic<std::uint64_t> survivors{0};
+  std::atomic<std::size_t> done{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cell_count, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<std::vector<int>> scratch;
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      const Eigen::Vector3i ci(int(c % cells.x()), int((c / cells.x()) % cells.y()), int(c / (std::size_t(cells.x()) * cells.y())));
+      Cell cell;
+      cell.lo = ci * s;
+      cell.hi = (cell.lo.array() + s).min(g.dims.array()).matrix();
+      carver.Carve(cell, order, 0, &scratch, &per_cell[c]);
+      const std::uint64_t total = survivors += per_cell[c].size();
+      if (options.max_voxels && total > options.max_voxels) {
+        ThrowInputError("--grid-dims/--voxel-mm: more than {} voxels survive carving, more than memory allows; use a "
+                        "coarser --voxel-mm, a smaller grid or tighter silhouettes",
+                        options.max_voxels);
+      }
+      ReportProgress(progress, "sfs", ++done, cell_count);
+    }
+  });
+  Occupancy result;
+  result.grid = g;
+  result.indices.reserve(survivors.load());
+  for (auto& v : per_cell) {
+    result.indices.insert(result.indices.end(), v.begin(), v.end());
+    std::vector<std::uint64_t>().swap(v);
+  }
+  tbb::parallel_sort(result.indices.begin(), result.indices.end());
+  return result;
+}
+
+Occupancy CarveDense(const std::vector<CarvingView>& views, const SfsOptions& options, int k_begin, int k_end) {
+  options.Check();
+  CheckViews(views);
+  const VoxelGrid& g = options.grid;
+  if (k_end < 0 || k_end > g.dims.z()) k_end = g.dims.z();
+  k_begin = std::clamp(k_begin, 0, k_end);
+  std::vector<std::vector<std::uint64_t>> per_slice(std::size_t(k_end - k_begin));
+  tbb::parallel_for(k_begin, k_end, [&](int k) {
+    auto& out = per_slice[std::size_t(k - k_begin)];
+    for (int j = 0; j < g.dims.y(); ++j)
+      for (int i = 0; i < g.dims.x(); ++i) {
+        const Eigen::Vector3d centre = g.Centre(i, j, k);
+        bool survives = true;
+        for (const CarvingView& view : views) {
+          if (!SurvivesView(view, centre, options.outside_image_carves)) {
+            survives = false;
+            break;
+          }
+        }
+        if (survives) out.push_back(g.Index(i, j, k));
+      }
+  });
+  Occupancy result;
+  result.grid = g;
+  for (const auto& v : per_slice) result.indices.insert(result.indices.end(), v.begin(), v.end());
+  return result;  // slices in order, i fastest: already ascending
+}
+
+}  // namespace panicle3d::carving

@@ -1,0 +1,53 @@
+#pragma once
+// Shape from silhouette (paper section 2.6): a voxel survives iff its centre projects
+// into the silhouette in every view where it is inside the image (or, with
+// outside_image_carves, in every view). CarveHierarchical gets the same answer as the
+// brute-force CarveDense while touching mostly the cells near the visual hull's surface:
+// a cell's voxel-centre box is projected (8 corners -> padded pixel rectangle) and
+// decided whole by an integral image when the rectangle is all background (carved) or
+// all silhouette (that view is done for the cell); only straddling cells recurse.
+#include <cstdint>
+#include <vector>
+
+#include "panicle3d/carving/carving_view.h"
+#include "panicle3d/carving/occupancy.h"
+#include "panicle3d/core/progress.h"
+#include "panicle3d/core/voxel_grid.h"
+
+namespace panicle3d::carving {
+
+struct SfsOptions {
+  VoxelGrid grid;                     // DESIGN.md default: 1024 x 1024 x 1000 of 1 mm
+  bool outside_image_carves = false;  // default false: a view only carves what it sees
+  int top_cell_voxels = 32;           // side of the top-level cells (parallel tasks)
+  int leaf_cell_voxels = 4;           // cells at most this big test their voxels one by one
+  // Padding of a projected cell rectangle, on each side: pad_px plus pad_fraction of the
+  // rectangle's larger side. The corners of a box bound its pinhole projection exactly;
+  // the padding covers the bending of the box edges by lens distortion (tests check it
+  // is conservative with 10x the simulated rig's distortion).
+  double pad_px = 0.5;
+  double pad_fraction = 0.02;
+  // Stop with InputError when more voxels than this survive (0 = no limit); callers
+  // derive it from the memory they may use.
+  std::uint64_t max_voxels = 0;
+
+  void Check() const;
+};
+
+// Per-view verdict for one voxel centre: survives this view?
+bool SurvivesView(const CarvingView& view, const Eigen::Vector3d& centre, bool outside_image_carves);
+
+// Order views so that each next view is as far as possible (in viewing direction) from
+// those before it: a cell carved by any view is usually carved by an early one.
+std::vector<int> CarvingOrder(const std::vector<CarvingView>& views);
+
+// Hierarchical carving, parallel over top-level cells (TBB), deterministic.
+Occupancy CarveHierarchical(const std::vector<CarvingView>& views, const SfsOptions& options,
+                            const ProgressCallback& progress = {});
+
+// Reference: every voxel of slices k in [k_begin, k_end) (k_end < 0: to the top) tested
+// against every view. The benchmark times a block of slices and extrapolates.
+Occupancy CarveDense(const std::vector<CarvingView>& views, const SfsOptions& options, int k_begin = 0,
+                     int k_end = -1);
+
+}  // namespace panicle3d::carving

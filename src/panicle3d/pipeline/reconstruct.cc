@@ -1,0 +1,225 @@
+#include "panicle3d/pipeline/reconstruct.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include "panicle3d/carving/reduced_camera.h"
+#include "panicle3d/core/atomic_file.h"
+#include "panicle3d/core/error.h"
+#include "panicle3d/core/image_io.h"
+#include "panicle3d/core/ply.h"
+#include "panicle3d/core/rig_io.h"
+#include "panicle3d/core/staging_directory.h"
+#include "panicle3d/pipeline/peak_rss.h"
+
+namespace panicle3d::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+std::uint64_t PhysicalMemoryBytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : (std::uint64_t(8) << 30);
+}
+
+double GiB(double bytes) { return bytes / double(1ull << 30); }
+
+// Farthest depth (camera z) of any grid corner over all views.
+double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const VoxelGrid& grid) {
+  double max_depth = 0;
+  const Eigen::Vector3d size = grid.dims.cast<double>() * grid.voxel_mm;
+  for (const PosedView& view : views) {
+    const Eigen::Isometry3d pose = rig.CameraFromPlant(view.theta_deg);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner = grid.origin_mm + Eigen::Vector3d((c & 1) ? size.x() : 0, (c & 2) ? size.y() : 0,
+                                                                      (c & 4) ? size.z() : 0);
+      max_depth = std::max(max_depth, (pose * corner).z());
+    }
+  }
+  return max_depth;
+}
+
+
+
+}  // namespace
+
+void ReconstructOptions::Check() const {
+  if (images_dir.empty()) ThrowInputError("--images: give the folder of turntable images");
+  if (rig_path.empty()) ThrowInputError("--rig: give the rig.yml of the turntable (calibrate writes it)");
+  views.Check();
+  segmentation.Check();
+  if (silhouettes_dir.empty() && segmentation.method == silhouette::SilhouetteMethod::kBackground &&
+      background.empty()) {
+    ThrowInputError("--background: --method background needs a photo of the empty booth");
+  }
+  if (decode_reduction != 0 && decode_reduction != 1 && decode_reduction != 2 && decode_reduction != 4 &&
+      decode_reduction != 8) {
+    ThrowInputError("--decode-reduction: {} is invalid; give 0 (automatic), 1, 2, 4 or 8", decode_reduction);
+  }
+  sfs.Check();
+  ssrm.Check();
+}
+
+LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const std::vector<PosedView>& posed,
+                      int reduction, const ProgressCallback& progress) {
+  const Camera camera = carving::ReduceCamera(rig.camera, reduction);
+  cv::Mat background;
+  if (options.silhouettes_dir.empty() && options.segmentation.method == silhouette::SilhouetteMethod::kBackground) {
+    background = ReadImage(options.background, reduction);
+    if (background.cols != camera.width || background.rows != camera.height) {
+      ThrowInputError("{}: the background photo does not have the rig's image size {}x{}", options.background.string(),
+                      rig.camera.width, rig.camera.height);
+    }
+  }
+  LoadedViews loaded;
+  loaded.views.resize(posed.size());
+  loaded.colours.resize(posed.size());
+  std::atomic<std::size_t> done{0};
+  tbb::parallel_for(std::size_t(0), posed.size(), [&](std::size_t i) {
+    const PosedView& view = posed[i];
+    const cv::Mat bgr = ReadImage(view.image_path, reduction);
+    if (bgr.cols != camera.width || bgr.rows != camera.height) {
+      ThrowInputError("{}: the image is {}x{} at reduction {} but the rig's camera is {}x{} ({}x{} reduced); use the "
+                      "rig.yml of this camera",
+                      view.image_path.string(), bgr.cols, bgr.rows, reduction, rig.camera.width, rig.camera.height,
+                      camera.width, camera.height);
+    }
+    cv::Mat mask;
+    if (!options.silhouettes_dir.empty()) {
+      const fs::path mask_path = options.silhouettes_dir / (fs::path(view.file_name).stem().string() + ".png");
+      mask = ReadMask(mask_path, cv::Size(rig.camera.width, rig.camera.height));
+      if (reduction > 1) {
+        cv::Mat reduced;
+        cv::resize(mask, reduced, cv::Size(camera.width, camera.height), 0, 0, cv::INTER_AREA);
+        mask = reduced >= 128;
+      }
+    } else {
+      mask = silhouette::ComputeSilhouette(bgr, options.segmentation, background, view.image_path.string());
+    }
+    loaded.views[i] = carving::CarvingView(view.file_name, camera, rig.CameraFromPlant(view.theta_deg), mask);
+    loaded.colours[i] = surface::SilhouetteColours(loaded.views[i], bgr);
+    ReportProgress(progress, "decode", ++done, posed.size());
+  });
+  return loaded;
+}
+
+ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressCallback& progress,
+                              const surface::FirstHitCallback& on_view_hits) {
+  options.Check();
+  ReconstructResult result;
+  result.rig = ReadRigYaml(options.rig_path);
+  const std::vector<PosedView> posed = ResolveViews(options.images_dir, options.views, result.rig);
+  for (const PosedView& v : posed) result.view_names.push_back(v.file_name);
+  const VoxelGrid& grid = options.sfs.grid;
+
+  result.decode_reduction = options.decode_reduction;
+  const double max_depth = MaxGridDepth(result.rig, posed, grid);
+  if (result.decode_reduction == 0) {
+    result.decode_reduction = surface::ChooseDecodeReduction(std::max(result.rig.camera.fx, result.rig.camera.fy),
+                                                             grid.voxel_mm, max_depth);
+  }
+  const Camera reduced = carving::ReduceCamera(result.rig.camera, result.decode_reduction);
+  const double footprint = std::max(reduced.fx, reduced.fy) * grid.voxel_mm / max_depth;
+  if (footprint < std::sqrt(2.0)) {
+    result.warnings.push_back(fmt::format(
+        "a {} mm voxel spans only {:.2f} px at the far side of the grid (decode reduction {}); some visible surface "
+        "voxels may get no pixel: use a lower --decode-reduction or a coarser --voxel-mm",
+        grid.voxel_mm, footprint, result.decode_reduction));
+  }
+
+  // Memory: fixed structures first (before allocating anything big), then the carved
+  // model may use what is left (~24 bytes per surviving voxel while carving and colouring).
+  const std::uint64_t budget =
+      options.memory_budget_bytes ? options.memory_budget_bytes : PhysicalMemoryBytes() / 4 * 3;
+  const double pixels = double(reduced.width) * reduced.height;
+  const double fixed = double(carving::BrickOccupancy::TableBytes(grid)) + double(posed.size()) * pixels * 1.3 +
+                       pixels * 16.0 + 2.0 * pixels * 12.0;
+  if (fixed > double(budget)) {
+    ThrowInputError("--grid-dims/--voxel-mm: this grid and {} views need about {:.1f} GiB, more than the {:.1f} GiB "
+                    "available; use a coarser --voxel-mm, a smaller --grid-dims or a higher --decode-reduction",
+                    posed.size(), GiB(fixed), GiB(double(budget)));
+  }
+  carving::SfsOptions sfs = options.sfs;
+  if (sfs.max_voxels == 0) sfs.max_voxels = std::uint64_t((double(budget) - fixed) / 24.0);
+
+  auto start = Clock::now();
+  LoadedViews loaded = LoadViews(options, result.rig, posed, result.decode_reduction, progress);
+  result.stages.push_back({"decode", SecondsSince(start)});
+  int empty_views = 0;
+  for (const carving::CarvingView& view : loaded.views) {
+    if (view.foreground_pixels() == 0) {
+      ++empty_views;
+      result.warnings.push_back(fmt::format("{}: no silhouette pixel; this view carves everything it sees", view.name()));
+    }
+  }
+  if (empty_views == int(loaded.views.size())) {
+    ThrowInputError("{}: no view has a silhouette pixel; check the images, --method/--min-sum or --silhouettes",
+                    options.images_dir.string());
+  }
+
+  start = Clock::now();
+  result.srm = carving::CarveHierarchical(loaded.views, sfs, progress);
+  result.stages.push_back({"sfs", SecondsSince(start)});
+  if (result.srm.indices.empty()) {
+    ThrowInputError("{}: the silhouettes carve away every voxel; check the masks (--min-sum, --method), the rig, and "
+                    "that the grid (--grid-origin/--grid-dims/--voxel-mm) contains the plant",
+                    options.images_dir.string());
+  }
+  std::uint64_t border = 0;
+  for (const std::uint64_t index : result.srm.indices) {
+    const Eigen::Vector3i v = grid.Coordinates(index);
+    if ((v.array() == 0).any() || (v.array() == grid.dims.array() - 1).any()) ++border;
+  }
+  if (border > 0) {
+    result.warnings.push_back(fmt::format("{} SRM voxels touch the grid border: the plant may extend outside the grid; "
+                                          "enlarge --grid-dims or move --grid-origin",
+                                          border));
+  }
+
+  start = Clock::now();
+  result.ssrm = surface::ColourSurface(loaded.views, loaded.colours, result.srm, options.ssrm, on_view_hits, progress);
+  result.stages.push_back({"ssrm", SecondsSince(start)});
+  return result;
+}
+
+void WriteReconstruction(const fs::path& out_dir, bool overwrite, const ReconstructResult& result,
+                         const std::string& command, const nlohmann::json& parameters) {
+  StagingDirectory staging(out_dir, overwrite);
+
+  const auto start = Clock::now();
+  WritePly(staging.path() / "SRM.ply", VoxelCentresCloud(result.srm.grid, result.srm.indices));
+  PointCloud ssrm = VoxelCentresCloud(result.ssrm.grid, result.ssrm.indices);
+  ssrm.colors = result.ssrm.colours;
+  WritePly(staging.path() / "SSRM.ply", ssrm);
+
+  nlohmann::json report;
+  report["version"] = PANICLE3D_VERSION;
+  report["command"] = command;
+  report["parameters"] = parameters;
+  report["parameters"]["decode_reduction_used"] = result.decode_reduction;
+  nlohmann::json stages = nlohmann::json::array();
+  for (const StageTime& s : result.stages) stages.push_back({{"name", s.name}, {"seconds", s.seconds}});
+  stages.push_back({{"name", "write"}, {"seconds", SecondsSince(start)}});
+  report["stages"] = stages;
+  report["peak_rss_bytes"] = PeakRssBytes();
+  report["counts"] = {{"views", result.view_names.size()},
+                      {"SRM", result.srm.indices.size()},
+                      {"SSRM", result.ssrm.indices.size()}};
+  report["warnings"] = result.warnings;
+  WriteBytesAtomically(staging.path() / "report.json", report.dump(2) + "\n");
+  staging.Commit();
+}
+
+}  // namespace panicle3d::pipeline

@@ -1,0 +1,51 @@
+#include "panicle3d/silhouette/silhouettes_stage.h"
+
+#include <atomic>
+
+#include <fmt/format.h>
+#include <opencv2/core.hpp>
+#include <tbb/parallel_for.h>
+
+#include "panicle3d/core/atomic_file.h"
+#include "panicle3d/core/error.h"
+#include "panicle3d/core/image_io.h"
+
+namespace panicle3d::silhouette {
+
+void SilhouettesOptions::Check() const {
+  if (images_dir.empty()) ThrowInputError("--images: give the folder of turntable images");
+  if (out_dir.empty()) ThrowInputError("--out: give the folder for the masks");
+  if (segmentation.method == SilhouetteMethod::kBackground && background.empty()) {
+    ThrowInputError("--background: --method background needs a photo of the empty booth");
+  }
+  segmentation.Check();
+}
+
+SilhouettesResult ComputeSilhouettes(const SilhouettesOptions& options, const ProgressCallback& progress) {
+  options.Check();
+  const std::vector<std::filesystem::path> images = ListImages(options.images_dir);
+  EnsureWritableDirectory(options.out_dir, "--out");
+  cv::Mat background;
+  if (options.segmentation.method == SilhouetteMethod::kBackground) background = ReadImage(options.background);
+
+  SilhouettesResult result;
+  result.images = int(images.size());
+  result.plant_pixels.assign(images.size(), 0);
+  std::atomic<std::size_t> done{0};
+  tbb::parallel_for(std::size_t(0), images.size(), [&](std::size_t i) {
+    const cv::Mat bgr = ReadImage(images[i]);
+    const cv::Mat mask = ComputeSilhouette(bgr, options.segmentation, background, images[i].string());
+    result.plant_pixels[i] = std::uint64_t(cv::countNonZero(mask));
+    WriteMask(options.out_dir / (images[i].stem().string() + ".png"), mask);
+    ReportProgress(progress, "silhouettes", ++done, images.size());
+  });
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    if (result.plant_pixels[i] == 0) {
+      result.warnings.push_back(fmt::format("{}: no plant pixel (check --method and its thresholds)",
+                                            images[i].filename().string()));
+    }
+  }
+  return result;
+}
+
+}  // namespace panicle3d::silhouette

@@ -1,0 +1,237 @@
+// Shape from silhouette: the hierarchical carver against the dense reference on random
+// scenes, an analytic sphere, and the reduced-resolution camera.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "panicle3d/carving/carving_view.h"
+#include "panicle3d/carving/reduced_camera.h"
+#include "panicle3d/carving/sfs.h"
+#include "panicle3d/core/error.h"
+#include "panicle3d/simulation/simulated_rig.h"
+
+namespace panicle3d::carving {
+namespace {
+
+Rig SmallRig(int width, double distortion_scale = 1.0) {
+  simulation::SimulatedRigOptions o;
+  o.width = width;
+  o.height = width * 2 / 3;
+  o.k1 *= distortion_scale;
+  o.k2 *= distortion_scale;
+  o.p1 *= distortion_scale;
+  o.p2 *= distortion_scale;
+  return simulation::MakeSimulatedRig(o);
+}
+
+struct Blob {
+  Eigen::Vector3d centre;
+  double radius;
+};
+
+// Masks of random balls: for every pixel, does its ray meet a ball? Views `views` evenly
+// over a turn.
+std::vector<CarvingView> BlobViews(const Rig& rig, const std::vector<Blob>& blobs, int views, int block_px) {
+  std::vector<CarvingView> out;
+  for (int v = 0; v < views; ++v) {
+    const double theta = 360.0 * v / views;
+    const Eigen::Isometry3d pose = rig.CameraFromPlant(theta);
+    const Eigen::Vector3d centre = rig.CameraCentreInPlant(theta);
+    const Eigen::Matrix3d plant_from_camera = pose.linear().transpose();
+    cv::Mat mask = cv::Mat::zeros(rig.camera.height, rig.camera.width, CV_8UC1);
+    for (int y = 0; y < mask.rows; ++y)
+      for (int x = 0; x < mask.cols; ++x) {
+        const Eigen::Vector3d d = (plant_from_camera * rig.camera.Unproject({double(x), double(y)})).normalized();
+        for (const Blob& b : blobs) {
+          const Eigen::Vector3d oc = b.centre - centre;
+          const double along = oc.dot(d);
+          if (along > 0 && (oc - along * d).squaredNorm() <= b.radius * b.radius) {
+            mask.at<std::uint8_t>(y, x) = 255;
+            break;
+          }
+        }
+      }
+    out.emplace_back("view_" + std::to_string(v), rig.camera, pose, mask, block_px);
+  }
+  return out;
+}
+
+std::vector<Blob> RandomBlobs(std::mt19937* rng, int count) {
+  std::uniform_real_distribution<double> xy(-120, 120), z(250, 650), r(15, 60);
+  std::vector<Blob> blobs;
+  for (int i = 0; i < count; ++i) blobs.push_back({{xy(*rng), xy(*rng), z(*rng)}, r(*rng)});
+  return blobs;
+}
+
+VoxelGrid SmallGrid() {
+  VoxelGrid g;
+  g.origin_mm = {-200, -200, 170};
+  g.dims = {64, 64, 64};
+  g.voxel_mm = 400.0 / 64;
+  return g;
+}
+
+TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
+  std::mt19937 rng(7);
+  int checked = 0;
+  for (int scene = 0; scene < 6; ++scene) {
+    // Scenes 4 and 5: ten times the simulated rig's lens distortion (padding check).
+    const Rig rig = SmallRig(240, scene >= 4 ? 10.0 : 1.0);
+    const std::vector<CarvingView> views = BlobViews(rig, RandomBlobs(&rng, 3 + scene), 6 + scene, scene % 2 ? 1 : 4);
+    for (const bool outside_carves : {false, true}) {
+      SfsOptions o;
+      o.grid = SmallGrid();
+      o.outside_image_carves = outside_carves;
+      o.top_cell_voxels = scene % 3 == 0 ? 32 : 16;
+      o.leaf_cell_voxels = scene % 3 == 1 ? 1 : 4;
+      const Occupancy dense = CarveDense(views, o);
+      const Occupancy fast = CarveHierarchical(views, o);
+      ASSERT_GT(dense.indices.size(), 100u) << "scene " << scene;
+      ASSERT_LT(dense.indices.size(), o.grid.VoxelCount() / 4) << "scene " << scene;
+      EXPECT_EQ(fast.indices, dense.indices) << "scene " << scene << " outside_carves " << outside_carves;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 12);
+}
+
+TEST(CarvingSfs, OutsideImageOptionDecidesVoxelsNoViewSees) {
+  // A grid reaching far beside the plant: voxels outside every image survive by default
+  // and are carved with outside_image_carves.
+  const Rig rig = SmallRig(120);
+  const std::vector<CarvingView> views = BlobViews(rig, {{{0, 0, 450}, 50}}, 4, 4);
+  SfsOptions o;
+  o.grid.origin_mm = {-3000, -3000, -1500};
+  o.grid.dims = {32, 32, 32};
+  o.grid.voxel_mm = 6000.0 / 32;
+  const Occupancy kept = CarveHierarchical(views, o);
+  o.outside_image_carves = true;
+  const Occupancy carved = CarveHierarchical(views, o);
+  EXPECT_GT(kept.indices.size(), 100u);
+  EXPECT_LT(carved.indices.size(), kept.indices.size());
+  EXPECT_EQ(kept.indices, CarveDense(views, {o.grid}).indices);
+}
+
+TEST(CarvingSfs, SphereCarvesBetweenItsVolumeAndTheConeBound) {
+  const double radius = 100;
+  const Eigen::Vector3d centre(0, 0, 450);
+  const Rig rig = SmallRig(360);
+  const int n_views = 12;
+  const std::vector<CarvingView> views = BlobViews(rig, {{centre, radius}}, n_views, 4);
+  SfsOptions o;
+  o.grid.origin_mm = {-150, -150, 300};
+  o.grid.dims = {75, 75, 75};
+  o.grid.voxel_mm = 4;
+  const Occupancy hull = CarveHierarchical(views, o);
+  std::vector<bool> kept(o.grid.VoxelCount(), false);
+  for (const auto i : hull.indices) kept[i] = true;
+  // A voxel whose centre is inside the sphere by more than a pixel's footprint projects
+  // into a pixel whose centre ray (within 0.71 px of the projection) meets the sphere,
+  // in every view: never carved. Footprint at the far side of the sphere: ~6.6 mm.
+  double d_far = 0;
+  for (const auto& v : views) d_far = std::max(d_far, (v.ToCamera(centre)).z() + radius);
+  const double margin = d_far / rig.camera.fx;
+  ASSERT_LT(margin, 0.1 * radius);
+  std::uint64_t inside = 0, carved_inside = 0;
+  for (int k = 0; k < o.grid.dims.z(); ++k)
+    for (int j = 0; j < o.grid.dims.y(); ++j)
+      for (int i = 0; i < o.grid.dims.x(); ++i) {
+        if ((o.grid.Centre(i, j, k) - centre).norm() < radius - margin) {
+          ++inside;
+          carved_inside += !kept[o.grid.Index(i, j, k)];
+        }
+      }
+  EXPECT_GT(inside, 10000u);
+  EXPECT_EQ(carved_inside, 0u);
+  // Volume: at least the sphere's (less one voxel layer), at most the intersection of
+  // the cones. Cameras circle at distance D (> 1650 mm) near the sphere's height, so each
+  // cone has half-angle asin(R/D) and, within the sphere's depth, a radius below
+  // rho = (D + R) tan(asin(R/D)); the horizontal section is inside the regular n-gon
+  // circumscribing a circle of rho, the vertical extent within +-rho (plus a voxel).
+  const double s = o.grid.voxel_mm;
+  const double volume = double(hull.indices.size()) * s * s * s;
+  const double sphere = 4.0 / 3.0 * M_PI * radius * radius * radius;
+  double d_min = 1e300;
+  for (const auto& v : views) d_min = std::min(d_min, (-(v.rotation().transpose() * v.translation()) - centre).norm());
+  const double alpha = std::asin(radius / d_min);
+  const double rho = (d_min + radius) * std::tan(alpha) + s;
+  const double ngon = n_views * rho * rho * std::tan(M_PI / n_views);
+  const double bound = ngon * 2 * rho;
+  EXPECT_GT(volume, 4.0 / 3.0 * M_PI * std::pow(radius - s, 3));
+  EXPECT_GT(volume, sphere * 0.95);
+  EXPECT_LT(volume, bound);
+  EXPECT_LT(volume, sphere * 1.5);  // 12 views: the hull is close to the sphere
+}
+
+TEST(CarvingSfs, EmptySilhouettesCarveEverythingInView) {
+  const Rig rig = SmallRig(120);
+  const Eigen::Isometry3d pose = rig.CameraFromPlant(0);
+  const std::vector<CarvingView> views{
+      CarvingView("empty", rig.camera, pose, cv::Mat::zeros(rig.camera.height, rig.camera.width, CV_8UC1))};
+  SfsOptions o;
+  o.grid = SmallGrid();
+  EXPECT_EQ(CarveHierarchical(views, o).indices, CarveDense(views, o).indices);
+  o.outside_image_carves = true;
+  EXPECT_TRUE(CarveHierarchical(views, o).indices.empty());
+}
+
+TEST(CarvingSfs, CarvingViewRejectsMaskOfWrongSize) {
+  const Rig rig = SmallRig(120);
+  EXPECT_THROW(CarvingView("v", rig.camera, rig.CameraFromPlant(0), cv::Mat::zeros(10, 10, CV_8UC1)), InputError);
+}
+
+TEST(CarvingSfs, CountInBlocksBoundsTheExactCount) {
+  const Rig rig = SmallRig(120);
+  std::mt19937 rng(3);
+  cv::Mat mask(rig.camera.height, rig.camera.width, CV_8UC1);
+  cv::randu(mask, 0, 2);
+  mask *= 255;
+  const CarvingView exact("v", rig.camera, rig.CameraFromPlant(0), mask, 1);
+  const CarvingView blocked("v", rig.camera, rig.CameraFromPlant(0), mask, 4);
+  std::uniform_int_distribution<int> u(0, rig.camera.width - 1), v(0, rig.camera.height - 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    int u0 = u(rng), u1 = u(rng), v0 = v(rng), v1 = v(rng);
+    if (u0 > u1) std::swap(u0, u1);
+    if (v0 > v1) std::swap(v0, v1);
+    const PixelRect rect{u0, v0, u1, v1};
+    std::uint64_t area1 = 0, area4 = 0;
+    const std::uint64_t c1 = exact.CountInBlocks(rect, &area1);
+    EXPECT_EQ(area1, rect.Area());
+    EXPECT_EQ(c1, std::uint64_t(cv::countNonZero(mask(cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1)))));
+    const std::uint64_t c4 = blocked.CountInBlocks(rect, &area4);
+    EXPECT_GE(c4, c1);
+    EXPECT_GE(area4, area1);
+    // The enclosing rectangle has at least the holes of the query: "all silhouette" and
+    // "no silhouette" verdicts on it hold for the query.
+    EXPECT_GE(area4 - c4, area1 - c1);
+  }
+}
+
+TEST(CarvingReducedCamera, ProjectionsScaleWithThePixelGrid) {
+  const Rig rig = SmallRig(6000);
+  for (const int r : {1, 2, 4, 8}) {
+    const Camera reduced = ReduceCamera(rig.camera, r);
+    EXPECT_EQ(reduced.width, (6000 + r - 1) / r);
+    EXPECT_EQ(reduced.height, (4000 + r - 1) / r);
+    for (const Eigen::Vector3d p : {Eigen::Vector3d(100, -50, 1700), Eigen::Vector3d(-400, 300, 1500)}) {
+      const Eigen::Vector2d full = rig.camera.Project(p), small = reduced.Project(p);
+      EXPECT_NEAR(small.x(), (full.x() + 0.5) / r - 0.5, 1e-9);
+      EXPECT_NEAR(small.y(), (full.y() + 0.5) / r - 0.5, 1e-9);
+    }
+  }
+  EXPECT_THROW(ReduceCamera(rig.camera, 0), InputError);
+}
+
+TEST(CarvingSfs, OptionsAreChecked) {
+  SfsOptions o;
+  o.leaf_cell_voxels = 0;
+  EXPECT_THROW(o.Check(), InputError);
+  o = SfsOptions();
+  o.grid.voxel_mm = -1;
+  EXPECT_THROW(o.Check(), InputError);
+}
+
+}  // namespace
+}  // namespace panicle3d::carving
