@@ -1,0 +1,44 @@
+#pragma once
+// `panicle3d calibrate check`: shows how well rig.yml explains a turntable chessboard
+// sequence. One rigid board pose on the turntable is fitted to all detected views through
+// the rig and the timestamps (the rig itself is not changed), then every view gets an
+// overlay: detected corners (green circles) and the rig's prediction (red crosses).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "panicle3d/calibration/chessboard.h"
+#include "panicle3d/core/progress.h"
+
+namespace panicle3d::calibration {
+
+struct CheckOptions {
+  std::filesystem::path rig_yml;     // --rig rig.yml
+  std::filesystem::path images_dir;  // --images DIR (the turntable board sequence)
+  std::filesystem::path timestamps;  // --timestamps FILE
+  ChessboardPattern pattern;         // --pattern 14x9 --square-mm 30
+  std::filesystem::path out_dir;     // --out DIR: one overlay JPEG per view (created)
+
+  void Check() const;
+};
+
+struct CheckView {
+  std::string file_name;
+  std::filesystem::path overlay;  // written image
+  double theta_deg = 0;
+  bool found = false;
+  double rms_px = -1;             // detected vs predicted corners; -1 when not detected
+  double max_px = -1;
+};
+
+struct CheckResult {
+  std::vector<CheckView> views;   // capture order
+  double rms_px = 0;              // over all detected corners
+  double max_px = 0;
+};
+
+// Throws InputError for the bad inputs of CalibrateTurntable and when fewer than one
+// view shows the board.
+CheckResult CheckCalibration(const CheckOptions& options, const ProgressCallback& progress = {});
+
+}  // namespace panicle3d::calibration
