@@ -1,0 +1,36 @@
+// panicle3d evaluate 2d: compares predicted with truth masks; prints a table, optionally JSON.
+// `evaluate` is a command group so that `evaluate 3d` can join it.
+#include <fmt/format.h>
+
+#include "cli_common.h"
+#include "panicle3d/core/atomic_file.h"
+#include "panicle3d/evaluation/metrics2d.h"
+
+namespace panicle3d::cli {
+
+void RegisterEvaluate(CLI::App& app, const GlobalFlags& /*flags*/, Action* action) {
+  CLI::App* group = app.add_subcommand("evaluate", "accuracy of results against ground truth");
+  group->require_subcommand(1);
+  auto options = std::make_shared<evaluation::Evaluate2dOptions>();
+  auto json_path = std::make_shared<std::string>();
+  CLI::App* cmd = group->add_subcommand("2d", "precision, recall, IoU and F of 2D masks, per image and mean");
+  cmd->add_option("--pred", options->pred_dir, "folder of predicted <stem>.png masks")->required();
+  cmd->add_option("--truth", options->truth_dir, "folder of truth masks with the same names")->required();
+  cmd->add_option("--json", *json_path, "also write the metrics as JSON to this file");
+
+  cmd->callback([=]() {
+    *action = [=]() {
+      const evaluation::Evaluate2dResult r = evaluation::Evaluate2d(*options);
+      fmt::print("{:<28} {:>9} {:>9} {:>9} {:>9}\n", "image", "precision", "recall", "IoU", "F");
+      for (const auto& image : r.images) {
+        fmt::print("{:<28} {:9.4f} {:9.4f} {:9.4f} {:9.4f}\n", image.name, image.metrics.precision,
+                   image.metrics.recall, image.metrics.iou, image.metrics.f_measure);
+      }
+      fmt::print("{:<28} {:9.4f} {:9.4f} {:9.4f} {:9.4f}\n", "mean", r.mean.precision, r.mean.recall, r.mean.iou,
+                 r.mean.f_measure);
+      if (!json_path->empty()) WriteBytesAtomically(*json_path, evaluation::ToJson(r).dump(2) + "\n");
+    };
+  });
+}
+
+}  // namespace panicle3d::cli

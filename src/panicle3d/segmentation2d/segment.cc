@@ -1,0 +1,134 @@
+#include "panicle3d/segmentation2d/segment.h"
+
+#include <chrono>
+#include <cmath>
+#include <system_error>
+
+#include <opencv2/imgproc.hpp>
+
+#include "panicle3d/core/atomic_file.h"
+#include "panicle3d/core/error.h"
+#include "panicle3d/core/image_io.h"
+#include "panicle3d/segmentation2d/segnet_model.h"
+#include "panicle3d/segmentation2d/tiling.h"
+
+namespace panicle3d::segmentation2d {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+}  // namespace
+
+void SegmentOptions::Check() const {
+  if (model_path.empty()) ThrowInputError("--model: give the model file written by panicle3d train");
+  if (images_dir.empty()) ThrowInputError("--images: give the folder of views");
+  if (out_dir.empty()) ThrowInputError("--out: give the folder for the panicle masks");
+  if (batch_size < 1 || batch_size > 1024) ThrowInputError("--batch {}: must be between 1 and 1024", batch_size);
+  if (reduction != 0 && reduction != 1 && reduction != 2 && reduction != 4 && reduction != 8) {
+    ThrowInputError("--reduction {}: use 1, 2, 4 or 8 (or 0 for the model's training scale)", reduction);
+  }
+  if (threads < 0 || threads > 1024) ThrowInputError("--threads {}: must be between 0 and 1024", threads);
+  std::error_code ec;
+  if (!silhouettes_dir.empty() && !fs::is_directory(silhouettes_dir, ec)) {
+    ThrowInputError("--silhouettes {}: folder not found; give the folder of <stem>.png silhouettes",
+                    silhouettes_dir.string());
+  }
+}
+
+int MatchingReduction(int image_width, int training_width) {
+  if (training_width <= 0) return 1;
+  int best = 1;
+  double best_error = 1e300;
+  for (int r : {1, 2, 4, 8}) {
+    const double error = std::abs(std::log(double(image_width) / r / training_width));
+    if (error < best_error - 1e-12) {
+      best_error = error;
+      best = r;
+    }
+  }
+  return best;
+}
+
+SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& progress) {
+  options.Check();
+  const auto start = Clock::now();
+  SegNetModel::SetThreads(options.threads);
+  const SegNetModel model = SegNetModel::Load(options.model_path);
+  const std::vector<fs::path> images = ListImages(options.images_dir);
+  EnsureWritableDirectory(options.out_dir, "--out");
+  SegmentResult result;
+  // Views of a plant share one size (DESIGN.md): the first view gives the full size and,
+  // when automatic, the reduction that matches the model's training scale.
+  const cv::Size full_size = ReadImage(images.front()).size();
+  const int reduction = options.reduction != 0
+                            ? options.reduction
+                            : MatchingReduction(full_size.width, model.training_image_size().width);
+  result.reduction = reduction;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::string stem = images[i].stem().string();
+    auto phase = Clock::now();
+    const cv::Mat image = ReadImage(images[i], reduction);
+    const cv::Size reduced((full_size.width + reduction - 1) / reduction, (full_size.height + reduction - 1) / reduction);
+    if (image.size() != reduced) {
+      ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", images[i].string(),
+                      full_size.width, full_size.height, images.front().string());
+    }
+    cv::Mat silhouette;
+    if (!options.silhouettes_dir.empty()) {
+      const fs::path path = options.silhouettes_dir / (stem + ".png");
+      if (!fs::is_regular_file(path)) {
+        ThrowInputError("{}: no silhouette {} for this view; add it or drop --silhouettes", images[i].string(),
+                        path.string());
+      }
+      silhouette = ReadMask(path, full_size);
+    }
+    cv::Mat reduced_silhouette;
+    if (!silhouette.empty()) {
+      // A reduced pixel is plant if any of its full pixels is (INTER_AREA average > 0).
+      cv::resize(silhouette, reduced_silhouette, image.size(), 0, 0, cv::INTER_AREA);
+    }
+    result.seconds_decode += SecondsSince(phase);
+
+    phase = Clock::now();
+    const TileLayout layout = MakeTileLayout(image.size());
+    const cv::Mat padded = PadToLayout(image, layout);
+    const cv::Mat padded_silhouette = silhouette.empty() ? cv::Mat() : PadToLayout(reduced_silhouette, layout);
+    std::vector<int> wanted;
+    for (int t = 0; t < layout.count(); ++t) {
+      if (padded_silhouette.empty() || cv::countNonZero(padded_silhouette(layout.TileRect(t))) > 0) wanted.push_back(t);
+    }
+    std::vector<cv::Mat> probability(layout.count());
+    for (std::size_t b = 0; b < wanted.size(); b += options.batch_size) {
+      std::vector<cv::Mat> batch;
+      for (std::size_t k = b; k < std::min(wanted.size(), b + options.batch_size); ++k) {
+        batch.push_back(CutTile(padded, layout, wanted[k]));
+      }
+      const std::vector<cv::Mat> predicted = model.PredictPanicleProbability(batch);
+      for (std::size_t k = 0; k < predicted.size(); ++k) probability[wanted[b + k]] = predicted[k];
+    }
+    result.tiles_total += layout.count();
+    result.tiles_inferred += static_cast<int>(wanted.size());
+    cv::Mat spliced = SpliceTiles(probability, layout, CV_8UC1);
+    if (spliced.size() != full_size) {
+      cv::Mat resized;
+      cv::resize(spliced, resized, full_size, 0, 0, cv::INTER_LINEAR);
+      spliced = resized;
+    }
+    cv::Mat mask;
+    cv::compare(spliced, 127, mask, cv::CMP_GT);  // probability > 0.5
+    if (!silhouette.empty()) mask &= silhouette;
+    result.seconds_infer += SecondsSince(phase);
+
+    phase = Clock::now();
+    WriteMask(options.out_dir / (stem + ".png"), mask);
+    result.seconds_write += SecondsSince(phase);
+    ++result.images;
+    ReportProgress(progress, "segment", i + 1, images.size());
+  }
+  result.seconds_total = SecondsSince(start);
+  return result;
+}
+
+}  // namespace panicle3d::segmentation2d

@@ -1,0 +1,41 @@
+#pragma once
+// Panicle masks for a folder of views (paper section 2.3): each image is decoded at the
+// model's training scale, padded and cut into tiles; tiles without any silhouette pixel
+// are background and skipped; the rest go through the SegNet in batches; the per-tile
+// probabilities are spliced, trimmed, scaled back to the image size and thresholded.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "panicle3d/core/progress.h"
+
+namespace panicle3d::segmentation2d {
+
+struct SegmentOptions {
+  std::filesystem::path model_path;        // model written by panicle3d train (required)
+  std::filesystem::path images_dir;        // views (required)
+  std::filesystem::path out_dir;           // writes <out>/<stem>.png per view (created)
+  std::filesystem::path silhouettes_dir;   // optional <stem>.png silhouettes: tiles outside are skipped
+                                           // and the panicle mask is restricted to the silhouette
+  int batch_size = 8;                      // tiles per forward pass
+  int reduction = 0;                       // decode at 1/reduction (1, 2, 4, 8); 0 = the one whose width
+                                           // is nearest the model's training images
+  int threads = 0;                         // torch CPU threads, 0 = one per core
+
+  void Check() const;
+};
+
+struct SegmentResult {
+  int images = 0;
+  int reduction = 1;
+  int tiles_total = 0, tiles_inferred = 0;  // tiles_total - tiles_inferred were skipped as background
+  double seconds_decode = 0, seconds_infer = 0, seconds_write = 0, seconds_total = 0;
+};
+
+// Throws InputError for a bad model, image or silhouette (naming the file).
+SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& progress = {});
+
+// The reduction in {1, 2, 4, 8} whose reduced width is nearest (in ratio) to training_width.
+int MatchingReduction(int image_width, int training_width);
+
+}  // namespace panicle3d::segmentation2d

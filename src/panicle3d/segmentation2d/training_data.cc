@@ -1,0 +1,84 @@
+#include "panicle3d/segmentation2d/training_data.h"
+
+#include <algorithm>
+#include <random>
+#include <system_error>
+
+#include <opencv2/imgproc.hpp>
+
+#include "panicle3d/core/error.h"
+#include "panicle3d/core/image_io.h"
+#include "panicle3d/segmentation2d/tiling.h"
+
+namespace panicle3d::segmentation2d {
+
+namespace fs = std::filesystem;
+
+void TrainingSetOptions::Check() const {
+  if (images_dir.empty()) ThrowInputError("--images: give the folder of training images");
+  if (labels_dir.empty()) ThrowInputError("--labels: give the folder of panicle label masks");
+  if (!(background_tile_fraction >= 0.0 && background_tile_fraction <= 1.0)) {
+    ThrowInputError("--background-tiles {}: must be between 0 and 1", background_tile_fraction);
+  }
+}
+
+TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCallback& progress) {
+  options.Check();
+  const std::vector<fs::path> images = ListImages(options.images_dir);
+  std::error_code ec;
+  if (!fs::is_directory(options.labels_dir, ec)) {
+    ThrowInputError("{}: label folder not found; give --labels with one <stem>.png mask per image",
+                    options.labels_dir.string());
+  }
+  TrainingSet set;
+  std::mt19937_64 random(options.seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const fs::path label_path = options.labels_dir / (images[i].stem().string() + ".png");
+    if (!fs::is_regular_file(label_path, ec)) {
+      ThrowInputError("{}: no label {} for this image; add the mask or remove the image", images[i].string(),
+                      label_path.string());
+    }
+    const cv::Mat image = ReadImage(images[i]);
+    if (set.image_size.empty()) set.image_size = image.size();
+    if (image.size() != set.image_size) {
+      ThrowInputError("{}: image is {}x{} but {} is {}x{}; train on images of one size (one pixel scale)",
+                      images[i].string(), image.cols, image.rows, set.image_names.front(), set.image_size.width,
+                      set.image_size.height);
+    }
+    cv::Mat label = ReadMask(label_path, image.size());  // names the file and any bad value
+    cv::threshold(label, label, 0, 1, cv::THRESH_BINARY);
+    const TileLayout layout = MakeTileLayout(image.size());
+    const cv::Mat padded_image = PadToLayout(image, layout), padded_label = PadToLayout(label, layout);
+    set.image_names.push_back(images[i].filename().string());
+    for (int t = 0; t < layout.count(); ++t) {
+      LabelledTile tile{CutTile(padded_image, layout, t), CutTile(padded_label, layout, t),
+                        static_cast<int>(set.image_names.size()) - 1};
+      const int panicle = cv::countNonZero(tile.label);
+      // Draw for every tile so the choice of one tile does not depend on the others' content.
+      const bool keep_background = uniform(random) < options.background_tile_fraction;
+      if (panicle == 0 && !keep_background) continue;
+      set.panicle_pixels += panicle;
+      set.pixels += static_cast<std::uint64_t>(tile.label.total());
+      set.tiles.push_back(std::move(tile));
+    }
+    ReportProgress(progress, "load training set", i + 1, images.size());
+  }
+  if (set.tiles.empty()) {
+    ThrowInputError("{}: no training tiles (no panicle pixel and no background tile kept); check the labels",
+                    options.labels_dir.string());
+  }
+  return set;
+}
+
+std::vector<const LabelledTile*> TilesOfImages(const TrainingSet& set, const std::vector<int>& image_indices) {
+  std::vector<const LabelledTile*> tiles;
+  for (const LabelledTile& tile : set.tiles) {
+    if (std::find(image_indices.begin(), image_indices.end(), tile.source_image) != image_indices.end()) {
+      tiles.push_back(&tile);
+    }
+  }
+  return tiles;
+}
+
+}  // namespace panicle3d::segmentation2d

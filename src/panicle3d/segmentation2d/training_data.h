@@ -1,0 +1,46 @@
+#pragma once
+// Training data for SegNet: every image paired with its panicle label mask (same stem,
+// DESIGN.md mask format), padded and cut into tiles like the paper.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "panicle3d/core/progress.h"
+
+namespace panicle3d::segmentation2d {
+
+struct LabelledTile {
+  cv::Mat image;       // CV_8UC3 BGR, kTileWidth x kTileHeight
+  cv::Mat label;       // CV_8UC1, 0 = not panicle, 1 = panicle
+  int source_image = 0;  // index into TrainingSet::image_names
+};
+
+struct TrainingSet {
+  std::vector<std::string> image_names;  // file names, sorted
+  std::vector<LabelledTile> tiles;
+  cv::Size image_size;                   // size of the (first) image: the training scale
+  std::uint64_t panicle_pixels = 0, pixels = 0;
+};
+
+struct TrainingSetOptions {
+  std::filesystem::path images_dir;  // JPEG/PNG/TIFF images
+  std::filesystem::path labels_dir;  // <stem>.png per image: 0 = not panicle, 255 or 1 = panicle
+  // Fraction of tiles without any panicle pixel that are kept (deterministic, by seed);
+  // 1 = every tile (paper). Fewer background-only tiles make an epoch cheaper on CPU.
+  double background_tile_fraction = 1.0;
+  std::uint64_t seed = 1;
+
+  void Check() const;
+};
+
+// Throws InputError naming the file for an image without a label, a label of another
+// size or with values other than 0/1/255, mixed image sizes, or an empty folder.
+TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCallback& progress = {});
+
+// Tiles of the images whose index is in `image_indices`.
+std::vector<const LabelledTile*> TilesOfImages(const TrainingSet& set, const std::vector<int>& image_indices);
+
+}  // namespace panicle3d::segmentation2d

@@ -1,0 +1,66 @@
+// Segment: output masks have the views' size and stay inside the silhouette; tiles
+// without a silhouette pixel are skipped; the reduction follows the training scale.
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "panicle3d/core/error.h"
+#include "panicle3d/core/image_io.h"
+#include "panicle3d/segmentation2d/segment.h"
+#include "panicle3d/segmentation2d/segnet_model.h"
+#include "test_support.h"
+
+namespace panicle3d::segmentation2d {
+namespace {
+
+TEST(Segmentation2dSegment, SkipsBackgroundTilesAndKeepsInsideSilhouette) {
+  testing::ScratchDir dir;
+  std::filesystem::create_directories(dir / "images");
+  std::filesystem::create_directories(dir / "silhouettes");
+  // 800x600 -> 3x2 tiles of 360x480; the silhouette touches tiles 0 and 4 only.
+  for (int v = 0; v < 2; ++v) {
+    cv::Mat image(600, 800, CV_8UC3);
+    cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(256));
+    WriteImage(dir / "images" / ("view_" + std::to_string(v) + ".png"), image);
+    cv::Mat silhouette = cv::Mat::zeros(600, 800, CV_8UC1);
+    cv::rectangle(silhouette, cv::Rect(10, 10, 100, 100), cv::Scalar(255), cv::FILLED);
+    cv::rectangle(silhouette, cv::Rect(400, 500, 50, 50), cv::Scalar(255), cv::FILLED);
+    WriteMask(dir / "silhouettes" / ("view_" + std::to_string(v) + ".png"), silhouette);
+  }
+  SegNetModel model = SegNetModel::Create(Architecture::kSegNetLite, 2);
+  model.set_training_image_size({800, 600});
+  model.Save(dir / "model.pt");
+  SegmentOptions options;
+  options.model_path = dir / "model.pt";
+  options.images_dir = dir / "images";
+  options.out_dir = dir / "out";
+  options.silhouettes_dir = dir / "silhouettes";
+  options.batch_size = 1;
+  const SegmentResult r = Segment(options);
+  EXPECT_EQ(r.images, 2);
+  EXPECT_EQ(r.reduction, 1);
+  EXPECT_EQ(r.tiles_total, 12);
+  EXPECT_EQ(r.tiles_inferred, 4);
+  const cv::Mat silhouette = ReadMask(dir / "silhouettes/view_0.png");
+  const cv::Mat mask = ReadMask(dir / "out/view_0.png", {800, 600});
+  EXPECT_EQ(cv::countNonZero(mask & ~silhouette), 0);
+
+  // A silhouette of the wrong size names the file.
+  WriteMask(dir / "silhouettes/view_1.png", cv::Mat::zeros(10, 10, CV_8UC1));
+  try {
+    Segment(options);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("view_1.png"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Segmentation2dSegment, ReductionMatchesTrainingScale) {
+  EXPECT_EQ(MatchingReduction(6000, 1500), 4);
+  EXPECT_EQ(MatchingReduction(6000, 2000), 4);  // 1500 is nearer 2000 than 3000 in ratio
+  EXPECT_EQ(MatchingReduction(3000, 1500), 2);
+  EXPECT_EQ(MatchingReduction(1500, 1500), 1);
+  EXPECT_EQ(MatchingReduction(1200, 0), 1);
+}
+
+}  // namespace
+}  // namespace panicle3d::segmentation2d
