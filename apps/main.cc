@@ -22,6 +22,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   cli::Action action;
   cli::RegisterSimulate(app, flags, &action);
+  cli::RegisterCalibrate(app, flags, &action);
+  cli::RegisterTrain(app, flags, &action);
+  cli::RegisterSegment(app, flags, &action);
+  cli::RegisterEvaluate(app, flags, &action);
+  cli::RegisterSilhouettes(app, flags, &action);
+  cli::RegisterReconstruct(app, flags, &action);
+  cli::RegisterRun(app, flags, &action);
+  cli::RegisterEvaluate3d(app, flags, &action);
 
   // CLI11 reports a mistyped command as "a subcommand is required"; name it instead.
   for (int i = 1; i < argc; ++i) {

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The demo: installs dependencies, builds panicle3d (build/release/panicle3d) and runs
-# everything that exists so far on a simulated plant, writing into demo-output/.
-#   scripts/demo.sh                 90 views at 1500x1000 (a few minutes on 2 cores)
+# The demo: installs dependencies, builds panicle3d (build/release/panicle3d), simulates
+# a potted rice plant with exact ground truth and runs the whole method on it, ending
+# with the four clouds, report.json and the 3D IoU against the truth.
+#   scripts/demo.sh                 90 views at 1500x1000 (minutes on 2 cores)
 #   scripts/demo.sh --paper-scale   90 views at 6000x4000, as in the paper (much longer)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,14 +19,21 @@ scripts/install-deps.sh
 scripts/build.sh release
 bin=build/release/panicle3d
 out=demo-output
-echo "== simulate a potted rice plant (seed 1, flowering, 90 views of ${width}x${height}) -> $out/plant"
-"$bin" simulate --out "$out/plant" --seed 1 --views 90 --width "$width" --height "$height" --calibration --overwrite
+plant="$out/plant"
+
+echo "== 1/2 simulate a potted rice plant (seed 1, flowering, 90 views of ${width}x${height}) -> $plant"
+"$bin" simulate --out "$plant" --seed 1 --views 90 --width "$width" --height "$height" --calibration --overwrite
+
+# The shipped SegNet makes the 2D panicle masks; without it the simulator's truth masks
+# stand in (and the demo says so).
+if [ -f models/segnet-lite.pt ]; then
+  masks=(--model models/segnet-lite.pt)
+  source_note="2D masks from the shipped SegNet models/segnet-lite.pt"
+else
+  masks=(--panicle-masks "$plant/masks/panicle")
+  source_note="2D masks from the simulator's truth (models/segnet-lite.pt is not present)"
+fi
 echo
-echo "== outputs"
-echo "  images            $out/plant/images/ ($(ls "$out/plant/images" | wc -l) files)"
-echo "  truth masks       $out/plant/masks/{silhouette,panicle}/"
-echo "  timestamps        $out/plant/timestamps.txt"
-echo "  rig and camera    $out/plant/truth/rig.yml, $out/plant/truth/camera.yml"
-echo "  truth voxels      $out/plant/truth/voxels.ply (binary PLY: x y z mm, uchar label 0 plant / 1 panicle)"
-echo "  calibration       $out/plant/calib/intrinsics/, $out/plant/calib/turntable/"
-echo "  summary           $out/plant/simulation.json"
+echo "== 2/2 run the method ($source_note) -> $out/run"
+"$bin" run --images "$plant/images" --rig "$plant/truth/rig.yml" --timestamps "$plant/timestamps.txt" \
+  "${masks[@]}" --truth "$plant/truth/voxels.ply" --out "$out/run" --overwrite

@@ -7,7 +7,9 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libopencv-dev libeigen3-dev libtbb-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev
+  opencv-doc  # sample chessboard photos left01-14.jpg for the calibration test
+  libtorch-dev
 )
 
 missing=()

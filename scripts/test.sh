@@ -1,10 +1,20 @@
 #!/usr/bin/env bash
 # The test command: installs dependencies, builds the suite with AddressSanitizer +
 # UndefinedBehaviorSanitizer and runs it with ctest.
+#   scripts/test.sh         everything except the simulated-calibration accuracy suite
+#   scripts/test.sh --all   also CalibrationSimulated.* (about 2 minutes per test today:
+#                           each test re-renders and re-detects its chessboards)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+exclude=(-E '^CalibrationSimulated\.')
+if [ "${1:-}" = "--all" ]; then
+  exclude=()
+elif [ -n "${1:-}" ]; then
+  echo "usage: scripts/test.sh [--all]" >&2
+  exit 1
+fi
 scripts/install-deps.sh
 scripts/build.sh asan
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-ctest --test-dir build/asan --output-on-failure -j "${PANICLE3D_JOBS:-$(nproc)}"
+ctest --test-dir build/asan --output-on-failure -j "${PANICLE3D_JOBS:-$(nproc)}" "${exclude[@]}"

@@ -1,0 +1,39 @@
+#pragma once
+// 3D panicle segmentation accuracy (paper section 2.9): IoU = TP / (TP + FP + FN) over
+// the SRM's voxels. The truth labels a voxel of the plant; SFS also keeps visual-hull
+// excess that is not plant, so every SRM voxel outside the truth takes the label of its
+// nearest truth voxel (Euclidean distance between voxel centres; ties
+// as the exact k-d tree search resolves them, deterministically) - what a person labelling
+// the SRM in CloudCompare would do.
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "panicle3d/core/voxel_grid.h"
+
+namespace panicle3d::evaluation {
+
+struct Metrics3d {
+  std::uint64_t srm_voxels = 0, tp = 0, fp = 0, fn = 0, tn = 0;
+  std::uint64_t labels_transferred = 0;  // SRM voxels labelled from their nearest truth voxel
+  double iou = 0, precision = 0, recall = 0, f_measure = 0;
+};
+
+// Truth panicle flag for every SRM voxel (srm: ascending grid indices; truth_indices
+// ascending with one label per entry, 1 = panicle). Voxels with no truth voxel within
+// `max_search_voxels` voxel edges count as plant.
+std::vector<std::uint8_t> TransferTruthLabels(const VoxelGrid& grid, const std::vector<std::uint64_t>& srm,
+                                              const std::vector<std::uint64_t>& truth_indices,
+                                              const std::vector<std::uint8_t>& truth_is_panicle,
+                                              int max_search_voxels = 32, std::uint64_t* transferred = nullptr);
+
+// Counts over SRM voxels; both vectors aligned with the SRM.
+Metrics3d ComparePanicleLabels(const std::vector<std::uint8_t>& predicted, const std::vector<std::uint8_t>& truth);
+
+// `panicle3d evaluate 3d`: SRM.ply, PM.ply and truth voxels.ply (uchar label) are mapped
+// onto `grid` (a truth voxel shared by several truth points is panicle if any is); PM
+// must be a subset of the SRM.
+Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::filesystem::path& pm_ply,
+                               const std::filesystem::path& truth_ply, const VoxelGrid& grid);
+
+}  // namespace panicle3d::evaluation

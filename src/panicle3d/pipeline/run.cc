@@ -1,0 +1,233 @@
+#include "panicle3d/pipeline/run.h"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <set>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "panicle3d/carving/reduced_camera.h"
+#include "panicle3d/core/atomic_file.h"
+#include "panicle3d/core/error.h"
+#include "panicle3d/core/image_io.h"
+#include "panicle3d/core/ply.h"
+#include "panicle3d/core/rig_io.h"
+#include "panicle3d/core/staging_directory.h"
+#include "panicle3d/core/view_source.h"
+#include "panicle3d/pipeline/peak_rss.h"
+#include "panicle3d/segmentation2d/segment.h"
+#include "panicle3d/segmentation3d/voting.h"
+#include "panicle3d/silhouette/silhouettes_stage.h"
+
+namespace panicle3d::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+
+void WriteXyz(const fs::path& path, const PointCloud& cloud) {
+  std::string text;
+  text.reserve(cloud.points.size() * 24);
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3f& p = cloud.points[i];
+    text += fmt::format("{:.1f} {:.1f} {:.1f}", p.x(), p.y(), p.z());
+    if (!cloud.colors.empty()) text += fmt::format(" {} {} {}", cloud.colors[i][0], cloud.colors[i][1], cloud.colors[i][2]);
+    text += '\n';
+  }
+  WriteBytesAtomically(path, text);
+}
+
+// Same bound as Reconstruct uses: the farthest grid corner from the camera over all views.
+double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const VoxelGrid& grid) {
+  double max_depth = 0;
+  const Eigen::Vector3d size = grid.dims.cast<double>() * grid.voxel_mm;
+  for (const PosedView& view : views) {
+    const Eigen::Isometry3d pose = rig.CameraFromPlant(view.theta_deg);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner =
+          grid.origin_mm + Eigen::Vector3d((c & 1) ? size.x() : 0, (c & 2) ? size.y() : 0, (c & 4) ? size.z() : 0);
+      max_depth = std::max(max_depth, (pose * corner).z());
+    }
+  }
+  return max_depth;
+}
+
+std::vector<std::size_t> VotingViews(const RunOptions& options, const std::vector<PosedView>& posed) {
+  if (!options.panicle_view_list.empty()) {
+    std::vector<std::size_t> chosen;
+    for (const std::string& name : options.panicle_view_list) {
+      std::size_t i = 0;
+      while (i < posed.size() && posed[i].file_name != name) ++i;
+      if (i == posed.size()) {
+        ThrowInputError("--panicle-view-list: {} is not one of the {} views; use image file names", name, posed.size());
+      }
+      chosen.push_back(i);
+    }
+    std::sort(chosen.begin(), chosen.end());
+    chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+    return chosen;
+  }
+  const std::size_t n = options.panicle_views == 0 ? posed.size() : std::size_t(options.panicle_views);
+  if (n > posed.size()) {
+    ThrowInputError("--panicle-views {}: only {} views are available", options.panicle_views, posed.size());
+  }
+  return EvenlySpacedViews(posed.size(), n);
+}
+
+}  // namespace
+
+std::vector<std::size_t> EvenlySpacedViews(std::size_t views, std::size_t n) {
+  std::vector<std::size_t> chosen;
+  for (std::size_t k = 0; k < n; ++k) chosen.push_back(std::size_t(std::llround(double(k) * views / n)) % views);
+  std::sort(chosen.begin(), chosen.end());
+  chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+  return chosen;
+}
+
+void RunOptions::Check() const {
+  reconstruct.Check();
+  segmentation.Check();
+  if (out_dir.empty()) ThrowInputError("--out: give an output folder");
+  if (model_path.empty() == panicle_masks_dir.empty()) {
+    ThrowInputError("give exactly one of --model model.pt (SegNet) or --panicle-masks DIR (ready-made masks)");
+  }
+  if (panicle_views < 0) ThrowInputError("--panicle-views {}: use at least 1 (0 = all views)", panicle_views);
+  if (panicle_views != 0 && !panicle_view_list.empty()) {
+    ThrowInputError("give --panicle-views or --panicle-view-list, not both");
+  }
+}
+
+RunResult RunPipeline(const RunOptions& options, const std::string& command, const nlohmann::json& parameters,
+                      const ProgressCallback& progress) {
+  options.Check();
+  RunResult result;
+  const Rig rig = ReadRigYaml(options.reconstruct.rig_path);
+  const std::vector<PosedView> posed = ResolveViews(options.reconstruct.images_dir, options.reconstruct.views, rig);
+  const std::vector<std::size_t> voting = VotingViews(options, posed);
+  result.views = posed.size();
+  result.voting_views = voting.size();
+  StagingDirectory staging(options.out_dir, options.overwrite);
+  ReconstructOptions reconstruct = options.reconstruct;
+
+  // Silhouettes at full resolution, written as part of the output.
+  auto t0 = Clock::now();
+  if (reconstruct.silhouettes_dir.empty()) {
+    silhouette::SilhouettesOptions s;
+    s.images_dir = reconstruct.images_dir;
+    s.out_dir = staging.path() / "masks" / "silhouette";
+    s.background = reconstruct.background;
+    s.segmentation = reconstruct.segmentation;
+    const silhouette::SilhouettesResult silhouettes = silhouette::ComputeSilhouettes(s, progress);
+    result.warnings.insert(result.warnings.end(), silhouettes.warnings.begin(), silhouettes.warnings.end());
+    reconstruct.silhouettes_dir = s.out_dir;
+  }
+  result.stages.push_back({"silhouettes", SecondsSince(t0)});
+
+  // 2D panicle masks of the voting views only.
+  t0 = Clock::now();
+  fs::path masks_dir = options.panicle_masks_dir;
+  if (masks_dir.empty()) {
+    const fs::path subset = staging.path() / ".voting-images";
+    fs::create_directories(subset);
+    for (std::size_t i : voting) fs::create_symlink(fs::absolute(posed[i].image_path), subset / posed[i].file_name);
+    segmentation2d::SegmentOptions s;
+    s.model_path = options.model_path;
+    s.images_dir = subset;
+    s.out_dir = staging.path() / "masks" / "panicle";
+    s.silhouettes_dir = reconstruct.silhouettes_dir;
+    segmentation2d::Segment(s, progress);
+    fs::remove_all(subset);
+    masks_dir = s.out_dir;
+  }
+  result.stages.push_back({"segment2d", SecondsSince(t0)});
+
+  // Votes are cast from the SSRM's first hits, with each voting view's mask brought to
+  // the resolution the views are decoded at.
+  if (reconstruct.decode_reduction == 0) {
+    reconstruct.decode_reduction = surface::ChooseDecodeReduction(
+        std::max(rig.camera.fx, rig.camera.fy), reconstruct.sfs.grid.voxel_mm,
+        MaxGridDepth(rig, posed, reconstruct.sfs.grid));
+  }
+  const Camera reduced = carving::ReduceCamera(rig.camera, reconstruct.decode_reduction);
+  std::vector<cv::Mat> voting_masks(posed.size());
+  for (std::size_t i : voting) {
+    const fs::path mask_path = masks_dir / (fs::path(posed[i].file_name).stem().string() + ".png");
+    if (!fs::exists(mask_path)) {
+      ThrowInputError("{}: no panicle mask for view {}; give one <stem>.png per voting view", masks_dir.string(),
+                      posed[i].file_name);
+    }
+    const cv::Mat full = ReadMask(mask_path, cv::Size(rig.camera.width, rig.camera.height));
+    cv::Mat small;
+    cv::resize(full, small, cv::Size(reduced.width, reduced.height), 0, 0, cv::INTER_AREA);
+    voting_masks[i] = small >= 128;
+  }
+  segmentation3d::VoteAccumulator votes;
+  const ReconstructResult model = Reconstruct(reconstruct, progress, [&](int view, const std::vector<surface::FirstHit>& hits) {
+    if (!voting_masks[std::size_t(view)].empty()) votes.AddView(hits, voting_masks[std::size_t(view)]);
+  });
+  result.stages.insert(result.stages.end(), model.stages.begin(), model.stages.end());
+  result.warnings.insert(result.warnings.end(), model.warnings.begin(), model.warnings.end());
+
+  t0 = Clock::now();
+  const std::vector<std::int32_t> scores = votes.Scores(model.srm.indices);
+  const segmentation3d::PanicleSegmentation panicles =
+      segmentation3d::SegmentPanicles(model.srm, model.ssrm, scores, options.segmentation, progress);
+  result.stages.push_back({"segment3d", SecondsSince(t0)});
+  if (panicles.pm_indices.empty()) {
+    result.warnings.push_back("no panicle found: PM.ply and SPM.ply are empty (check the 2D masks or the model)");
+  }
+
+  t0 = Clock::now();
+  const VoxelGrid& grid = model.srm.grid;
+  PointCloud srm = VoxelCentresCloud(grid, model.srm.indices);
+  srm.scalars.push_back({"score", PlyScalarType::kInt, std::vector<double>(scores.begin(), scores.end())});
+  PointCloud ssrm = VoxelCentresCloud(grid, model.ssrm.indices);
+  ssrm.colors = model.ssrm.colours;
+  const PointCloud pm = VoxelCentresCloud(grid, panicles.pm_indices);
+  PointCloud spm;
+  for (std::size_t row : panicles.spm_ssrm_rows) {
+    spm.points.push_back(ssrm.points[row]);
+    spm.colors.push_back(ssrm.colors[row]);
+  }
+  const std::vector<std::pair<std::string, const PointCloud*>> clouds{
+      {"SRM", &srm}, {"SSRM", &ssrm}, {"PM", &pm}, {"SPM", &spm}};
+  for (const auto& [name, cloud] : clouds) {
+    WritePly(staging.path() / (name + ".ply"), *cloud);
+    if (options.write_xyz) WriteXyz(staging.path() / (name + ".xyz"), *cloud);
+  }
+  result.stages.push_back({"write", SecondsSince(t0)});
+
+  result.srm = srm.points.size();
+  result.ssrm = ssrm.points.size();
+  result.pm = pm.points.size();
+  result.spm = spm.points.size();
+  result.mask_points = panicles.mask_points;
+  result.supervoxels = panicles.supervoxels;
+  nlohmann::json stages = nlohmann::json::array();
+  for (const StageTime& s : result.stages) stages.push_back({{"name", s.name}, {"seconds", s.seconds}});
+  std::vector<std::string> voting_names;
+  for (std::size_t i : voting) voting_names.push_back(posed[i].file_name);
+  result.report = {{"version", PANICLE3D_VERSION},
+                   {"command", command},
+                   {"parameters", parameters},
+                   {"stages", stages},
+                   {"peak_rss_bytes", PeakRssBytes()},
+                   {"counts",
+                    {{"views", result.views}, {"voting_views", result.voting_views}, {"SRM", result.srm},
+                     {"SSRM", result.ssrm}, {"PM", result.pm}, {"SPM", result.spm},
+                     {"mask_points", result.mask_points}, {"supervoxels", result.supervoxels},
+                     {"coarse_supervoxels", panicles.coarse_supervoxels},
+                     {"internal_supervoxels", panicles.internal_supervoxels}}},
+                   {"decode_reduction", model.decode_reduction},
+                   {"voting_view_names", voting_names},
+                   {"warnings", result.warnings}};
+  WriteBytesAtomically(staging.path() / "report.json", result.report.dump(2) + "\n");
+  staging.Commit();
+  return result;
+}
+
+}  // namespace panicle3d::pipeline

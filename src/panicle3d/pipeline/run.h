@@ -1,0 +1,48 @@
+#pragma once
+// `panicle3d run`: the whole Panicle-3D method for one plant. Silhouettes (eq. 1) -> 2D
+// panicle masks of the voting views (SegNet, or ready-made masks) -> SFS (SRM) -> first-hit
+// colouring (SSRM), whose first hits also cast the panicle votes -> VCCS supervoxels ->
+// coarse + internal classification -> PM and SPM. All outputs land in one folder,
+// renamed into place when complete.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "panicle3d/core/progress.h"
+#include "panicle3d/pipeline/reconstruct.h"
+#include "panicle3d/segmentation3d/panicle_segmentation.h"
+
+namespace panicle3d::pipeline {
+
+struct RunOptions {
+  ReconstructOptions reconstruct;            // images, rig, views, silhouettes, grid (SFS always uses all views)
+  std::filesystem::path model_path;          // --model: SegNet for the 2D panicle masks
+  std::filesystem::path panicle_masks_dir;   // --panicle-masks: ready-made <stem>.png masks instead of the model
+  int panicle_views = 0;                     // --panicle-views N: N evenly spaced voting views; 0 = all (paper: 90)
+  std::vector<std::string> panicle_view_list;  // --panicle-view-list: voting views by image file name
+  segmentation3d::PanicleSegmentationOptions segmentation;  // VCCS + classification
+  bool write_xyz = false;                    // also SRM.xyz ... SPM.xyz text coordinate lists
+  std::filesystem::path out_dir;             // --out
+  bool overwrite = false;                    // replace an existing --out
+
+  void Check() const;
+};
+
+struct RunResult {
+  std::size_t views = 0, voting_views = 0;
+  std::size_t srm = 0, ssrm = 0, pm = 0, spm = 0, mask_points = 0;
+  std::uint32_t supervoxels = 0;
+  std::vector<StageTime> stages;
+  std::vector<std::string> warnings;
+  nlohmann::json report;  // what report.json holds
+};
+
+// Evenly spaced voting views: indices round(k * views / n), k = 0..n-1.
+std::vector<std::size_t> EvenlySpacedViews(std::size_t views, std::size_t n);
+
+RunResult RunPipeline(const RunOptions& options, const std::string& command, const nlohmann::json& parameters,
+                      const ProgressCallback& progress = {});
+
+}  // namespace panicle3d::pipeline

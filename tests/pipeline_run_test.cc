@@ -1,0 +1,107 @@
+// `panicle3d run` end to end on a small simulated plant, with the simulator's truth
+// panicle masks standing in for SegNet.
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "panicle3d/core/error.h"
+#include "panicle3d/core/ply.h"
+#include "panicle3d/evaluation/metrics3d.h"
+#include "panicle3d/pipeline/run.h"
+#include "simulation_cache.h"
+#include "test_support.h"
+
+namespace panicle3d::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+// 2 mm voxels keep SFS and VCCS small enough for the sanitizer build.
+VoxelGrid TestGrid() {
+  VoxelGrid grid;
+  grid.dims = {512, 512, 500};
+  grid.voxel_mm = 2.0;
+  return grid;
+}
+
+fs::path Plant() {
+  simulation::SimulateOptions o;
+  o.views = 18;
+  o.rig.width = 1200;
+  o.rig.height = 800;
+  o.seed = 11;
+  o.plant.min_tillers = 12;
+  o.plant.max_tillers = 12;
+  return testing::CachedSimulation(o, "run");
+}
+
+RunOptions TruthMaskRun(const fs::path& plant, const fs::path& out) {
+  RunOptions o;
+  o.reconstruct.images_dir = plant / "images";
+  o.reconstruct.rig_path = plant / "truth" / "rig.yml";
+  o.reconstruct.views.timestamps = plant / "timestamps.txt";
+  o.reconstruct.sfs.grid = TestGrid();
+  o.panicle_masks_dir = plant / "masks" / "panicle";
+  o.segmentation.supervoxels.seed_resolution_mm = 8.0;
+  o.out_dir = out;
+  return o;
+}
+
+TEST(Run, SegmentsTheSimulatedPanicles) {
+  const fs::path plant = Plant();
+  testing::ScratchDir scratch;
+  const RunResult r = RunPipeline(TruthMaskRun(plant, scratch / "out"), "run", {});
+  for (const char* file : {"SRM.ply", "SSRM.ply", "PM.ply", "SPM.ply", "report.json", "masks/silhouette/view_000.png"}) {
+    EXPECT_TRUE(fs::exists(scratch / "out" / file)) << file;
+  }
+  EXPECT_EQ(r.views, 18u);
+  EXPECT_EQ(r.voting_views, 18u);
+  EXPECT_GT(r.pm, 0u);
+  EXPECT_LT(r.pm, r.srm);
+  EXPECT_LE(r.spm, r.pm);
+  EXPECT_LE(r.spm, r.ssrm);
+  const PointCloud spm = ReadPly(scratch / "out" / "SPM.ply");
+  EXPECT_EQ(spm.colors.size(), spm.points.size()) << "SPM carries the SSRM colours";
+  const evaluation::Metrics3d m = evaluation::EvaluatePanicleFiles(
+      scratch / "out" / "SRM.ply", scratch / "out" / "PM.ply", plant / "truth" / "voxels.ply", TestGrid());
+  EXPECT_GE(m.iou, 0.85) << "tp " << m.tp << " fp " << m.fp << " fn " << m.fn;
+  const auto report = nlohmann::json::parse(std::ifstream(scratch / "out" / "report.json"));
+  EXPECT_EQ(report["counts"]["PM"].get<std::size_t>(), r.pm);
+  EXPECT_GT(report["peak_rss_bytes"].get<std::uint64_t>(), 0u);
+}
+
+TEST(Run, FewerVotingViewsStillFindPanicles) {
+  const fs::path plant = Plant();
+  testing::ScratchDir scratch;
+  RunOptions o = TruthMaskRun(plant, scratch / "out");
+  o.panicle_views = 3;
+  const RunResult r = RunPipeline(o, "run", {});
+  EXPECT_EQ(r.voting_views, 3u);
+  EXPECT_GT(r.pm, 0u);
+  EXPECT_EQ(EvenlySpacedViews(90, 9), (std::vector<std::size_t>{0, 10, 20, 30, 40, 50, 60, 70, 80}));
+}
+
+TEST(Run, BadInputIsRejectedAndLeavesNoOutput) {
+  const fs::path plant = Plant();
+  testing::ScratchDir scratch;
+  RunOptions o = TruthMaskRun(plant, scratch / "out");
+  o.panicle_views = 19;
+  EXPECT_THROW(RunPipeline(o, "run", {}), InputError) << "more voting views than views";
+  o.panicle_views = -1;
+  EXPECT_THROW(RunPipeline(o, "run", {}), InputError);
+  o.panicle_views = 0;
+  fs::create_directories(scratch / "few-masks");
+  fs::copy_file(plant / "masks" / "panicle" / "view_000.png", scratch / "few-masks" / "view_000.png");
+  o.panicle_masks_dir = scratch / "few-masks";
+  EXPECT_THROW(RunPipeline(o, "run", {}), InputError) << "masks missing for some views";
+  o.panicle_masks_dir.clear();
+  EXPECT_THROW(RunPipeline(o, "run", {}), InputError) << "neither a model nor masks";
+  EXPECT_FALSE(fs::exists(scratch / "out"));
+  for (const auto& entry : fs::directory_iterator(scratch.path())) {
+    EXPECT_EQ(entry.path().filename().string().find("out.partial"), std::string::npos) << "staging left behind";
+  }
+}
+
+}  // namespace
+}  // namespace panicle3d::pipeline

@@ -1,0 +1,162 @@
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "panicle3d/core/error.h"
+#include "panicle3d/evaluation/metrics3d.h"
+#include "panicle3d/segmentation3d/classify.h"
+#include "panicle3d/segmentation3d/panicle_segmentation.h"
+#include "panicle3d/segmentation3d/supervoxels.h"
+#include "panicle3d/segmentation3d/voting.h"
+
+namespace panicle3d::segmentation3d {
+namespace {
+
+TEST(Voting, HandBuiltSceneGivesHandComputedScores) {
+  const std::vector<std::uint64_t> srm{10, 20, 30, 40};
+  VoteAccumulator votes;
+  // View A: 6 pixels in a 3x2 image; pixels 0, 2, 3, 4 are panicle.
+  cv::Mat mask_a = (cv::Mat_<std::uint8_t>(2, 3) << 255, 0, 255, 255, 255, 0);
+  votes.AddView({{0, 10}, {1, 10}, {2, 20}, {3, 30}, {4, 30}, {5, 30}}, mask_a);
+  // View B: all background.
+  cv::Mat mask_b = cv::Mat::zeros(2, 3, CV_8UC1);
+  votes.AddView({{0, 20}, {1, 40}}, mask_b);
+  const std::vector<std::int32_t> scores = votes.Scores(srm);
+  EXPECT_EQ(scores, (std::vector<std::int32_t>{0, 0, 1, -1}));
+  votes.AddView({{0, 15}}, mask_b);
+  EXPECT_THROW(votes.Scores(srm), InternalError) << "a voxel outside the SRM";
+}
+
+TEST(Classify, DominantDirectionIsTheLargestAxisWithSign) {
+  EXPECT_EQ(DominantDirection({3, 1, -2}), 0);
+  EXPECT_EQ(DominantDirection({-3, 1, -2}), 1);
+  EXPECT_EQ(DominantDirection({0.5, 2, -1}), 2);
+  EXPECT_EQ(DominantDirection({0, -2, 1}), 3);
+  EXPECT_EQ(DominantDirection({0, 0, 5}), 4);
+  EXPECT_EQ(DominantDirection({1, 0, -5}), 5);
+  EXPECT_EQ(DominantDirection({2, 2, 0}), 0) << "ties go to the lower axis";
+}
+
+// A hidden core surrounded on several sides, as the inside of a panicle is.
+TEST(Classify, InternalRuleNeedsThreeDistinctDirections) {
+  Supervoxels s;
+  s.centroids = {{0, 0, 0}, {5, 0, 0}, {-5, 0, 0}, {0, 5, 0}, {0, -5, 0}, {0, 0, 5}, {0, 0, -5}};
+  for (std::uint32_t n = 1; n < 7; ++n) s.edges.emplace_back(0, n);
+  s.label = {0, 1, 2, 3, 4, 5, 6};
+  // Panicle on +x, -x and +y: three directions -> the core becomes panicle.
+  Classification c = ClassifySupervoxels(s, {0, 1, 1, 1, 0, 0, 0});
+  EXPECT_EQ(c.panicle[0], 2);
+  EXPECT_EQ(c.coarse, 3u);
+  EXPECT_EQ(c.internal, 1u);
+  // Only +x and -x: two directions are not enough.
+  c = ClassifySupervoxels(s, {0, 1, 1, 0, 0, 0, 0});
+  EXPECT_EQ(c.panicle[0], 0);
+  // Two neighbours in the same direction count once.
+  s.centroids.push_back({6, 1, 0});
+  s.edges.emplace_back(0, 7);
+  c = ClassifySupervoxels(s, {0, 1, 0, 1, 0, 0, 0, 1});
+  EXPECT_EQ(c.panicle[0], 0) << "+x, +y, +x is two directions";
+  c = ClassifySupervoxels(s, {0, 1, 0, 1, 0, 1, 0, 1});
+  EXPECT_EQ(c.panicle[0], 2) << "+x, +y, +z, +x is three";
+  ClassifyOptions strict;
+  strict.min_directions = 4;
+  EXPECT_EQ(ClassifySupervoxels(s, {0, 1, 1, 1, 0, 0, 0, 0}, strict).panicle[0], 0);
+}
+
+TEST(Classify, PassesUntilStablePropagateInward) {
+  // A chain of cores: 0 is surrounded by panicle on 3 sides plus core 1, which is itself
+  // surrounded on 2 sides plus core 0.
+  Supervoxels s;
+  s.centroids = {{0, 0, 0}, {0, 0, 10}, {10, 0, 0}, {-10, 0, 0}, {0, 10, 0}, {10, 0, 10}, {-10, 0, 10}};
+  s.edges = {{0, 1}, {0, 2}, {0, 3}, {0, 4}, {1, 5}, {1, 6}};
+  s.label = {0, 1, 2, 3, 4, 5, 6};
+  const std::vector<std::uint32_t> mask{0, 0, 1, 1, 1, 1, 1};
+  EXPECT_EQ(ClassifySupervoxels(s, mask).panicle[1], 0) << "one pass (paper)";
+  ClassifyOptions until_stable;
+  until_stable.internal_passes = 0;
+  const Classification c = ClassifySupervoxels(s, mask, until_stable);
+  EXPECT_EQ(c.panicle[0], 2);
+  EXPECT_EQ(c.panicle[1], 2);
+}
+
+carving::Occupancy Boxes(const std::vector<std::pair<Eigen::Vector3i, Eigen::Vector3i>>& boxes) {
+  carving::Occupancy o;
+  o.grid.dims = {64, 64, 64};
+  o.grid.origin_mm = {0, 0, 0};
+  for (const auto& [lo, hi] : boxes) {
+    for (int k = lo.z(); k <= hi.z(); ++k)
+      for (int j = lo.y(); j <= hi.y(); ++j)
+        for (int i = lo.x(); i <= hi.x(); ++i) o.indices.push_back(o.grid.Index(i, j, k));
+  }
+  std::sort(o.indices.begin(), o.indices.end());
+  o.indices.erase(std::unique(o.indices.begin(), o.indices.end()), o.indices.end());
+  return o;
+}
+
+TEST(Supervoxels, PclLabelsEveryVoxelDeterministicallyAndKeepsBlobsApart) {
+  const carving::Occupancy srm = Boxes({{{2, 2, 2}, {13, 13, 13}}, {{30, 30, 30}, {39, 39, 39}}});
+  SupervoxelOptions options;
+  options.seed_resolution_mm = 4.0;
+  const Supervoxels a = ComputeSupervoxels(srm, options);
+  const Supervoxels b = ComputeSupervoxels(srm, options);
+  ASSERT_EQ(a.label.size(), srm.indices.size());
+  EXPECT_EQ(a.label, b.label) << "VCCS must be deterministic";
+  EXPECT_EQ(a.edges, b.edges);
+  EXPECT_GT(a.Count(), 10u);
+  EXPECT_GT(a.edges.size(), a.Count()) << "each supervoxel of a solid block has several neighbours";
+  EXPECT_LT(a.Count(), 400u);
+  std::set<std::uint32_t> first, second;
+  for (std::size_t i = 0; i < srm.indices.size(); ++i) {
+    ASSERT_LT(a.label[i], a.Count());
+    (srm.grid.Coordinates(srm.indices[i]).x() < 20 ? first : second).insert(a.label[i]);
+  }
+  for (std::uint32_t s : first) EXPECT_EQ(second.count(s), 0u) << "a supervoxel spans two separate blobs";
+  for (const auto& [p, q] : a.edges) {
+    EXPECT_LT(p, q);
+    EXPECT_FALSE(first.count(p) && second.count(q)) << "adjacency across the gap";
+  }
+  carving::Occupancy empty;
+  EXPECT_THROW(ComputeSupervoxels(empty, options), InputError);
+}
+
+// A stem with a thick "panicle" block on top; only the block's outer layer gets votes,
+// as only surfaces are seen. The internal rule must recover the block's inside.
+TEST(SegmentPanicles, RecoversTheUnseenInsideOfAPanicle) {
+  const Eigen::Vector3i lo(20, 20, 30), hi(39, 39, 49);
+  carving::Occupancy srm = Boxes({{{25, 25, 2}, {28, 28, 29}}, {lo, hi}});
+  std::vector<std::int32_t> scores(srm.indices.size(), -1);
+  std::vector<std::uint8_t> truth(srm.indices.size(), 0);
+  surface::SurfaceModel ssrm;
+  ssrm.grid = srm.grid;
+  for (std::size_t i = 0; i < srm.indices.size(); ++i) {
+    const Eigen::Vector3i v = srm.grid.Coordinates(srm.indices[i]);
+    const bool in_block = (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all();
+    const bool on_block_surface = in_block && ((v.array() == lo.array()).any() || (v.array() == hi.array()).any());
+    truth[i] = in_block;
+    scores[i] = on_block_surface ? 3 : (in_block ? 0 : -2);
+    if (on_block_surface || !in_block) {
+      ssrm.indices.push_back(srm.indices[i]);
+      ssrm.colours.push_back({1, 2, 3});
+    }
+  }
+  PanicleSegmentationOptions options;
+  options.supervoxels.seed_resolution_mm = 4.0;
+  const PanicleSegmentation result = SegmentPanicles(srm, ssrm, scores, options);
+  const evaluation::Metrics3d m = evaluation::ComparePanicleLabels(result.srm_is_panicle, truth);
+  EXPECT_GT(m.iou, 0.9) << "tp " << m.tp << " fp " << m.fp << " fn " << m.fn;
+  EXPECT_GT(result.internal_supervoxels, 0u) << result.supervoxels << " supervoxels, " << result.coarse_supervoxels << " coarse, iou " << m.iou;
+  // PM is within the SRM, and SPM is exactly PM intersected with the SSRM.
+  for (std::uint64_t v : result.pm_indices) {
+    EXPECT_TRUE(std::binary_search(srm.indices.begin(), srm.indices.end(), v));
+  }
+  std::vector<std::uint64_t> expected_spm;
+  std::set_intersection(result.pm_indices.begin(), result.pm_indices.end(), ssrm.indices.begin(), ssrm.indices.end(),
+                        std::back_inserter(expected_spm));
+  ASSERT_EQ(result.spm_ssrm_rows.size(), expected_spm.size());
+  for (std::size_t k = 0; k < expected_spm.size(); ++k) {
+    EXPECT_EQ(ssrm.indices[result.spm_ssrm_rows[k]], expected_spm[k]);
+  }
+}
+
+}  // namespace
+}  // namespace panicle3d::segmentation3d
