@@ -37,6 +37,11 @@ std::uint64_t PhysicalMemoryBytes() {
 double GiB(double bytes) { return bytes / double(1ull << 30); }
 
 // Farthest depth (camera z) of any grid corner over all views.
+
+
+
+}  // namespace
+
 double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const VoxelGrid& grid) {
   double max_depth = 0;
   const Eigen::Vector3d size = grid.dims.cast<double>() * grid.voxel_mm;
@@ -50,10 +55,6 @@ double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const V
   }
   return max_depth;
 }
-
-
-
-}  // namespace
 
 void ReconstructOptions::Check() const {
   if (images_dir.empty()) ThrowInputError("--images: give the folder of turntable images");

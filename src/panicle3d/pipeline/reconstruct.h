@@ -56,6 +56,10 @@ struct ReconstructResult {
   std::vector<std::string> warnings;
 };
 
+// Depth (mm) of the grid corner farthest from the camera over all views: the worst
+// case for how many pixels a voxel spans.
+double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const VoxelGrid& grid);
+
 ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressCallback& progress = {},
                               const surface::FirstHitCallback& on_view_hits = {});
 

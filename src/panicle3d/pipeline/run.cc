@@ -41,20 +41,6 @@ void WriteXyz(const fs::path& path, const PointCloud& cloud) {
   WriteBytesAtomically(path, text);
 }
 
-// Same bound as Reconstruct uses: the farthest grid corner from the camera over all views.
-double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const VoxelGrid& grid) {
-  double max_depth = 0;
-  const Eigen::Vector3d size = grid.dims.cast<double>() * grid.voxel_mm;
-  for (const PosedView& view : views) {
-    const Eigen::Isometry3d pose = rig.CameraFromPlant(view.theta_deg);
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d corner =
-          grid.origin_mm + Eigen::Vector3d((c & 1) ? size.x() : 0, (c & 2) ? size.y() : 0, (c & 4) ? size.z() : 0);
-      max_depth = std::max(max_depth, (pose * corner).z());
-    }
-  }
-  return max_depth;
-}
 
 std::vector<std::size_t> VotingViews(const RunOptions& options, const std::vector<PosedView>& posed) {
   if (!options.panicle_view_list.empty()) {
