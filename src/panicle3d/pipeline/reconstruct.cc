@@ -36,10 +36,6 @@ std::uint64_t PhysicalMemoryBytes() {
 
 double GiB(double bytes) { return bytes / double(1ull << 30); }
 
-// Farthest depth (camera z) of any grid corner over all views.
-
-
-
 }  // namespace
 
 double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const VoxelGrid& grid) {
