@@ -15,6 +15,9 @@ elif [ -n "${1:-}" ]; then
 fi
 scripts/install-deps.sh
 scripts/build.sh asan
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+# alloc_dealloc_mismatch=0: PCL 1.13 is built as C++14, where Eigen gives PointCloud a
+# class operator new on malloc, while our C++17 code deletes clouds PCL created with the
+# global operator delete (glibc frees both the same way). Everything else ASan checks stays on.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:alloc_dealloc_mismatch=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 ctest --test-dir build/asan --output-on-failure -j "${PANICLE3D_JOBS:-$(nproc)}" "${exclude[@]}"

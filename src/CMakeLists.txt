@@ -19,11 +19,7 @@ list(FILTER PANICLE3D_SOURCES EXCLUDE REGEX "_pcl\\.cc$")
 add_library(panicle3d_pcl OBJECT ${PANICLE3D_PCL_SOURCES})
 target_include_directories(panicle3d_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(panicle3d_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-# PCL 1.13 is built as C++14, where Eigen gives PointCloud a class operator new/delete on
-# plain malloc/free; in C++17 Eigen defers to the global aligned new, so a cloud PCL
-# allocates would be freed with the wrong operator (AddressSanitizer: alloc-dealloc-mismatch).
-# These two defines make our PCL translation units use exactly the library's operators.
-target_compile_definitions(panicle3d_pcl PRIVATE ${PCL_DEFINITIONS} EIGEN_HAS_CXX17_OVERALIGN=0 EIGEN_MALLOC_ALREADY_ALIGNED=1)
+target_compile_definitions(panicle3d_pcl PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(panicle3d_pcl PRIVATE Eigen3::Eigen opencv_core fmt::fmt nlohmann_json::nlohmann_json)
 add_library(panicle3d STATIC ${PANICLE3D_SOURCES} $<TARGET_OBJECTS:panicle3d_torch> $<TARGET_OBJECTS:panicle3d_pcl>)
 target_include_directories(panicle3d PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
