@@ -1,18 +1,9 @@
 #!/usr/bin/env bash
 # The test command: installs dependencies, builds the suite with AddressSanitizer +
 # UndefinedBehaviorSanitizer and runs it with ctest.
-#   scripts/test.sh         everything except the simulated-calibration accuracy suite
-#   scripts/test.sh --all   also CalibrationSimulated.* (about 2 minutes per test today:
-#                           each test re-renders and re-detects its chessboards)
+#   scripts/test.sh   the whole suite (extra arguments go to ctest, e.g. -R Calibration)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-exclude=(-E '^CalibrationSimulated\.')
-if [ "${1:-}" = "--all" ]; then
-  exclude=()
-elif [ -n "${1:-}" ]; then
-  echo "usage: scripts/test.sh [--all]" >&2
-  exit 1
-fi
 scripts/install-deps.sh
 scripts/build.sh asan
 # alloc_dealloc_mismatch=0: PCL 1.13 is built as C++14, where Eigen gives PointCloud a
@@ -20,4 +11,4 @@ scripts/build.sh asan
 # global operator delete (glibc frees both the same way). Everything else ASan checks stays on.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:alloc_dealloc_mismatch=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-ctest --test-dir build/asan --output-on-failure -j "${PANICLE3D_JOBS:-$(nproc)}" "${exclude[@]}"
+ctest --test-dir build/asan --output-on-failure -j "${PANICLE3D_JOBS:-$(nproc)}" "$@"

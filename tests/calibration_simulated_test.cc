@@ -1,5 +1,5 @@
 // Calibration against the simulator's exact truth: one small simulation (1500x1000, 24
-// views, board sequences with --calibration) shared by the suite. Pixel tolerances of the
+// views, board sequences with --calibration) shared by the suite through the test cache. Pixel tolerances of the
 // issue are for 6000x4000 images and are scaled by width / 6000 here.
 #include <algorithm>
 #include <cmath>
@@ -21,6 +21,7 @@
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/timestamps.h"
 #include "panicle3d/simulation/simulator.h"
+#include "simulation_cache.h"
 #include "test_support.h"
 
 namespace panicle3d {
@@ -40,8 +41,8 @@ class CalibrationSimulated : public ::testing::Test {
   static void SetUpTestSuite() {
     root_ = new fs::path(fs::temp_directory_path() / ("panicle3d-calibration-sim-" + std::to_string(::getpid())));
     fs::remove_all(*root_);
+    fs::create_directories(*root_);
     simulation::SimulateOptions o;
-    o.out_dir = *root_ / "sim";
     o.views = kViews;
     o.rig.width = kWidth;
     o.rig.height = kHeight;
@@ -49,10 +50,10 @@ class CalibrationSimulated : public ::testing::Test {
     o.write_truth_voxels = false;
     o.plant.min_tillers = 1;
     o.plant.max_tillers = 2;
-    simulation::Simulate(o);
-    truth_ = new Rig(ReadRigYaml(*root_ / "sim" / "truth" / "rig.yml"));
+    sim_ = new fs::path(testing::CachedSimulation(o, "calibration"));
+    truth_ = new Rig(ReadRigYaml(Sim() / "truth" / "rig.yml"));
     // Height of the board's lowest inner corner above the table top, from the truth pose.
-    cv::FileStorage fs((*root_ / "sim" / "truth" / "calibration.yml").string(), cv::FileStorage::READ);
+    cv::FileStorage fs((Sim() / "truth" / "calibration.yml").string(), cv::FileStorage::READ);
     cv::Mat R, t;
     fs["R_plant_from_board"] >> R;
     fs["t_plant_from_board_mm"] >> t;
@@ -73,11 +74,12 @@ class CalibrationSimulated : public ::testing::Test {
   static void TearDownTestSuite() {
     fs::remove_all(*root_);
     delete root_;
+    delete sim_;
     delete truth_;
     delete intrinsics_;
     delete turntable_;
   }
-  static fs::path Sim() { return *root_ / "sim"; }
+  static fs::path Sim() { return *sim_; }
   static calibration::TurntableOptions TurntableOptionsFor(const fs::path& images, const fs::path& out) {
     calibration::TurntableOptions o;
     o.images_dir = images;
@@ -99,12 +101,14 @@ class CalibrationSimulated : public ::testing::Test {
   }
 
   static fs::path* root_;
+  static fs::path* sim_;
   static Rig* truth_;
   static double table_offset_mm_;
   static calibration::IntrinsicsResult* intrinsics_;
   static calibration::TurntableResult* turntable_;
 };
 fs::path* CalibrationSimulated::root_ = nullptr;
+fs::path* CalibrationSimulated::sim_ = nullptr;
 Rig* CalibrationSimulated::truth_ = nullptr;
 double CalibrationSimulated::table_offset_mm_ = 0;
 calibration::IntrinsicsResult* CalibrationSimulated::intrinsics_ = nullptr;

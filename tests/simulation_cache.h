@@ -18,9 +18,11 @@ namespace panicle3d::testing {
 inline std::filesystem::path CachedSimulation(simulation::SimulateOptions options, const std::string& name) {
   struct stat exe {};
   ::stat("/proc/self/exe", &exe);
-  const std::string key = fmt::format("{}-s{}-v{}-{}x{}-t{}-{}-{}-{}", name, options.seed, options.views,
-                                      options.rig.width, options.rig.height, options.plant.max_tillers,
-                                      simulation::ToString(options.stage), long(exe.st_size), long(exe.st_mtime));
+  const std::string key =
+      fmt::format("{}-s{}-v{}-{}x{}-t{}-{}-{}-c{}-tv{}-{}-{}", name, options.seed, options.views, options.rig.width,
+                  options.rig.height, options.plant.min_tillers, options.plant.max_tillers,
+                  simulation::ToString(options.stage), int(options.calibration), int(options.write_truth_voxels),
+                  long(exe.st_size), long(exe.st_mtime));
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "panicle3d-test-cache" / key;
   if (std::filesystem::exists(dir / "simulation.json")) return dir;
   std::filesystem::create_directories(dir.parent_path());

@@ -88,23 +88,30 @@ DetectedBoard DetectChessboard(const cv::Mat& gray, const ChessboardPattern& pat
   board.image_size = gray.size();
   const cv::Size size(pattern.inner_x, pattern.inner_y);
   std::vector<cv::Point2f> corners;
-  // The classic detector copes with small squares (a board far away) and, with the fast
-  // check, rejects board-less images (the board's back on the turntable) in milliseconds,
-  // where findChessboardCornersSB takes seconds; its corners are refined with cornerSubPix
-  // in a window scaled to the square size.
-  const int classic = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK;
-  if (cv::findChessboardCorners(gray, size, corners, classic) && int(corners.size()) == pattern.CornerCount()) {
-    double step = std::numeric_limits<double>::infinity();
-    for (int k = 0; k + 1 < pattern.CornerCount(); ++k) {
-      if ((k + 1) % pattern.inner_x != 0) step = std::min(step, double(cv::norm(corners[k + 1] - corners[k])));
-    }
-    const int half = std::clamp(int(0.4 * step), 2, 15);
-    cv::cornerSubPix(gray, corners, cv::Size(half, half), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
-  } else {
+  // Cascade, cheapest first. The classic detector without adaptive thresholding finds a
+  // frontal board in ~10 ms and copes with small squares; its corners are refined with
+  // cornerSubPix in a window scaled to the square size. Adaptive thresholding is not used:
+  // on oblique boards (the turntable board seen nearly edge-on) its quad linking took 20-26 s
+  // per image and still failed (measured on 1500x1000 simulator views). Those go to
+  // findChessboardCornersSB (~0.25 s), but only when the
+  // millisecond checkChessboard sees a board, because SB is slow on board-less images (the
+  // board's back on the turntable).
+  bool found = cv::findChessboardCorners(gray, size, corners, cv::CALIB_CB_FAST_CHECK | cv::CALIB_CB_NORMALIZE_IMAGE) &&
+               int(corners.size()) == pattern.CornerCount();
+  if (!found && cv::checkChessboard(gray, size)) {
+    found = cv::findChessboardCornersSB(gray, size, corners) && int(corners.size()) == pattern.CornerCount();
+  }
+  if (!found) {
     board.reason = "no " + pattern.ToString() + " chessboard found";
     return board;
   }
+  double step = std::numeric_limits<double>::infinity();
+  for (int k = 0; k + 1 < pattern.CornerCount(); ++k) {
+    if ((k + 1) % pattern.inner_x != 0) step = std::min(step, double(cv::norm(corners[k + 1] - corners[k])));
+  }
+  const int half = std::clamp(int(0.4 * step), 2, 15);
+  cv::cornerSubPix(gray, corners, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
   CanonicalizeOrder(gray, pattern, &corners);
   board.found = true;
   board.corners = std::move(corners);
