@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   cli::RegisterSilhouettes(app, flags, &action);
   cli::RegisterReconstruct(app, flags, &action);
   cli::RegisterRun(app, flags, &action);
+  cli::RegisterBatch(app, flags, &action);
   cli::RegisterEvaluate3d(app, flags, &action);
 
   // CLI11 reports a mistyped command as "a subcommand is required"; name it instead.

@@ -10,6 +10,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev
   opencv-doc  # sample chessboard photos left01-14.jpg for the calibration test
   libtorch-dev
+  libssl-dev  # SHA-256 of batch inputs
+  slurm-wlm munge  # the batch test's single-node Slurm cluster
 )
 
 missing=()

@@ -21,11 +21,13 @@ target_include_directories(panicle3d_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(panicle3d_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(panicle3d_pcl PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(panicle3d_pcl PRIVATE Eigen3::Eigen opencv_core fmt::fmt nlohmann_json::nlohmann_json)
+# batch/ checksums inputs with OpenSSL's SHA-256.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(panicle3d STATIC ${PANICLE3D_SOURCES} $<TARGET_OBJECTS:panicle3d_torch> $<TARGET_OBJECTS:panicle3d_pcl>)
 target_include_directories(panicle3d PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(panicle3d PUBLIC PANICLE3D_VERSION="${PROJECT_VERSION}")
 target_link_libraries(panicle3d
   PUBLIC Eigen3::Eigen opencv_core fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d TBB::tbb spdlog::spdlog ${TORCH_LIBRARIES}
-  pcl_common pcl_octree pcl_kdtree pcl_search pcl_segmentation)
+  pcl_common pcl_octree pcl_kdtree pcl_search pcl_segmentation OpenSSL::Crypto)
 set_target_properties(panicle3d PROPERTIES OUTPUT_NAME panicle3d)

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 
 #include <fmt/format.h>
@@ -192,6 +193,16 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   result.pm = pm.points.size();
   result.spm = spm.points.size();
   result.mask_points = panicles.mask_points;
+  if (!model.srm.indices.empty()) {
+    int z_min = std::numeric_limits<int>::max(), z_max = std::numeric_limits<int>::min();
+    for (const std::uint64_t index : model.srm.indices) {
+      const int z = grid.Coordinates(index).z();
+      z_min = std::min(z_min, z);
+      z_max = std::max(z_max, z);
+    }
+    result.height_mm = double(z_max - z_min + 1) * grid.voxel_mm;
+  }
+  result.panicle_volume_mm3 = double(panicles.pm_indices.size()) * std::pow(grid.voxel_mm, 3);
   result.supervoxels = panicles.supervoxels;
   nlohmann::json stages = nlohmann::json::array();
   for (const StageTime& s : result.stages) stages.push_back({{"name", s.name}, {"seconds", s.seconds}});
@@ -208,6 +219,7 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
                      {"mask_points", result.mask_points}, {"supervoxels", result.supervoxels},
                      {"coarse_supervoxels", panicles.coarse_supervoxels},
                      {"internal_supervoxels", panicles.internal_supervoxels}}},
+                   {"traits", {{"height_mm", result.height_mm}, {"panicle_volume_mm3", result.panicle_volume_mm3}}},
                    {"decode_reduction", model.decode_reduction},
                    {"voting_view_names", voting_names},
                    {"warnings", result.warnings}};

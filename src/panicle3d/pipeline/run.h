@@ -34,6 +34,10 @@ struct RunResult {
   std::size_t views = 0, voting_views = 0;
   std::size_t srm = 0, ssrm = 0, pm = 0, spm = 0, mask_points = 0;
   std::uint32_t supervoxels = 0;
+  // Traits for population tables: the SRM's vertical extent (bottom face of its lowest
+  // voxel to top face of its highest, i.e. along the turntable axis) and the PM's volume
+  // (voxel count x voxel volume). 0 when the model is empty.
+  double height_mm = 0, panicle_volume_mm3 = 0;
   std::vector<StageTime> stages;
   std::vector<std::string> warnings;
   nlohmann::json report;  // what report.json holds

@@ -1,0 +1,309 @@
+#include "panicle3d/batch/batch.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "panicle3d/batch/child_process.h"
+#include "panicle3d/batch/manifest.h"
+#include "panicle3d/core/atomic_file.h"
+#include "panicle3d/core/error.h"
+
+namespace panicle3d::batch {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// An exclusive advisory lock on OUT/.locks/<plant>.lock. The descriptor is inherited by
+// the plant's child, so the lock lasts until both the batch and the child are gone.
+class PlantLock {
+ public:
+  PlantLock(const fs::path& out_dir, const std::string& plant) {
+    const fs::path dir = out_dir / ".locks";
+    fs::create_directories(dir);
+    const fs::path path = dir / (plant + ".lock");
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd_ < 0) ThrowInputError("{}: cannot create the lock file; check that --out is writable", path.string());
+  }
+  ~PlantLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  PlantLock(const PlantLock&) = delete;
+  PlantLock& operator=(const PlantLock&) = delete;
+  bool TryLock() { return ::flock(fd_, LOCK_EX | LOCK_NB) == 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+fs::path PlantOut(const BatchOptions& o, const std::string& plant) { return o.out_dir / plant; }
+fs::path PartialOut(const BatchOptions& o, const std::string& plant) { return o.out_dir / (plant + ".partial"); }
+fs::path FailedRecord(const BatchOptions& o, const std::string& plant) { return o.out_dir / (plant + ".failed.json"); }
+fs::path LogPath(const BatchOptions& o, const std::string& plant) { return o.out_dir / "logs" / (plant + ".log"); }
+
+// Leftovers of an interrupted attempt: OUT/<plant>.partial, the child's own staging
+// folders OUT/<plant>.partial.partial-<pid>, and OUT/<plant>.old-<pid> of a replacement.
+void RemoveLeftovers(const BatchOptions& o, const std::string& plant) {
+  std::error_code ec;
+  for (fs::directory_iterator it(o.out_dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name == plant + ".partial" || name.rfind(plant + ".partial.partial-", 0) == 0 ||
+        name.rfind(plant + ".old-", 0) == 0) {
+      std::error_code ignored;
+      fs::remove_all(it->path(), ignored);
+    }
+  }
+}
+
+nlohmann::json ReadJsonOrNull(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return nullptr;
+  }
+}
+
+bool HasViewSource(const std::vector<std::string>& run_arguments) {
+  for (const std::string& a : run_arguments) {
+    if (a == "--timestamps" || a == "--angles-file" || a == "--views-evenly" || a.rfind("--timestamps=", 0) == 0 ||
+        a.rfind("--angles-file=", 0) == 0 || a.rfind("--views-evenly=", 0) == 0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<std::string> ChildArguments(const BatchOptions& o, const PlantInput& plant) {
+  std::vector<std::string> argv{fs::absolute(o.executable).string(), "-q", "run", "--images",
+                                fs::absolute(plant.images_dir).string(), "--rig", fs::absolute(o.rig_path).string()};
+  if (!HasViewSource(o.run_arguments)) {
+    if (!plant.timestamps) {
+      ThrowInputError("{}: no timestamps.txt; add one, or give the views with --views-evenly N or --angles-file",
+                      plant.dir.string());
+    }
+    argv.insert(argv.end(), {"--timestamps", fs::absolute(*plant.timestamps).string()});
+  }
+  if (!o.panicle_masks_subdir.empty()) {
+    argv.insert(argv.end(), {"--panicle-masks", fs::absolute(plant.panicle_masks_dir).string()});
+  } else {
+    argv.insert(argv.end(), {"--model", fs::absolute(o.model_path).string()});
+  }
+  argv.insert(argv.end(), o.run_arguments.begin(), o.run_arguments.end());
+  argv.insert(argv.end(), {"--out", fs::absolute(PartialOut(o, plant.name)).string()});
+  return argv;
+}
+
+void RecordFailure(const BatchOptions& o, PlantRow* row, const std::string& reason) {
+  row->status = PlantStatus::kFailed;
+  row->reason = reason;
+  const nlohmann::json record = {{"plant", row->plant}, {"reason", reason}, {"parameters_hash", row->parameters_hash},
+                                 {"log", LogPath(o, row->plant).string()}};
+  WriteBytesAtomically(FailedRecord(o, row->plant), record.dump(2) + "\n");
+}
+
+// The child succeeded: seal OUT/<plant>.partial with its manifest and move it into place.
+void Publish(const BatchOptions& o, const nlohmann::json& manifest, PlantRow* row) {
+  const fs::path partial = PartialOut(o, row->plant), final_dir = PlantOut(o, row->plant);
+  WriteBytesAtomically(partial / "manifest.json", manifest.dump(2) + "\n");
+  std::error_code ec;
+  fs::path old;
+  if (fs::exists(final_dir)) {
+    old = o.out_dir / (row->plant + ".old-" + std::to_string(::getpid()));
+    fs::rename(final_dir, old, ec);
+    if (ec) ThrowInputError("{}: cannot replace it ({})", final_dir.string(), ec.message());
+  }
+  fs::rename(partial, final_dir, ec);
+  if (ec) ThrowInternalError("cannot move {} to {}: {}", partial.string(), final_dir.string(), ec.message());
+  if (!old.empty()) fs::remove_all(old, ec);
+  fs::remove(FailedRecord(o, row->plant), ec);
+  row->status = PlantStatus::kDone;
+  row->report = ReadJsonOrNull(final_dir / "report.json");
+}
+
+std::string DescribeFailedChild(const ChildExit& exit, const fs::path& log) {
+  const std::string line = LastErrorLine(log);
+  if (exit.signal != 0) {
+    return fmt::format("killed by signal {} ({}){}", exit.signal, strsignal(exit.signal), line.empty() ? "" : ": " + line);
+  }
+  if (!line.empty()) return line;
+  return fmt::format("panicle3d run exited with code {}; see {}", exit.exit_code, log.string());
+}
+
+std::vector<PlantInput> SelectPlants(const BatchOptions& o, Population* population) {
+  if (o.only_plant.empty()) return population->plants;
+  for (const PlantInput& p : population->plants) {
+    if (p.name == o.only_plant) return {p};
+  }
+  ThrowInputError("--only-plant {}: no such plant with images under {}", o.only_plant, o.plants_root.string());
+}
+
+}  // namespace
+
+std::string ToString(PlantStatus status) {
+  switch (status) {
+    case PlantStatus::kDone: return "done";
+    case PlantStatus::kFailed: return "failed";
+    case PlantStatus::kPending: return "pending";
+  }
+  return "pending";
+}
+
+void BatchOptions::Check() const {
+  if (plants_root.empty()) ThrowInputError("--plants: give the folder whose sub-folders are the plants");
+  if (out_dir.empty()) ThrowInputError("--out: give the batch output folder");
+  if (fs::absolute(out_dir).lexically_normal() == fs::absolute(plants_root).lexically_normal()) {
+    ThrowInputError("--out {}: must not be the plants folder; choose another folder", out_dir.string());
+  }
+  if (rig_path.empty() || !fs::is_regular_file(rig_path)) {
+    ThrowInputError("--rig {}: file not found; give the rig.yml of the booth", rig_path.string());
+  }
+  if (model_path.empty() == panicle_masks_subdir.empty()) {
+    ThrowInputError("give exactly one of --model model.pt or --panicle-masks-subdir REL (masks in each plant folder)");
+  }
+  if (!model_path.empty() && !fs::is_regular_file(model_path)) {
+    ThrowInputError("--model {}: file not found; give a model trained by `panicle3d train`", model_path.string());
+  }
+  if (jobs < 1 || jobs > 256) ThrowInputError("--jobs {}: use 1..256 plants at once", jobs);
+  if (executable.empty() || ::access(executable.c_str(), X_OK) != 0) {
+    ThrowInputError("panicle3d binary {} is not executable", executable.string());
+  }
+  for (const std::string& a : run_arguments) {
+    if (a == "--out" || a == "--images" || a == "--rig" || a == "--model" || a == "--panicle-masks" ||
+        a == "--overwrite") {
+      ThrowInputError("{}: batch sets this `run` option itself for every plant; remove it", a);
+    }
+  }
+}
+
+BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant) {
+  options.Check();
+  const auto start = Clock::now();
+  Population population = DiscoverPlants(options.plants_root, options.panicle_masks_subdir);
+  const std::vector<PlantInput> plants = SelectPlants(options, &population);
+  EnsureWritableDirectory(options.out_dir, "--out");
+  fs::create_directories(options.out_dir / "logs");
+
+  BatchResult result;
+  result.ignored = population.ignored;
+  result.rows.resize(plants.size());
+  struct Running {
+    std::size_t plant;
+    std::unique_ptr<PlantLock> lock;
+    nlohmann::json manifest;
+  };
+  std::map<pid_t, Running> running;
+  std::deque<std::size_t> queue;
+  for (std::size_t i = 0; i < plants.size(); ++i) {
+    result.rows[i].plant = plants[i].name;
+    queue.push_back(i);
+  }
+  auto finished = [&](std::size_t i) {
+    PlantRow& row = result.rows[i];
+    if (row.status == PlantStatus::kFailed) ++result.failed;
+    if (row.status == PlantStatus::kDone) (row.computed_now ? result.computed : result.skipped_complete)++;
+    if (on_plant) on_plant(row, result, plants.size());
+  };
+  while (!queue.empty() || !running.empty()) {
+    bool started_or_skipped = false;
+    for (std::size_t n = queue.size(); n > 0 && int(running.size()) < options.jobs; --n) {
+      const std::size_t i = queue.front();
+      queue.pop_front();
+      const PlantInput& plant = plants[i];
+      PlantRow& row = result.rows[i];
+      auto lock = std::make_unique<PlantLock>(options.out_dir, plant.name);
+      if (!lock->TryLock()) {  // another batch or Slurm task is on it: come back later
+        queue.push_back(i);
+        continue;
+      }
+      started_or_skipped = true;
+      RemoveLeftovers(options, plant.name);
+      try {
+        nlohmann::json manifest = BuildManifest(options, plant);
+        row.parameters_hash = manifest.at("parameters_hash");
+        if (ReadJsonOrNull(PlantOut(options, plant.name) / "manifest.json") == manifest) {
+          row.status = PlantStatus::kDone;
+          row.report = ReadJsonOrNull(PlantOut(options, plant.name) / "report.json");
+          finished(i);
+          continue;
+        }
+        const pid_t pid = StartChild(ChildArguments(options, plant), LogPath(options, plant.name));
+        running.emplace(pid, Running{i, std::move(lock), std::move(manifest)});
+      } catch (const InputError& e) {
+        RecordFailure(options, &row, e.what());
+        finished(i);
+      }
+    }
+    if (running.empty()) {
+      if (!queue.empty() && !started_or_skipped) {
+        // Every remaining plant is locked by another batch or Slurm task: wait for it.
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      }
+      continue;
+    }
+    const ChildExit exit = WaitForAnyChild();
+    auto it = running.find(exit.pid);
+    if (it == running.end()) continue;  // not one of ours
+    const std::size_t i = it->second.plant;
+    PlantRow& row = result.rows[i];
+    const std::string& name = plants[i].name;
+    row.computed_now = true;
+    try {
+      if (exit.signal == 0 && exit.exit_code == 0 && fs::exists(PartialOut(options, name) / "report.json")) {
+        Publish(options, it->second.manifest, &row);
+      } else {
+        RemoveLeftovers(options, name);
+        RecordFailure(options, &row, DescribeFailedChild(exit, LogPath(options, name)));
+      }
+    } catch (const InputError& e) {
+      RecordFailure(options, &row, e.what());
+    }
+    running.erase(it);  // releases the plant's lock
+    finished(i);
+  }
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  if (options.only_plant.empty()) WriteSummary(options, result);
+  return result;
+}
+
+BatchResult CollectBatch(const BatchOptions& options) {
+  Population population = DiscoverPlants(options.plants_root, options.panicle_masks_subdir);
+  BatchResult result;
+  result.ignored = population.ignored;
+  for (const PlantInput& plant : population.plants) {
+    PlantRow row;
+    row.plant = plant.name;
+    try {
+      const nlohmann::json manifest = BuildManifest(options, plant);
+      row.parameters_hash = manifest.at("parameters_hash");
+      if (ReadJsonOrNull(PlantOut(options, plant.name) / "manifest.json") == manifest) {
+        row.status = PlantStatus::kDone;
+        row.report = ReadJsonOrNull(PlantOut(options, plant.name) / "report.json");
+        ++result.skipped_complete;
+      } else if (const nlohmann::json record = ReadJsonOrNull(FailedRecord(options, plant.name)); !record.is_null()) {
+        row.status = PlantStatus::kFailed;
+        row.reason = record.value("reason", std::string("unknown"));
+        ++result.failed;
+      }
+    } catch (const InputError& e) {
+      row.status = PlantStatus::kFailed;
+      row.reason = e.what();
+      ++result.failed;
+    }
+    result.rows.push_back(std::move(row));
+  }
+  return result;
+}
+
+}  // namespace panicle3d::batch
