@@ -11,3 +11,8 @@ gtest_discover_tests(panicle3d_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
 find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 target_include_directories(panicle3d_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(panicle3d_tests PRIVATE pcl_io pcl_common)
+# batch --slurm on a real single-node Slurm cluster the script starts (skipped, exit 77,
+# where munged/slurmctld/slurmd cannot run, e.g. without root).
+add_test(NAME Batch.LocalSlurmCluster
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/local_cluster_test.sh $<TARGET_FILE:panicle3d_cli>)
+set_tests_properties(Batch.LocalSlurmCluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
