@@ -21,6 +21,7 @@
 namespace panicle3d {
 namespace {
 namespace fs = std::filesystem;
+using testing::Slurp;
 
 const char* const kClouds[] = {"SRM.ply", "SSRM.ply", "PM.ply", "SPM.ply"};
 
@@ -34,13 +35,6 @@ fs::path TinyPlant(int seed) {
   o.plant.max_tillers = 4;
   o.write_truth_voxels = false;
   return testing::CachedSimulation(o, "batch");
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // ROOT/<name>/{images, timestamps.txt, masks/panicle} copied from cached simulations,
@@ -167,7 +161,9 @@ TEST(Batch, KilledMidPlantThenRerunEqualsAnUninterruptedRun) {
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the child dies with it (PR_SET_PDEATHSIG)
   // Whatever is in place is complete: a plant folder exists only with its manifest.
   for (const std::string plant : {"plant04", "plant05", "plant06"}) {
-    if (fs::exists(out / plant)) EXPECT_TRUE(fs::exists(out / plant / "manifest.json")) << plant;
+    if (fs::exists(out / plant)) {
+      EXPECT_TRUE(fs::exists(out / plant / "manifest.json")) << plant;
+    }
   }
 
   const auto r = testing::RunCli(BatchArguments(root, rig, out), scratch.path());

@@ -12,30 +12,14 @@
 #include <gtest/gtest.h>
 
 #include "panicle3d/core/error.h"
+#include "test_support.h"
 
 namespace panicle3d {
 namespace {
 namespace fs = std::filesystem;
 
-class CoreAtomicFileTest : public ::testing::Test {
+class CoreAtomicFileTest : public testing::ScratchTest {
  protected:
-  void SetUp() override {
-    static std::atomic<int> counter{0};
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("panicle3d-atomic-" + std::string(info->name()) + "-" + std::to_string(::getpid()) + "-" +
-            std::to_string(counter++));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  static std::string Slurp(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
   // Names in the folder other than `keep`, to prove no temp file is left behind.
   std::vector<std::string> Leftovers(const std::string& keep = "") const {
     std::vector<std::string> names;
@@ -44,8 +28,6 @@ class CoreAtomicFileTest : public ::testing::Test {
     }
     return names;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(CoreAtomicFileTest, WritesBytesAndLeavesNoTempFile) {

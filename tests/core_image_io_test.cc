@@ -14,23 +14,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
+#include "test_support.h"
 
 namespace panicle3d {
 namespace {
 namespace fs = std::filesystem;
 
-class CoreImageIoTest : public ::testing::Test {
+class CoreImageIoTest : public testing::ScratchTest {
  protected:
-  void SetUp() override {
-    static std::atomic<int> counter{0};
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("panicle3d-imageio-" + std::string(info->name()) + "-" +
-                                        std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   // Smooth gradient: compresses well and survives JPEG with small errors.
   static cv::Mat Gradient(int width, int height) {
     cv::Mat image(height, width, CV_8UC3);
@@ -55,8 +46,6 @@ class CoreImageIoTest : public ::testing::Test {
       EXPECT_EQ(message.find('\n'), std::string::npos) << message;
     }
   }
-
-  fs::path dir_;
 };
 
 TEST_F(CoreImageIoTest, JpegReducedDecodeSizes) {

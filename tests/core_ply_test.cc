@@ -14,34 +14,14 @@
 #include <gtest/gtest.h>
 
 #include "panicle3d/core/error.h"
+#include "test_support.h"
 
 namespace panicle3d {
 namespace {
 namespace fs = std::filesystem;
 
-class CorePlyTest : public ::testing::Test {
+class CorePlyTest : public testing::ScratchTest {
  protected:
-  void SetUp() override {
-    static std::atomic<int> counter{0};
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("panicle3d-ply-" + std::string(info->name()) + "-" +
-                                        std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path WriteText(const std::string& name, const std::string& text) const {
-    const fs::path path = dir_ / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  static std::string Slurp(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
   // Expects ReadPly to throw InputError whose message names the file and contains `needle`.
   static void ExpectReadError(const fs::path& path, const std::string& needle) {
     try {
@@ -81,8 +61,6 @@ class CorePlyTest : public ::testing::Test {
       }
     }
   }
-
-  fs::path dir_;
 };
 
 TEST_F(CorePlyTest, BinaryRoundTripIsExact) {

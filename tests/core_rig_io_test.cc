@@ -12,34 +12,14 @@
 #include <gtest/gtest.h>
 
 #include "panicle3d/core/error.h"
+#include "test_support.h"
 
 namespace panicle3d {
 namespace {
 namespace fs = std::filesystem;
 
-class CoreRigIoTest : public ::testing::Test {
+class CoreRigIoTest : public testing::ScratchTest {
  protected:
-  void SetUp() override {
-    static std::atomic<int> counter{0};
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("panicle3d-rigio-" + std::string(info->name()) + "-" +
-                                        std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path WriteText(const std::string& name, const std::string& text) const {
-    const fs::path path = dir_ / name;
-    std::ofstream(path) << text;
-    return path;
-  }
-  static std::string Slurp(const fs::path& path) {
-    std::ifstream in(path);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
 
   static Camera SampleCamera() {
     Camera camera;
@@ -131,8 +111,6 @@ class CoreRigIoTest : public ::testing::Test {
   void ExpectRigError(const std::string& text, const std::string& needle) {
     ExpectError([](const fs::path& p) { return ReadRigYaml(p); }, text, needle);
   }
-
-  fs::path dir_;
 };
 
 TEST_F(CoreRigIoTest, CameraRoundTripIsBitExact) {

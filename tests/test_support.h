@@ -37,6 +37,31 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
+// Whole file, bytes as stored.
+inline std::string Slurp(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+inline std::filesystem::path WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+// Fixture base: a fresh scratch folder `dir_` per test.
+class ScratchTest : public ::testing::Test {
+ protected:
+  std::filesystem::path WriteText(const std::string& name, const std::string& text) const {
+    return testing::WriteText(dir_ / name, text);
+  }
+  static std::string Slurp(const std::filesystem::path& path) { return testing::Slurp(path); }
+
+  ScratchDir scratch_;
+  const std::filesystem::path dir_ = scratch_.path();
+};
+
 struct CommandResult {
   int exit_code = -1;
   std::string stderr_text;
@@ -51,14 +76,8 @@ inline CommandResult RunCli(const std::string& arguments, const std::filesystem:
   const int status = std::system(command.c_str());
   CommandResult result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  auto slurp = [](const std::filesystem::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  };
-  result.stdout_text = slurp(out);
-  result.stderr_text = slurp(err);
+  result.stdout_text = Slurp(out);
+  result.stderr_text = Slurp(err);
   return result;
 }
 
