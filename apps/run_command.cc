@@ -23,6 +23,8 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
   cmd->add_option("--panicle-view-list", options->panicle_view_list, "voting views by file name")->delimiter(',');
   cmd->add_option("--seed-mm", options->segmentation.supervoxels.seed_resolution_mm,
                   "VCCS seed spacing in mm (default 6)");
+  auto vccs = std::make_shared<std::string>("grid");
+  cmd->add_option("--vccs", *vccs, "supervoxel implementation: grid (default, fast) or pcl (PCL's, the reference)");
   cmd->add_option("--min-directions", options->segmentation.classify.min_directions,
                   "internal rule: panicle neighbours in at least this many of +-x +-y +-z (default 3)");
   cmd->add_option("--internal-passes", options->segmentation.classify.internal_passes,
@@ -35,11 +37,13 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
   cmd->callback([=, &flags]() {
     *action = [=, &flags]() {
       options->reconstruct.segmentation.method = silhouette::ParseSilhouetteMethod(*method);
+      options->segmentation.supervoxels.backend = segmentation3d::ParseSupervoxelBackend(*vccs);
       options->reconstruct.memory_budget_bytes = std::uint64_t(*memory_gb * double(1ull << 30));
       nlohmann::json parameters = ReconstructParameters(options->reconstruct, *method);
       parameters["model"] = options->model_path.string();
       parameters["panicle_masks"] = options->panicle_masks_dir.string();
       parameters["panicle_views"] = options->panicle_views;
+      parameters["vccs"] = *vccs;
       parameters["seed_mm"] = options->segmentation.supervoxels.seed_resolution_mm;
       parameters["min_directions"] = options->segmentation.classify.min_directions;
       parameters["internal_passes"] = options->segmentation.classify.internal_passes;

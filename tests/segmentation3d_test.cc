@@ -1,5 +1,7 @@
 #include <set>
 
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "panicle3d/core/error.h"
@@ -93,10 +95,13 @@ carving::Occupancy Boxes(const std::vector<std::pair<Eigen::Vector3i, Eigen::Vec
   return o;
 }
 
-TEST(Supervoxels, PclLabelsEveryVoxelDeterministicallyAndKeepsBlobsApart) {
+class SupervoxelBackends : public ::testing::TestWithParam<SupervoxelBackend> {};
+
+TEST_P(SupervoxelBackends, LabelEveryVoxelDeterministicallyAndKeepBlobsApart) {
   const carving::Occupancy srm = Boxes({{{2, 2, 2}, {13, 13, 13}}, {{30, 30, 30}, {39, 39, 39}}});
   SupervoxelOptions options;
   options.seed_resolution_mm = 4.0;
+  options.backend = GetParam();
   const Supervoxels a = ComputeSupervoxels(srm, options);
   const Supervoxels b = ComputeSupervoxels(srm, options);
   ASSERT_EQ(a.label.size(), srm.indices.size());
@@ -117,6 +122,62 @@ TEST(Supervoxels, PclLabelsEveryVoxelDeterministicallyAndKeepsBlobsApart) {
   }
   carving::Occupancy empty;
   EXPECT_THROW(ComputeSupervoxels(empty, options), InputError);
+}
+
+INSTANTIATE_TEST_SUITE_P(GridAndPcl, SupervoxelBackends,
+                         ::testing::Values(SupervoxelBackend::kGrid, SupervoxelBackend::kPcl),
+                         [](const auto& info) { return info.param == SupervoxelBackend::kGrid ? "grid" : "pcl"; });
+
+// Random sparse voxels touching every face of a small grid: the sweep-built rows equal
+// a brute-force 26-neighbour search.
+TEST(VoxelNeighbours, SweepsEqualBruteForce) {
+  carving::Occupancy o;
+  o.grid.dims = {7, 5, 6};
+  std::mt19937 random(3);
+  for (std::uint64_t i = 0; i < std::uint64_t(7 * 5 * 6); ++i) {
+    if (random() % 3 == 0) o.indices.push_back(i);
+  }
+  const VoxelNeighbours rows = Neighbours26(o);
+  ASSERT_EQ(rows.offsets.size(), o.indices.size() + 1);
+  for (std::size_t i = 0; i < o.indices.size(); ++i) {
+    const Eigen::Vector3i v = o.grid.Coordinates(o.indices[i]);
+    std::vector<std::uint32_t> expected;
+    for (std::size_t j = 0; j < o.indices.size(); ++j) {
+      const Eigen::Vector3i d = (o.grid.Coordinates(o.indices[j]) - v).cwiseAbs();
+      if (j != i && d.maxCoeff() <= 1) expected.push_back(std::uint32_t(j));
+    }
+    const std::vector<std::uint32_t> got(rows.targets.begin() + std::ptrdiff_t(rows.offsets[i]),
+                                         rows.targets.begin() + std::ptrdiff_t(rows.offsets[i + 1]));
+    EXPECT_EQ(got, expected) << "voxel " << v.transpose();
+  }
+}
+
+// The grid implementation against PCL on a thin plant-like structure (a stem with
+// leaves and a block): similar supervoxel counts and sizes, and both compact.
+TEST(Supervoxels, GridMatchesPclStatistics) {
+  const carving::Occupancy srm = Boxes({{{30, 30, 0}, {31, 31, 60}},   // stem
+                                        {{10, 30, 20}, {50, 31, 21}},  // leaf blade
+                                        {{30, 5, 40}, {31, 55, 41}},   // another
+                                        {{24, 24, 50}, {37, 37, 63}}});
+  SupervoxelOptions options;
+  options.seed_resolution_mm = 5.0;
+  options.backend = SupervoxelBackend::kGrid;
+  const Supervoxels grid = ComputeSupervoxels(srm, options);
+  options.backend = SupervoxelBackend::kPcl;
+  const Supervoxels pcl = ComputeSupervoxels(srm, options);
+  EXPECT_NEAR(double(grid.Count()), double(pcl.Count()), 0.2 * double(pcl.Count()))
+      << "grid " << grid.Count() << " vs pcl " << pcl.Count();
+  // Compactness: mean distance of a voxel to its supervoxel centroid, relative to PCL's.
+  auto spread = [&](const Supervoxels& s) {
+    double sum = 0;
+    for (std::size_t i = 0; i < srm.indices.size(); ++i) {
+      const Eigen::Vector3i v = srm.grid.Coordinates(srm.indices[i]);
+      sum += (srm.grid.Centre(v.x(), v.y(), v.z()) - s.centroids[s.label[i]]).norm();
+    }
+    return sum / double(srm.indices.size());
+  };
+  EXPECT_LT(spread(grid), 1.25 * spread(pcl)) << spread(grid) << " vs " << spread(pcl);
+  EXPECT_LT(spread(grid), options.seed_resolution_mm);
 }
 
 // A stem with a thick "panicle" block on top; only the block's outer layer gets votes,

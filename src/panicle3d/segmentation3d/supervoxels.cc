@@ -1,0 +1,108 @@
+#include "panicle3d/segmentation3d/supervoxels.h"
+
+#include <algorithm>
+#include <map>
+
+#include "panicle3d/core/error.h"
+
+namespace panicle3d::segmentation3d {
+
+void SupervoxelOptions::Check() const {
+  if (!(voxel_resolution_mm >= 0) || voxel_resolution_mm > 100) {
+    ThrowInputError("--vccs-voxel-mm {}: use 0 (the grid's voxel size) or a positive size in mm", voxel_resolution_mm);
+  }
+  if (!(seed_resolution_mm > 0) || seed_resolution_mm > 1000) {
+    ThrowInputError("--seed-mm {}: the supervoxel seed spacing must be a positive size in mm", seed_resolution_mm);
+  }
+}
+
+SupervoxelBackend ParseSupervoxelBackend(const std::string& name) {
+  if (name == "grid") return SupervoxelBackend::kGrid;
+  if (name == "pcl") return SupervoxelBackend::kPcl;
+  ThrowInputError("--vccs {}: use grid (default) or pcl", name);
+}
+
+Supervoxels ComputeSupervoxels(const carving::Occupancy& srm, const SupervoxelOptions& options,
+                               const ProgressCallback& progress) {
+  options.Check();
+  if (srm.indices.empty()) ThrowInputError("the shoot model (SRM) has no voxels: nothing to segment");
+  const double voxel_resolution = options.voxel_resolution_mm > 0 ? options.voxel_resolution_mm : srm.grid.voxel_mm;
+  if (options.seed_resolution_mm < voxel_resolution) {
+    ThrowInputError("--seed-mm {}: must be at least the voxel resolution ({} mm)", options.seed_resolution_mm,
+                    voxel_resolution);
+  }
+  if (options.backend == SupervoxelBackend::kGrid && voxel_resolution != srm.grid.voxel_mm) {
+    ThrowInputError("--vccs-voxel-mm {}: the grid implementation clusters the SRM's own {} mm voxels; use --vccs pcl "
+                    "for another resolution",
+                    voxel_resolution, srm.grid.voxel_mm);
+  }
+  ReportProgress(progress, "supervoxels", 0, 1);
+  const VoxelNeighbours neighbours = Neighbours26(srm);
+  const std::vector<std::uint32_t> raw =
+      options.backend == SupervoxelBackend::kPcl
+          ? internal::PclSupervoxelLabels(srm, voxel_resolution, options.seed_resolution_mm)
+          : internal::GridSupervoxelLabels(srm, neighbours, options.seed_resolution_mm);
+  Supervoxels result = internal::FinishSupervoxels(srm, neighbours, raw);
+  ReportProgress(progress, "supervoxels", 1, 1);
+  return result;
+}
+
+namespace internal {
+
+Supervoxels FinishSupervoxels(const carving::Occupancy& srm, const VoxelNeighbours& neighbours,
+                              const std::vector<std::uint32_t>& raw_labels) {
+  if (raw_labels.size() != srm.indices.size()) {
+    ThrowInternalError("supervoxels: {} labels for {} SRM voxels", raw_labels.size(), srm.indices.size());
+  }
+  Supervoxels result;
+  std::map<std::uint32_t, std::uint32_t> dense;  // raw label -> 0-based id, ascending
+  for (const std::uint32_t l : raw_labels) {
+    if (l != kUnlabelled) dense.emplace(l, 0);
+  }
+  std::uint32_t next = 0;
+  for (auto& entry : dense) entry.second = next++;
+
+  // Voxels no seed reached: join a labelled 26-neighbour, or stand alone.
+  const std::uint32_t kUnset = ~std::uint32_t(0);
+  result.label.resize(srm.indices.size());
+  for (std::size_t i = 0; i < raw_labels.size(); ++i) {
+    result.label[i] = raw_labels[i] != kUnlabelled ? dense.at(raw_labels[i]) : kUnset;
+  }
+  for (std::size_t i = 0; i < result.label.size(); ++i) {
+    if (result.label[i] != kUnset) continue;
+    for (std::uint64_t e = neighbours.offsets[i]; e < neighbours.offsets[i + 1] && result.label[i] == kUnset; ++e) {
+      result.label[i] = result.label[neighbours.targets[e]];
+    }
+    if (result.label[i] == kUnset) result.label[i] = next++;
+  }
+
+  // Centroids from our own voxel centres, in a fixed order.
+  const VoxelGrid& grid = srm.grid;
+  result.centroids.assign(next, Eigen::Vector3d::Zero());
+  std::vector<std::uint32_t> counts(next, 0);
+  for (std::size_t i = 0; i < srm.indices.size(); ++i) {
+    const Eigen::Vector3i v = grid.Coordinates(srm.indices[i]);
+    result.centroids[result.label[i]] += grid.Centre(v.x(), v.y(), v.z());
+    ++counts[result.label[i]];
+  }
+  for (std::uint32_t s = 0; s < next; ++s) result.centroids[s] /= double(counts[s]);
+
+  // Adjacency from the voxels themselves: two supervoxels touch iff a voxel of one is a
+  // 26-neighbour of a voxel of the other. PCL's getSupervoxelAdjacency() was measured to
+  // give the interior supervoxels of a solid block no neighbours at all (its octree
+  // adjacency is built for surface scans), which would disable the internal rule.
+  for (std::size_t i = 0; i < srm.indices.size(); ++i) {
+    for (std::uint64_t e = neighbours.offsets[i]; e < neighbours.offsets[i + 1]; ++e) {
+      const std::uint32_t j = neighbours.targets[e];
+      if (j <= i) continue;  // each pair once
+      const std::uint32_t a = result.label[i], b = result.label[j];
+      if (a != b) result.edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(result.edges.begin(), result.edges.end());
+  result.edges.erase(std::unique(result.edges.begin(), result.edges.end()), result.edges.end());
+  return result;
+}
+
+}  // namespace internal
+}  // namespace panicle3d::segmentation3d
