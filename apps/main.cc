@@ -3,12 +3,16 @@
 // (DESIGN.md: 1 bad input or usage, 2 internal error).
 #include <cstdio>
 #include <exception>
+#include <memory>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <tbb/global_control.h>
+
 #include "cli_common.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/segmentation2d/segnet_model.h"
 
 int main(int argc, char** argv) {
   using namespace panicle3d;
@@ -18,6 +22,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", PANICLE3D_VERSION);
   cli::GlobalFlags flags;
   app.add_flag("-q,--quiet", flags.quiet, "no progress output on stderr");
+  int threads = 0;
+  app.add_option("--threads", threads, "worker threads for every stage (default: one per core)")
+      ->check(CLI::Range(1, 1024));
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   cli::Action action;
@@ -35,7 +42,7 @@ int main(int argc, char** argv) {
   // CLI11 reports a mistyped command as "a subcommand is required"; name it instead.
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--log-level") {
+    if (arg == "--log-level" || arg == "--threads") {
       ++i;
       continue;
     }
@@ -72,6 +79,13 @@ int main(int argc, char** argv) {
   logger->set_pattern("panicle3d: %l: %v");
   logger->set_level(spdlog::level::from_str(flags.log_level));
   spdlog::set_default_logger(logger);
+  // Limits TBB (every parallel stage) and torch (SegNet) for this process, e.g. for
+  // plants computed side by side by `batch --jobs`.
+  std::unique_ptr<tbb::global_control> thread_limit;
+  if (threads > 0) {
+    thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+    segmentation2d::SegNetModel::SetThreads(threads);
+  }
   try {
     if (action) action();
     return 0;

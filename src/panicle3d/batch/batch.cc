@@ -86,7 +86,10 @@ bool HasViewSource(const std::vector<std::string>& run_arguments) {
 }
 
 std::vector<std::string> ChildArguments(const BatchOptions& o, const PlantInput& plant) {
-  std::vector<std::string> argv{fs::absolute(o.executable).string(), "-q", "run", "--images",
+  // Plants side by side share the cores instead of each starting one thread per core.
+  const int threads = std::max(1, int(std::thread::hardware_concurrency()) / o.jobs);
+  std::vector<std::string> argv{fs::absolute(o.executable).string(), "-q", "--threads", std::to_string(threads), "run",
+                                "--images",
                                 fs::absolute(plant.images_dir).string(), "--rig", fs::absolute(o.rig_path).string()};
   if (!HasViewSource(o.run_arguments)) {
     if (!plant.timestamps) {

@@ -35,8 +35,10 @@ struct SupervoxelOptions {
   // PCL's voxel resolution; 0 (default) = the grid's voxel size, as the SRM is already a
   // voxel cloud.
   double voxel_resolution_mm = 0.0;
-  // Seed spacing, i.e. the typical supervoxel diameter. The paper gives none; 6 mm was
-  // chosen by a sweep on simulated plants (bench/bench_segmentation3d.cc).
+  // Seed spacing, i.e. the typical supervoxel diameter. The paper gives none. Sweep (README,
+  // "3D segmentation"): 3D IoU 0.763 / 0.817 / 0.855 / 0.857 / 0.847 at 3 / 4 / 6 / 8 /
+  // 12 mm on a simulated flowering plant (18 views, 1 mm grid, truth masks); 6 mm keeps
+  // the precision of the smaller seeds at the recall of the larger ones.
   double seed_resolution_mm = 6.0;
   void Check() const;
 };
