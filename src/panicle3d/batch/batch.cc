@@ -24,15 +24,16 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// An exclusive advisory lock on OUT/.locks/<plant>.lock. The descriptor is inherited by
-// the plant's child, so the lock lasts until both the batch and the child are gone.
+// An exclusive advisory lock on OUT/.locks/<plant>.lock. Its descriptor is handed to the
+// plant's child (and to no other child), so the lock lasts until both the batch and that
+// child are gone.
 class PlantLock {
  public:
   PlantLock(const fs::path& out_dir, const std::string& plant) {
     const fs::path dir = out_dir / ".locks";
     fs::create_directories(dir);
     const fs::path path = dir / (plant + ".lock");
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) ThrowInputError("{}: cannot create the lock file; check that --out is writable", path.string());
   }
   ~PlantLock() {
@@ -41,6 +42,7 @@ class PlantLock {
   PlantLock(const PlantLock&) = delete;
   PlantLock& operator=(const PlantLock&) = delete;
   bool TryLock() { return ::flock(fd_, LOCK_EX | LOCK_NB) == 0; }
+  int fd() const { return fd_; }
 
  private:
   int fd_ = -1;
@@ -241,7 +243,7 @@ BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant)
           finished(i);
           continue;
         }
-        const pid_t pid = StartChild(ChildArguments(options, plant), LogPath(options, plant.name));
+        const pid_t pid = StartChild(ChildArguments(options, plant), LogPath(options, plant.name), lock->fd());
         running.emplace(pid, Running{i, std::move(lock), std::move(manifest)});
       } catch (const InputError& e) {
         RecordFailure(options, &row, e.what());

@@ -13,23 +13,14 @@
 
 #include "panicle3d/core/error.h"
 
-extern char** environ;
-
 namespace panicle3d::batch {
 
-pid_t StartChild(const std::vector<std::string>& argv, const std::filesystem::path& log_path,
-                 const std::vector<std::string>& extra_env) {
+pid_t StartChild(const std::vector<std::string>& argv, const std::filesystem::path& log_path, int inherit_fd) {
   // Everything the child needs is prepared before fork: after it, only async-signal-safe
   // calls are allowed.
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
-  std::vector<std::string> env_strings;
-  for (char** e = environ; *e; ++e) env_strings.emplace_back(*e);
-  env_strings.insert(env_strings.end(), extra_env.begin(), extra_env.end());
-  std::vector<char*> env;
-  for (const std::string& e : env_strings) env.push_back(const_cast<char*>(e.c_str()));
-  env.push_back(nullptr);
   const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (log < 0) ThrowInputError("{}: cannot create the log file ({})", log_path.string(), std::strerror(errno));
   const pid_t parent = ::getpid();
@@ -43,7 +34,8 @@ pid_t StartChild(const std::vector<std::string>& argv, const std::filesystem::pa
     if (::getppid() != parent) ::_exit(127);  // the batch died before prctl took effect
     ::dup2(log, STDOUT_FILENO);
     ::dup2(log, STDERR_FILENO);
-    ::execve(args[0], args.data(), env.data());
+    if (inherit_fd >= 0) ::fcntl(inherit_fd, F_SETFD, 0);
+    ::execv(args[0], args.data());
     const char message[] = "panicle3d: error: cannot execute the panicle3d binary for this plant\n";
     [[maybe_unused]] const auto written = ::write(STDERR_FILENO, message, sizeof(message) - 1);
     ::_exit(127);

@@ -17,10 +17,10 @@ struct ChildExit {
   long max_rss_kb = 0;    // the child's peak resident memory
 };
 
-// Starts argv[0] (a path) with argv; `extra_env` entries ("NAME=value") are added to the
-// environment. Throws InternalError if fork/exec setup fails.
-pid_t StartChild(const std::vector<std::string>& argv, const std::filesystem::path& log_path,
-                 const std::vector<std::string>& extra_env = {});
+// Starts argv[0] (a path) with argv. Descriptors are not inherited (they are opened
+// close-on-exec) except `inherit_fd` when >= 0, e.g. the plant's lock, which then lasts
+// as long as the child. Throws InternalError if fork fails.
+pid_t StartChild(const std::vector<std::string>& argv, const std::filesystem::path& log_path, int inherit_fd = -1);
 
 // Blocks until one child of this process ends.
 ChildExit WaitForAnyChild();
