@@ -3,7 +3,9 @@
 // paper grid and on 2 mm and 0.5 mm grids: image decode (+ silhouettes) time per
 // reduction, dense brute-force SFS (timed on a block of z slices and extrapolated
 // linearly to the whole grid), hierarchical SFS, SSRM, and peak RSS. Prints one table.
-//   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices N]
+//   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices N] [--voxel-mm LIST] [--decode-sweep 0|1]
+// --voxel-mm 1 (comma-separated) restricts the rows; --dense-slices 0 skips the dense
+// reference; --decode-sweep 0 skips the pure-decode timings.
 #include <unistd.h>
 
 #include <chrono>
@@ -69,10 +71,23 @@ struct Row {
 int main(int argc, char** argv) {
   fs::path cache = DefaultCache(argv[0]);
   int dense_slices = 8;
+  bool decode_sweep = true;
+  std::vector<double> voxel_sizes{1.0, 2.0, 0.5};
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--cache") cache = argv[i + 1];
     if (a == "--dense-slices") dense_slices = std::stoi(argv[i + 1]);
+    if (a == "--decode-sweep") decode_sweep = std::stoi(argv[i + 1]) != 0;
+    if (a == "--voxel-mm") {
+      voxel_sizes.clear();
+      std::size_t at = 0;
+      const std::string list = argv[i + 1];
+      while (at <= list.size()) {
+        const std::size_t comma = std::min(list.find(',', at), list.size());
+        voxel_sizes.push_back(std::stod(list.substr(at, comma - at)));
+        at = comma + 1;
+      }
+    }
   }
   try {
     const fs::path root = EnsurePlant(cache);
@@ -86,6 +101,7 @@ int main(int argc, char** argv) {
     // Pure decode at every reduction (all views, parallel).
     std::vector<std::pair<int, double>> decode;
     for (const int r : {1, 2, 4, 8}) {
+      if (!decode_sweep) break;
       const auto t = Clock::now();
       tbb::parallel_for(std::size_t(0), posed.size(), [&](std::size_t i) { (void)ReadImage(posed[i].image_path, r); });
       decode.push_back({r, Since(t)});
@@ -93,7 +109,7 @@ int main(int argc, char** argv) {
     }
 
     std::vector<Row> rows;
-    for (const double voxel_mm : {1.0, 2.0, 0.5}) {
+    for (const double voxel_mm : voxel_sizes) {
       Row row;
       row.voxel_mm = voxel_mm;
       carving::SfsOptions sfs;
@@ -120,26 +136,39 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "  hierarchical SFS %.2f s, %zu voxels\n", row.sfs_s, row.srm);
 
       // Dense reference on a block of slices through the middle of the plant.
-      row.dense_slices = std::max(1, int(dense_slices / voxel_mm));
-      const int k0 = int(400 / voxel_mm);
-      t = Clock::now();
-      const carving::Occupancy block = carving::CarveDense(loaded.views, sfs, k0, k0 + row.dense_slices);
-      row.dense_s = Since(t) * double(sfs.grid.dims.z()) / row.dense_slices;
-      std::vector<std::uint64_t> expected;
-      const std::uint64_t lo = sfs.grid.Index(0, 0, k0), hi = sfs.grid.Index(0, 0, k0 + row.dense_slices);
-      for (const auto i : srm.indices) {
-        if (i >= lo && i < hi) expected.push_back(i);
+      row.dense_slices = dense_slices > 0 ? std::max(1, int(dense_slices / voxel_mm)) : 0;
+      if (row.dense_slices > 0) {
+        const int k0 = int(400 / voxel_mm);
+        t = Clock::now();
+        const carving::Occupancy block = carving::CarveDense(loaded.views, sfs, k0, k0 + row.dense_slices);
+        row.dense_s = Since(t) * double(sfs.grid.dims.z()) / row.dense_slices;
+        std::vector<std::uint64_t> expected;
+        const std::uint64_t lo = sfs.grid.Index(0, 0, k0), hi = sfs.grid.Index(0, 0, k0 + row.dense_slices);
+        for (const auto i : srm.indices) {
+          if (i >= lo && i < hi) expected.push_back(i);
+        }
+        row.dense_matches = expected == block.indices;
+        std::fprintf(stderr, "  dense SFS (extrapolated) %.1f s, block %s\n", row.dense_s,
+                     row.dense_matches ? "matches" : "DIFFERS");
       }
-      row.dense_matches = expected == block.indices;
-      std::fprintf(stderr, "  dense SFS (extrapolated) %.1f s, block %s\n", row.dense_s,
-                   row.dense_matches ? "matches" : "DIFFERS");
 
       t = Clock::now();
       const surface::SurfaceModel ssrm = surface::ColourSurface(loaded.views, loaded.colours, srm);
       row.ssrm_s = Since(t);
       row.ssrm_voxels = ssrm.indices.size();
       row.rss = pipeline::PeakRssBytes();
-      std::fprintf(stderr, "  SSRM %.2f s, %zu voxels, peak RSS %.2f GB\n", row.ssrm_s, row.ssrm_voxels, row.rss / 1e9);
+      // A digest of the whole model, so that runs of different implementations can be
+      // compared for identical output.
+      std::uint64_t digest = 1469598103934665603ull;
+      const auto mix = [&digest](std::uint64_t x) { digest = (digest ^ x) * 1099511628211ull; };
+      for (std::size_t n = 0; n < ssrm.indices.size(); ++n) {
+        mix(ssrm.indices[n]);
+        mix(ssrm.colours[n][0] | ssrm.colours[n][1] << 8 | ssrm.colours[n][2] << 16);
+        mix(ssrm.samples[n]);
+        mix(ssrm.views[n]);
+      }
+      std::fprintf(stderr, "  SSRM %.2f s, %zu voxels, digest %016llx, peak RSS %.2f GB\n", row.ssrm_s,
+                   row.ssrm_voxels, static_cast<unsigned long long>(digest), row.rss / 1e9);
       rows.push_back(row);
     }
 

@@ -68,7 +68,7 @@ TEST(SurfaceSsrm, SplattingEqualsRayMarching) {
     const Occupancy occ = RandomOccupancy(&rng, g);
     const Scene scene = RandomViews(&rng, 5, 320, trial == 2 ? 1200 : 600);
     std::vector<std::uint64_t> callback_hits(scene.views.size(), 0);
-    const SurfaceModel fast = ColourSurface(scene.views, scene.colours, occ, {},
+    const SurfaceModel fast = ColourSurface(scene.views, scene.colours, occ,
                                             [&](int view, const std::vector<FirstHit>& hits) {
                                               callback_hits[view] = hits.size();
                                             });
@@ -83,6 +83,99 @@ TEST(SurfaceSsrm, SplattingEqualsRayMarching) {
     for (const auto h : callback_hits) hits += h;
     EXPECT_EQ(hits, samples);
   }
+}
+
+TEST(SurfaceSsrm, SplattingEqualsRayMarchingUnderStrongDistortionAndLargeFootprints) {
+  // A wide-angle lens with strong barrel and tangential distortion close to the grid:
+  // voxels span 3 to 7 px and their footprints are curved, which a footprint bound that
+  // is not conservative would cut.
+  std::mt19937 rng(5);
+  VoxelGrid g;
+  g.dims = {40, 40, 40};
+  g.voxel_mm = 4;
+  g.origin_mm = {-80, -80, 0};
+  const Occupancy occ = RandomOccupancy(&rng, g);
+  simulation::SimulatedRigOptions o;
+  o.width = 360;
+  o.height = 240;
+  o.focal_mm = 12;  // image corners 1.5 (undistorted) from the axis in normalised units
+  o.k1 = -0.18;
+  o.k2 = 0.03;
+  o.p1 = 0.004;
+  o.p2 = -0.003;
+  o.camera_distance_mm = 190;
+  o.camera_height_mm = 200;
+  o.target_height_mm = 60;
+  const Rig rig = simulation::MakeSimulatedRig(o);
+  Scene scene;
+  for (int v = 0; v < 4; ++v) {
+    cv::Mat mask(rig.camera.height, rig.camera.width, CV_8UC1);
+    cv::randu(mask, 0, 5);
+    mask = mask != 0;
+    cv::Mat bgr(rig.camera.height, rig.camera.width, CV_8UC3);
+    cv::randu(bgr, 0, 256);
+    scene.views.emplace_back("view_" + std::to_string(v), rig.camera, rig.CameraFromPlant(90.0 * v + 20), mask);
+    scene.colours.push_back(SilhouetteColours(scene.views.back(), bgr));
+  }
+  const SurfaceModel fast = ColourSurface(scene.views, scene.colours, occ);
+  const SurfaceModel reference = ColourSurfaceByDda(scene.views, scene.colours, occ);
+  ASSERT_GT(reference.indices.size(), 500u);
+  EXPECT_EQ(fast.indices, reference.indices);
+  EXPECT_EQ(fast.samples, reference.samples);
+  EXPECT_EQ(fast.views, reference.views);
+  EXPECT_TRUE(fast.colours == reference.colours);
+}
+
+TEST(SurfaceSsrm, VoxelsStraddlingTheCameraPlaneAreHandled) {
+  // The camera sits just outside the grid, so some voxels lie partly behind it; they
+  // project nowhere sensible and must neither crash nor hide what DDA sees.
+  std::mt19937 rng(9);
+  VoxelGrid g;
+  g.dims = {32, 32, 32};
+  g.voxel_mm = 6;
+  g.origin_mm = {-96, -96, 0};
+  Occupancy occ = RandomOccupancy(&rng, g);
+  simulation::SimulatedRigOptions o;
+  o.width = 240;
+  o.height = 160;
+  o.focal_mm = 9;
+  o.axis_tilt_deg = 0;
+  o.camera_distance_mm = 101;
+  o.camera_height_mm = 150;
+  o.target_height_mm = 0;
+  const Rig rig = simulation::MakeSimulatedRig(o);
+  // Fill the grid's top corner next to the camera, through the camera plane.
+  std::vector<std::uint64_t> extra;
+  for (int k = 20; k < 32; ++k)
+    for (int j = 12; j < 20; ++j)
+      for (int i = 28; i < 32; ++i) extra.push_back(g.Index(i, j, k));
+  occ.indices.insert(occ.indices.end(), extra.begin(), extra.end());
+  std::sort(occ.indices.begin(), occ.indices.end());
+  occ.indices.erase(std::unique(occ.indices.begin(), occ.indices.end()), occ.indices.end());
+  const cv::Mat mask(o.height, o.width, CV_8UC1, cv::Scalar(1));
+  cv::Mat bgr(o.height, o.width, CV_8UC3);
+  cv::randu(bgr, 0, 256);
+  std::vector<CarvingView> views{CarvingView("v", rig.camera, rig.CameraFromPlant(0), mask)};
+  std::vector<std::vector<Rgb>> colours{SilhouetteColours(views[0], bgr)};
+  bool straddles = false;
+  for (const std::uint64_t index : extra) {
+    const Eigen::Vector3i v = g.Coordinates(index);
+    double z0 = 1e9, z1 = -1e9;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner = g.origin_mm + (v + Eigen::Vector3i(c & 1, (c >> 1) & 1, (c >> 2) & 1)).cast<double>() * g.voxel_mm;
+      const double z = views[0].ToCamera(corner).z();
+      z0 = std::min(z0, z);
+      z1 = std::max(z1, z);
+    }
+    straddles = straddles || (z0 < 0 && z1 > 0);
+  }
+  ASSERT_TRUE(straddles);
+  const SurfaceModel fast = ColourSurface(views, colours, occ);
+  const SurfaceModel reference = ColourSurfaceByDda(views, colours, occ);
+  ASSERT_GT(reference.indices.size(), 50u);
+  EXPECT_EQ(fast.indices, reference.indices);
+  EXPECT_EQ(fast.samples, reference.samples);
+  EXPECT_TRUE(fast.colours == reference.colours);
 }
 
 TEST(SurfaceSsrm, FirstHitsAreOnTheCameraSideOfACube) {

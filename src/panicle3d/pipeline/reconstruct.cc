@@ -66,7 +66,6 @@ void ReconstructOptions::Check() const {
     ThrowInputError("--decode-reduction: {} is invalid; give 0 (automatic), 1, 2, 4 or 8", decode_reduction);
   }
   sfs.Check();
-  ssrm.Check();
 }
 
 LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const std::vector<PosedView>& posed,
@@ -186,7 +185,7 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
   }
 
   start = Clock::now();
-  result.ssrm = surface::ColourSurface(loaded.views, loaded.colours, result.srm, options.ssrm, on_view_hits, progress);
+  result.ssrm = surface::ColourSurface(loaded.views, loaded.colours, result.srm, on_view_hits, progress);
   result.stages.push_back({"ssrm", SecondsSince(start)});
   return result;
 }

@@ -34,7 +34,6 @@ struct ReconstructOptions {
   // still spans sqrt(2) px at the far side of the grid (surface::ChooseDecodeReduction).
   int decode_reduction = 0;
   carving::SfsOptions sfs;   // grid (DESIGN.md default 1 mm) and carving details
-  surface::SsrmOptions ssrm;
   // Memory the stage may use; 0 (default) = 3/4 of the machine's physical memory.
   std::uint64_t memory_budget_bytes = 0;
 

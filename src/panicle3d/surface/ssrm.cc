@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include "panicle3d/core/error.h"
@@ -16,15 +17,6 @@ namespace panicle3d::surface {
 using carving::BrickOccupancy;
 using carving::CarvingView;
 using carving::Occupancy;
-
-void SsrmOptions::Check() const {
-  if (!(footprint_scale >= 1.0) || !std::isfinite(footprint_scale)) {
-    ThrowInputError("SSRM footprint scale {} must be >= 1", footprint_scale);
-  }
-  if (!(footprint_pad_px >= 0) || !std::isfinite(footprint_pad_px)) {
-    ThrowInputError("SSRM footprint padding {} must be >= 0", footprint_pad_px);
-  }
-}
 
 std::vector<Rgb> SilhouetteColours(const CarvingView& view, const cv::Mat& bgr) {
   if (bgr.type() != CV_8UC3 || bgr.cols != view.camera().width || bgr.rows != view.camera().height) {
@@ -99,13 +91,113 @@ void CheckViews(const std::vector<CarvingView>& views, const std::vector<std::ve
     if (srm.grid.Contains(c)) ThrowInputError("{}: the camera is inside the voxel grid; check the rig and the grid", views[v].name());
   }
 }
+// Closed intervals, for bounding the lens-distortion Jacobian over a region.
+struct Interval {
+  double lo, hi;
+};
+Interval Constant(double k) { return {k, k}; }
+Interval Add(Interval a, Interval b) { return {a.lo + b.lo, a.hi + b.hi}; }
+Interval Mul(Interval a, Interval b) {
+  const double p[4] = {a.lo * b.lo, a.lo * b.hi, a.hi * b.lo, a.hi * b.hi};
+  return {*std::min_element(p, p + 4), *std::max_element(p, p + 4)};
+}
+Interval Scale(double k, Interval a) { return k >= 0 ? Interval{k * a.lo, k * a.hi} : Interval{k * a.hi, k * a.lo}; }
+Interval Square(Interval a) {
+  if (a.lo >= 0) return {a.lo * a.lo, a.hi * a.hi};
+  if (a.hi <= 0) return {a.hi * a.hi, a.lo * a.lo};
+  return {0, std::max(a.lo * a.lo, a.hi * a.hi)};
+}
+double Magnitude(Interval a) { return std::max(std::abs(a.lo), std::abs(a.hi)); }
+
+// Upper bounds of |dD/dn| entrywise for the distortion D of Camera::Distort over the
+// normalised rectangle x * y (the Jacobian is symmetric, so xy serves both off-diagonal
+// entries). By the mean value theorem, for n, c in the rectangle
+// |D_x(n) - D_x(c)| <= xx |n_x - c_x| + xy |n_y - c_y| and likewise for y.
+struct JacobianBound {
+  double xx = 0, xy = 0, yy = 0;
+};
+JacobianBound BoundDistortionJacobian(const Camera& c, Interval x, Interval y) {
+  const Interval x2 = Square(x), y2 = Square(y), xy = Mul(x, y), r2 = Add(x2, y2);
+  // D_x = x L(r2) + 2 p1 x y + p2 (r2 + 2 x^2), D_y = y L(r2) + p1 (r2 + 2 y^2) + 2 p2 x y
+  // with L = 1 + k1 r2 + k2 r2^2 + k3 r2^3 and L' = dL/dr2.
+  const Interval radial =
+      Add(Constant(1), Mul(r2, Add(Constant(c.k1), Mul(r2, Add(Constant(c.k2), Scale(c.k3, r2))))));
+  const Interval slope = Add(Constant(c.k1), Mul(r2, Add(Constant(2 * c.k2), Scale(3 * c.k3, r2))));
+  JacobianBound b;
+  b.xx = Magnitude(Add(Add(radial, Scale(2, Mul(x2, slope))), Add(Scale(2 * c.p1, y), Scale(6 * c.p2, x))));
+  b.xy = Magnitude(Add(Scale(2, Mul(xy, slope)), Add(Scale(2 * c.p1, x), Scale(2 * c.p2, y))));
+  b.yy = Magnitude(Add(Add(radial, Scale(2, Mul(y2, slope))), Add(Scale(6 * c.p1, y), Scale(2 * c.p2, x))));
+  // Headroom for the rounding of the bound itself.
+  b.xx *= 1 + 1e-9;
+  b.xy *= 1 + 1e-9;
+  b.yy *= 1 + 1e-9;
+  return b;
+}
+
+// The normalised coordinates (x, y) with direction (x, y, 1) of every pixel in `region`,
+// as Camera::Unproject gives them (the rays the DDA reference marches), with what the
+// footprint bound needs: their bounding rectangle and how far Distort(Undistort(p)) can
+// be from p in pixels (Undistort is iterative).
+struct RayTable {
+  cv::Rect region;
+  std::vector<Eigen::Vector2d> normalised;  // row-major over region
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;    // bounding rectangle of the finite entries
+  double residual_u = 0, residual_v = 0;     // max |pixel - Project(ray)| over the table
+  JacobianBound jacobian;                   // over the bounding rectangle
+};
+
+RayTable MakeRayTable(const Camera& camera, const cv::Rect& region) {
+  RayTable table;
+  table.region = region;
+  table.normalised.resize(std::size_t(region.area()));
+  struct RowStats {
+    double x0 = std::numeric_limits<double>::infinity(), x1 = -std::numeric_limits<double>::infinity();
+    double y0 = std::numeric_limits<double>::infinity(), y1 = -std::numeric_limits<double>::infinity();
+    double du = 0, dv = 0;
+  };
+  std::vector<RowStats> rows(std::size_t(region.height));
+  tbb::parallel_for(0, region.height, [&](int y) {
+    RowStats& s = rows[std::size_t(y)];
+    for (int x = 0; x < region.width; ++x) {
+      const double u = x + region.x, v = y + region.y;
+      const Eigen::Vector2d n = camera.Unproject({u, v}).head<2>();
+      table.normalised[std::size_t(y) * region.width + x] = n;
+      if (!(std::isfinite(n.x()) && std::isfinite(n.y()))) continue;
+      s.x0 = std::min(s.x0, n.x());
+      s.x1 = std::max(s.x1, n.x());
+      s.y0 = std::min(s.y0, n.y());
+      s.y1 = std::max(s.y1, n.y());
+      const Eigen::Vector2d d = camera.Distort(n);
+      s.du = std::max(s.du, std::abs(camera.fx * d.x() + camera.cx - u));
+      s.dv = std::max(s.dv, std::abs(camera.fy * d.y() + camera.cy - v));
+    }
+  });
+  table.x0 = table.y0 = std::numeric_limits<double>::infinity();
+  table.x1 = table.y1 = -std::numeric_limits<double>::infinity();
+  for (const RowStats& s : rows) {
+    table.x0 = std::min(table.x0, s.x0);
+    table.x1 = std::max(table.x1, s.x1);
+    table.y0 = std::min(table.y0, s.y0);
+    table.y1 = std::max(table.y1, s.y1);
+    table.residual_u = std::max(table.residual_u, s.du);
+    table.residual_v = std::max(table.residual_v, s.dv);
+  }
+  if (table.x0 <= table.x1 && table.y0 <= table.y1) {
+    table.jacobian = BoundDistortionJacobian(camera, {table.x0, table.x1}, {table.y0, table.y1});
+  }
+  return table;
+}
+
+// Inclusive pixel rectangle of the rays that may hit a voxel.
+struct Footprint {
+  int u0, u1, v0, v1;
+};
 
 }  // namespace
 
 SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vector<std::vector<Rgb>>& colours,
-                           const Occupancy& srm, const SsrmOptions& options, const FirstHitCallback& on_view_hits,
+                           const Occupancy& srm, const FirstHitCallback& on_view_hits,
                            const ProgressCallback& progress) {
-  options.Check();
   CheckViews(views, colours, srm);
   const VoxelGrid& g = srm.grid;
   SurfaceModel model;
@@ -137,24 +229,43 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
   }
   std::vector<std::uint8_t>().swap(faces);
 
-  // Normalised ray directions of every pixel in the union of the silhouette boxes: the
-  // camera is fixed, so one table serves all views.
+  // The camera is fixed, so one ray table serves all views.
   const Camera& camera = views[0].camera();
   cv::Rect region;
   for (const CarvingView& view : views) region |= view.box();
-  std::vector<Eigen::Vector2d> normalised(std::size_t(region.area()));
-  tbb::parallel_for(0, region.height, [&](int y) {
-    for (int x = 0; x < region.width; ++x) {
-      const Eigen::Vector3d d = camera.Unproject({double(x + region.x), double(y + region.y)});
-      normalised[std::size_t(y) * region.width + x] = d.head<2>();
-    }
-  });
+  const RayTable rays = MakeRayTable(camera, region);
 
   const std::size_t n = candidates.size();
-  std::unique_ptr<std::atomic<std::uint32_t>[]> sums(new std::atomic<std::uint32_t>[4 * n]());
-  std::unique_ptr<std::atomic<std::uint32_t>[]> seen(new std::atomic<std::uint32_t>[n]());
-  const double half_diagonal = 0.5 * std::sqrt(3.0) * g.voxel_mm;
-  const double focal = std::max(camera.fx, camera.fy);
+  // Per worker thread: colour sums, sample and view counts per candidate (plain integers,
+  // merged at the end, instead of contended atomics and a per-view sort of the hit
+  // voxels), and the view's silhouette as bits with the raster rank of each word's first
+  // pixel, so that the depth buffer holds silhouette pixels only (boxes are mostly
+  // background), indexed like the view's colours.
+  struct DepthSample {
+    double t;
+    std::int32_t slot;
+  };
+  struct Worker {
+    std::vector<std::uint32_t> sums;       // 4 per candidate: red, green, blue, samples
+    std::vector<std::uint32_t> seen;       // views in which the candidate was hit
+    std::vector<std::int32_t> last_view;   // the last of them
+    std::vector<std::uint64_t> bits;       // box rows of `words` 64-bit words
+    std::vector<std::uint32_t> rank;       // silhouette pixels before each word
+    std::vector<Eigen::Vector3d> inverse_direction;  // of the ray, per silhouette pixel
+    std::vector<DepthSample> depth;                  // per silhouette pixel
+  };
+  tbb::enumerable_thread_specific<Worker> workers([n = candidates.size()] {
+    Worker w;
+    w.sums.assign(4 * n, 0);
+    w.seen.assign(n, 0);
+    w.last_view.assign(n, -1);
+    return w;
+  });
+  const double h = 0.5 * g.voxel_mm;
+  // Slack for rounding: the projected corners and the slab test carry relative errors of
+  // ~1e-16, the pixel bounds ~1e-12 px; these margins exceed them by orders of magnitude.
+  constexpr double kNormalisedMargin = 1e-9;
+  constexpr double kPixelMargin = 1e-6;
   std::atomic<std::size_t> done{0};
 
   tbb::parallel_for(0, int(views.size()), 1, [&](int vi) {
@@ -162,8 +273,79 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
     const cv::Rect& box = view.box();
     const Eigen::Vector3d centre = CameraCentreInPlant(view);
     const Eigen::Matrix3d plant_from_camera = view.rotation().transpose();
-    std::vector<std::int32_t> slot(std::size_t(box.area()), -1);
-    std::vector<double> best(std::size_t(box.area()), std::numeric_limits<double>::infinity());
+    std::array<Eigen::Vector3d, 8> corner_offset;  // camera frame, from the voxel centre
+    for (int k = 0; k < 8; ++k) {
+      corner_offset[k] = view.rotation() * Eigen::Vector3d((k & 1) ? h : -h, (k & 2) ? h : -h, (k & 4) ? h : -h);
+    }
+    const int box_u1 = box.x + box.width - 1, box_v1 = box.y + box.height - 1;
+
+    // Rays that can hit the voxel [lo, hi] (centre q in the camera frame). With all
+    // corners in front of the camera, the rays that meet the (convex) voxel are those
+    // whose normalised coordinates lie in the convex hull of the projected corners, so in
+    // their bounding rectangle N. Every such ray is some pixel's table entry n(p), so N
+    // can be clipped to the table's rectangle; and since p = f D(n(p)) + c up to the
+    // table's residual, the Jacobian bound puts p within f (J |n - m|) + residual of the
+    // projection of N's centre m.
+    const auto footprint = [&](const Eigen::Vector3d& q, Footprint* f) {
+      double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d p = q + corner_offset[k];
+        if (!(p.z() > 0)) {
+          // Straddles the camera plane (only possible next to the camera): every pixel of
+          // the box may see it.
+          *f = {box.x, box_u1, box.y, box_v1};
+          return true;
+        }
+        const double w = 1 / p.z(), x = p.x() * w, y = p.y() * w;
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+      x0 = std::max(x0 - kNormalisedMargin, rays.x0);
+      x1 = std::min(x1 + kNormalisedMargin, rays.x1);
+      y0 = std::max(y0 - kNormalisedMargin, rays.y0);
+      y1 = std::min(y1 + kNormalisedMargin, rays.y1);
+      if (!(x0 <= x1 && y0 <= y1)) return false;
+      const double hx = 0.5 * (x1 - x0), hy = 0.5 * (y1 - y0);
+      const Eigen::Vector2d m = camera.Distort({0.5 * (x0 + x1), 0.5 * (y0 + y1)});
+      const double uc = camera.fx * m.x() + camera.cx, vc = camera.fy * m.y() + camera.cy;
+      const double ru = camera.fx * (rays.jacobian.xx * hx + rays.jacobian.xy * hy) + rays.residual_u + kPixelMargin;
+      const double rv = camera.fy * (rays.jacobian.xy * hx + rays.jacobian.yy * hy) + rays.residual_v + kPixelMargin;
+      const double u0 = std::ceil(uc - ru), u1 = std::floor(uc + ru);
+      const double v0 = std::ceil(vc - rv), v1 = std::floor(vc + rv);
+      if (!(u0 <= box_u1 && u1 >= box.x && v0 <= box_v1 && v1 >= box.y)) return false;
+      *f = {int(std::max(u0, double(box.x))), int(std::min(u1, double(box_u1))), int(std::max(v0, double(box.y))),
+            int(std::min(v1, double(box_v1)))};
+      return true;
+    };
+
+    Worker& worker = workers.local();
+    const int words = (box.width + 63) / 64;
+    worker.bits.assign(std::size_t(words) * box.height, 0);
+    worker.rank.resize(worker.bits.size());
+    worker.inverse_direction.clear();
+    std::uint32_t pixels = 0;
+    for (int y = 0; y < box.height; ++y) {
+      const std::uint8_t* mask_row = view.mask_crop().ptr<std::uint8_t>(y);
+      std::uint64_t* bit_row = worker.bits.data() + std::size_t(y) * words;
+      const Eigen::Vector2d* ray_row = rays.normalised.data() + std::size_t(y + box.y - region.y) * region.width +
+                                       (box.x - region.x);
+      for (int x = 0; x < box.width; ++x) {
+        if (!mask_row[x]) continue;
+        bit_row[x >> 6] |= std::uint64_t(1) << (x & 63);
+        const Eigen::Vector2d& xy = ray_row[x];
+        worker.inverse_direction.push_back((plant_from_camera * Eigen::Vector3d(xy.x(), xy.y(), 1.0)).cwiseInverse());
+      }
+      std::uint32_t* rank_row = worker.rank.data() + std::size_t(y) * words;
+      for (int w = 0; w < words; ++w) {
+        rank_row[w] = pixels;
+        pixels += std::uint32_t(__builtin_popcountll(bit_row[w]));
+      }
+    }
+    if (pixels != colours[vi].size()) ThrowInternalError("ColourSurface: the silhouette of {} changed", view.name());
+    std::vector<DepthSample>& depth = worker.depth;
+    depth.assign(pixels, {std::numeric_limits<double>::infinity(), -1});
     for (std::size_t c = 0; c < n; ++c) {
       const Candidate& cand = candidates[c];
       const Eigen::Vector3d lo = g.origin_mm + cand.voxel.cast<double>() * g.voxel_mm;
@@ -174,68 +356,67 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
                  ((cand.empty_faces >> (2 * a + 1)) & 1 && centre[a] > hi[a]);
       }
       if (!facing) continue;
-      const Eigen::Vector3d q = view.ToCamera(0.5 * (lo + hi));
-      if (q.z() <= half_diagonal) continue;
-      const Eigen::Vector2d p = camera.Project(q);
-      const double r = options.footprint_scale * focal * half_diagonal / (q.z() - half_diagonal) +
-                       options.footprint_pad_px;
-      if (!(std::isfinite(p.x()) && std::isfinite(p.y()))) continue;
-      const int u0 = std::max(int(std::floor(std::max(p.x() - r, -1.0) + 0.5)), box.x);
-      const int u1 = std::min(int(std::floor(std::min(p.x() + r, double(box.x + box.width)) + 0.5)),
-                              box.x + box.width - 1);
-      const int v0 = std::max(int(std::floor(std::max(p.y() - r, -1.0) + 0.5)), box.y);
-      const int v1 = std::min(int(std::floor(std::min(p.y() + r, double(box.y + box.height)) + 0.5)),
-                              box.y + box.height - 1);
-      for (int v = v0; v <= v1; ++v) {
-        const std::uint8_t* mask_row = view.mask_crop().ptr<std::uint8_t>(v - box.y);
-        for (int u = u0; u <= u1; ++u) {
-          if (!mask_row[u - box.x]) continue;
-          const Eigen::Vector2d& xy = normalised[std::size_t(v - region.y) * region.width + (u - region.x)];
-          const Eigen::Vector3d d = plant_from_camera * Eigen::Vector3d(xy.x(), xy.y(), 1.0);
-          const double t = RayBoxEntry(centre, d.cwiseInverse(), lo, hi);
-          const std::size_t at = std::size_t(v - box.y) * box.width + (u - box.x);
-          if (t < best[at]) {  // strict: on a tie the earlier (smaller index) voxel stays
-            best[at] = t;
-            slot[at] = std::int32_t(c);
-          }
+      Footprint f;
+      if (!footprint(view.ToCamera(0.5 * (lo + hi)), &f)) continue;
+      for (int v = f.v0; v <= f.v1; ++v) {
+        const std::uint64_t* bit_row = worker.bits.data() + std::size_t(v - box.y) * words;
+        const std::uint32_t* rank_row = worker.rank.data() + std::size_t(v - box.y) * words;
+        for (int x = f.u0 - box.x; x <= f.u1 - box.x; ++x) {
+          const std::uint64_t word = bit_row[x >> 6];
+          if (!((word >> (x & 63)) & 1)) continue;
+          const std::uint32_t k =
+              rank_row[x >> 6] + std::uint32_t(__builtin_popcountll(word & ((std::uint64_t(1) << (x & 63)) - 1)));
+          const double t = RayBoxEntry(centre, worker.inverse_direction[k], lo, hi);
+          if (t < depth[k].t) depth[k] = {t, std::int32_t(c)};  // strict: on a tie the earlier (smaller index) voxel stays
         }
       }
     }
-    std::vector<std::uint32_t> hit_slots;
+    for (std::uint32_t k = 0; k < pixels; ++k) {
+      const std::int32_t s = depth[k].slot;
+      if (s < 0) continue;
+      const Rgb& rgb = colours[vi][k];
+      std::uint32_t* sum = worker.sums.data() + 4 * std::size_t(s);
+      for (int ch = 0; ch < 3; ++ch) sum[ch] += rgb[ch];
+      ++sum[3];
+      if (worker.last_view[std::size_t(s)] != vi) {
+        worker.last_view[std::size_t(s)] = vi;
+        ++worker.seen[std::size_t(s)];
+      }
+    }
     std::vector<FirstHit> hits;
-    std::size_t k = 0;
-    for (int y = 0; y < box.height; ++y) {
-      const std::uint8_t* mask_row = view.mask_crop().ptr<std::uint8_t>(y);
-      for (int x = 0; x < box.width; ++x) {
-        if (!mask_row[x]) continue;
-        const Rgb& rgb = colours[vi][k++];
-        const std::int32_t s = slot[std::size_t(y) * box.width + x];
-        if (s < 0) continue;
-        for (int ch = 0; ch < 3; ++ch) sums[4 * std::size_t(s) + ch].fetch_add(rgb[ch], std::memory_order_relaxed);
-        sums[4 * std::size_t(s) + 3].fetch_add(1, std::memory_order_relaxed);
-        hit_slots.push_back(std::uint32_t(s));
-        if (on_view_hits) {
+    for (int y = 0; y < box.height && on_view_hits; ++y) {
+      for (int w = 0; w < words; ++w) {
+        std::uint32_t k = worker.rank[std::size_t(y) * words + w];
+        for (std::uint64_t word = worker.bits[std::size_t(y) * words + w]; word != 0; word &= word - 1, ++k) {
+          const std::int32_t s = depth[k].slot;
+          if (s < 0) continue;
+          const int x = 64 * w + __builtin_ctzll(word);
           hits.push_back({std::uint32_t(y + box.y) * std::uint32_t(camera.width) + std::uint32_t(x + box.x),
                           candidate_index[std::size_t(s)]});
         }
       }
     }
-    std::sort(hit_slots.begin(), hit_slots.end());
-    hit_slots.erase(std::unique(hit_slots.begin(), hit_slots.end()), hit_slots.end());
-    for (const std::uint32_t s : hit_slots) seen[s].fetch_add(1, std::memory_order_relaxed);
+    // Last: the callback may run TBB work, during which this thread can start another
+    // view with the same Worker.
     if (on_view_hits) on_view_hits(vi, hits);
     ReportProgress(progress, "ssrm", ++done, views.size());
   });
 
+  std::vector<std::uint32_t> sums(4 * n, 0), seen(n, 0);
+  for (Worker& w : workers) {
+    for (std::size_t i = 0; i < 4 * n; ++i) sums[i] += w.sums[i];
+    for (std::size_t i = 0; i < n; ++i) seen[i] += w.seen[i];
+    w = Worker();  // release it before the model grows
+  }
   for (std::size_t c = 0; c < n; ++c) {
-    const std::uint32_t count = sums[4 * c + 3].load();
+    const std::uint32_t count = sums[4 * c + 3];
     if (count == 0) continue;
     model.indices.push_back(candidate_index[c]);
     Rgb rgb;
-    for (int ch = 0; ch < 3; ++ch) rgb[ch] = std::uint8_t((sums[4 * c + ch].load() + count / 2) / count);
+    for (int ch = 0; ch < 3; ++ch) rgb[ch] = std::uint8_t((sums[4 * c + ch] + count / 2) / count);
     model.colours.push_back(rgb);
     model.samples.push_back(count);
-    model.views.push_back(std::uint16_t(std::min<std::uint32_t>(seen[c].load(), 65535)));
+    model.views.push_back(std::uint16_t(std::min<std::uint32_t>(seen[c], 65535)));
   }
   return model;
 }

@@ -4,11 +4,13 @@
 // receives the pixel's colour; a surface voxel's colour is the mean of its samples.
 //
 // Visibility is computed by per-view depth-buffer splatting, exactly equivalent to
-// marching each pixel ray through the occupancy (tests compare it with FirstHitsByDda):
-// a ray's first occupied voxel is the one it enters first, and it enters it through a
-// face whose neighbour is empty and faces the camera, so only such voxels are splatted;
-// each is intersected (slab test) with the rays of every silhouette pixel in a
-// conservative disc around its projected centre, keeping the smallest entry distance per
+// marching each pixel ray through the occupancy (tests compare it with
+// ColourSurfaceByDda): a ray's first occupied voxel is the one it enters first, and it
+// enters it through a face whose neighbour is empty and faces the camera, so only such
+// voxels are splatted; each is intersected (slab test) with the rays of the silhouette
+// pixels in a rectangle that provably contains every pixel whose ray meets the voxel
+// (from the bounding rectangle of its projected corners in undistorted coordinates and a
+// bound on the lens distortion's Jacobian), keeping the smallest entry distance per
 // pixel (ties: smallest voxel index).
 //
 // Sampling: one ray per pixel centre. A voxel of edge s at depth z projects to a region
@@ -45,15 +47,6 @@ struct FirstHit {
 // visibility.
 using FirstHitCallback = std::function<void(int view, const std::vector<FirstHit>& hits)>;
 
-struct SsrmOptions {
-  // Splat radius = footprint_scale * (projected half-diagonal of the voxel) +
-  // footprint_pad_px. 1.25 and 1 px cover the local magnification of lens distortion.
-  double footprint_scale = 1.25;
-  double footprint_pad_px = 1.0;
-
-  void Check() const;
-};
-
 struct SurfaceModel {
   VoxelGrid grid;
   std::vector<std::uint64_t> indices;   // ascending
@@ -65,8 +58,8 @@ struct SurfaceModel {
 // All views must share one camera (one rig, one decode reduction); `colours[v]` comes
 // from SilhouetteColours(views[v], ...). The camera must be outside the grid.
 SurfaceModel ColourSurface(const std::vector<carving::CarvingView>& views, const std::vector<std::vector<Rgb>>& colours,
-                           const carving::Occupancy& srm, const SsrmOptions& options = {},
-                           const FirstHitCallback& on_view_hits = {}, const ProgressCallback& progress = {});
+                           const carving::Occupancy& srm, const FirstHitCallback& on_view_hits = {},
+                           const ProgressCallback& progress = {});
 
 // Reference for tests: the same model by marching every silhouette pixel's ray through
 // the occupancy (3D DDA, Amanatides & Woo). Slow; small grids only.
