@@ -240,10 +240,12 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
   // merged at the end, instead of contended atomics and a per-view sort of the hit
   // voxels), and the view's silhouette as bits with the raster rank of each word's first
   // pixel, so that the depth buffer holds silhouette pixels only (boxes are mostly
-  // background), indexed like the view's colours.
-  struct DepthSample {
-    double t;
-    std::int32_t slot;
+  // background), indexed like the view's colours, next to the ray it tests with (one
+  // cache line fetch per pixel, not two).
+  struct PixelRay {
+    Eigen::Vector3d inverse_direction;  // plant frame
+    double t;                           // nearest entry distance so far
+    std::int32_t slot;                  // its candidate, or -1
   };
   struct Worker {
     std::vector<std::uint32_t> sums;       // 4 per candidate: red, green, blue, samples
@@ -251,8 +253,7 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
     std::vector<std::int32_t> last_view;   // the last of them
     std::vector<std::uint64_t> bits;       // box rows of `words` 64-bit words
     std::vector<std::uint32_t> rank;       // silhouette pixels before each word
-    std::vector<Eigen::Vector3d> inverse_direction;  // of the ray, per silhouette pixel
-    std::vector<DepthSample> depth;                  // per silhouette pixel
+    std::vector<PixelRay> depth;           // per silhouette pixel
   };
   tbb::enumerable_thread_specific<Worker> workers([n = candidates.size()] {
     Worker w;
@@ -308,8 +309,12 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
       y1 = std::min(y1 + kNormalisedMargin, rays.y1);
       if (!(x0 <= x1 && y0 <= y1)) return false;
       const double hx = 0.5 * (x1 - x0), hy = 0.5 * (y1 - y0);
-      const Eigen::Vector2d m = camera.Distort({0.5 * (x0 + x1), 0.5 * (y0 + y1)});
-      const double uc = camera.fx * m.x() + camera.cx, vc = camera.fy * m.y() + camera.cy;
+      // Camera::Distort of the centre, spelled out here because the call (to another
+      // unit) is hot.
+      const double mx = 0.5 * (x0 + x1), my = 0.5 * (y0 + y1), r2 = mx * mx + my * my;
+      const double radial = 1 + r2 * (camera.k1 + r2 * (camera.k2 + r2 * camera.k3));
+      const double uc = camera.fx * (mx * radial + 2 * camera.p1 * mx * my + camera.p2 * (r2 + 2 * mx * mx)) + camera.cx;
+      const double vc = camera.fy * (my * radial + camera.p1 * (r2 + 2 * my * my) + 2 * camera.p2 * mx * my) + camera.cy;
       const double ru = camera.fx * (rays.jacobian.xx * hx + rays.jacobian.xy * hy) + rays.residual_u + kPixelMargin;
       const double rv = camera.fy * (rays.jacobian.xy * hx + rays.jacobian.yy * hy) + rays.residual_v + kPixelMargin;
       const double u0 = std::ceil(uc - ru), u1 = std::floor(uc + ru);
@@ -324,7 +329,8 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
     const int words = (box.width + 63) / 64;
     worker.bits.assign(std::size_t(words) * box.height, 0);
     worker.rank.resize(worker.bits.size());
-    worker.inverse_direction.clear();
+    std::vector<PixelRay>& depth = worker.depth;
+    depth.clear();
     std::uint32_t pixels = 0;
     for (int y = 0; y < box.height; ++y) {
       const std::uint8_t* mask_row = view.mask_crop().ptr<std::uint8_t>(y);
@@ -335,7 +341,8 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
         if (!mask_row[x]) continue;
         bit_row[x >> 6] |= std::uint64_t(1) << (x & 63);
         const Eigen::Vector2d& xy = ray_row[x];
-        worker.inverse_direction.push_back((plant_from_camera * Eigen::Vector3d(xy.x(), xy.y(), 1.0)).cwiseInverse());
+        depth.push_back({(plant_from_camera * Eigen::Vector3d(xy.x(), xy.y(), 1.0)).cwiseInverse(),
+                         std::numeric_limits<double>::infinity(), -1});
       }
       std::uint32_t* rank_row = worker.rank.data() + std::size_t(y) * words;
       for (int w = 0; w < words; ++w) {
@@ -344,8 +351,6 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
       }
     }
     if (pixels != colours[vi].size()) ThrowInternalError("ColourSurface: the silhouette of {} changed", view.name());
-    std::vector<DepthSample>& depth = worker.depth;
-    depth.assign(pixels, {std::numeric_limits<double>::infinity(), -1});
     for (std::size_t c = 0; c < n; ++c) {
       const Candidate& cand = candidates[c];
       const Eigen::Vector3d lo = g.origin_mm + cand.voxel.cast<double>() * g.voxel_mm;
@@ -366,8 +371,12 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
           if (!((word >> (x & 63)) & 1)) continue;
           const std::uint32_t k =
               rank_row[x >> 6] + std::uint32_t(__builtin_popcountll(word & ((std::uint64_t(1) << (x & 63)) - 1)));
-          const double t = RayBoxEntry(centre, worker.inverse_direction[k], lo, hi);
-          if (t < depth[k].t) depth[k] = {t, std::int32_t(c)};  // strict: on a tie the earlier (smaller index) voxel stays
+          PixelRay& ray = depth[k];
+          const double t = RayBoxEntry(centre, ray.inverse_direction, lo, hi);
+          if (t < ray.t) {  // strict: on a tie the earlier (smaller index) voxel stays
+            ray.t = t;
+            ray.slot = std::int32_t(c);
+          }
         }
       }
     }
