@@ -6,6 +6,7 @@
 //   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices N] [--voxel-mm LIST] [--decode-sweep 0|1]
 // --voxel-mm 1 (comma-separated) restricts the rows; --dense-slices 0 skips the dense
 // reference; --decode-sweep 0 skips the pure-decode timings.
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -35,6 +36,14 @@ namespace {
 
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// CPU seconds (user + system) of the whole process so far: on a shared machine the wall
+// time of a stage depends on the other load, its CPU time much less.
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 fs::path DefaultCache(const char* argv0) {
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -62,6 +71,7 @@ struct Row {
   double sfs_s = 0;
   std::size_t srm = 0;
   double ssrm_s = 0;
+  double ssrm_cpu_s = 0;
   std::size_t ssrm_voxels = 0;
   std::uint64_t rss = 0;
 };
@@ -130,10 +140,12 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%.1f mm: views loaded at 1/%d in %.1f s\n", voxel_mm, row.reduction, row.decode_s);
 
       t = Clock::now();
+      const double sfs_cpu = CpuSeconds();
       const carving::Occupancy srm = carving::CarveHierarchical(loaded.views, sfs);
       row.sfs_s = Since(t);
+      const double sfs_cpu_s = CpuSeconds() - sfs_cpu;
       row.srm = srm.indices.size();
-      std::fprintf(stderr, "  hierarchical SFS %.2f s, %zu voxels\n", row.sfs_s, row.srm);
+      std::fprintf(stderr, "  hierarchical SFS %.2f s (%.1f CPU s), %zu voxels\n", row.sfs_s, sfs_cpu_s, row.srm);
 
       // Dense reference on a block of slices through the middle of the plant.
       row.dense_slices = dense_slices > 0 ? std::max(1, int(dense_slices / voxel_mm)) : 0;
@@ -153,8 +165,10 @@ int main(int argc, char** argv) {
       }
 
       t = Clock::now();
+      const double cpu = CpuSeconds();
       const surface::SurfaceModel ssrm = surface::ColourSurface(loaded.views, loaded.colours, srm);
       row.ssrm_s = Since(t);
+      row.ssrm_cpu_s = CpuSeconds() - cpu;
       row.ssrm_voxels = ssrm.indices.size();
       row.rss = pipeline::PeakRssBytes();
       // A digest of the whole model, so that runs of different implementations can be
@@ -167,8 +181,8 @@ int main(int argc, char** argv) {
         mix(ssrm.samples[n]);
         mix(ssrm.views[n]);
       }
-      std::fprintf(stderr, "  SSRM %.2f s, %zu voxels, digest %016llx, peak RSS %.2f GB\n", row.ssrm_s,
-                   row.ssrm_voxels, static_cast<unsigned long long>(digest), row.rss / 1e9);
+      std::fprintf(stderr, "  SSRM %.2f s (%.1f CPU s), %zu voxels, digest %016llx, peak RSS %.2f GB\n", row.ssrm_s,
+                   row.ssrm_cpu_s, row.ssrm_voxels, static_cast<unsigned long long>(digest), row.rss / 1e9);
       rows.push_back(row);
     }
 

@@ -96,8 +96,8 @@ TEST(SurfaceSsrm, SplattingEqualsRayMarchingUnderStrongDistortionAndLargeFootpri
   g.origin_mm = {-80, -80, 0};
   const Occupancy occ = RandomOccupancy(&rng, g);
   simulation::SimulatedRigOptions o;
-  o.width = 360;
-  o.height = 240;
+  o.width = 420;
+  o.height = 280;
   o.focal_mm = 12;  // image corners 1.5 (undistorted) from the axis in normalised units
   o.k1 = -0.18;
   o.k2 = 0.03;
@@ -108,13 +108,13 @@ TEST(SurfaceSsrm, SplattingEqualsRayMarchingUnderStrongDistortionAndLargeFootpri
   o.target_height_mm = 60;
   const Rig rig = simulation::MakeSimulatedRig(o);
   Scene scene;
-  for (int v = 0; v < 4; ++v) {
+  for (int v = 0; v < 6; ++v) {
     cv::Mat mask(rig.camera.height, rig.camera.width, CV_8UC1);
-    cv::randu(mask, 0, 5);
+    cv::randu(mask, 0, 8);
     mask = mask != 0;
     cv::Mat bgr(rig.camera.height, rig.camera.width, CV_8UC3);
     cv::randu(bgr, 0, 256);
-    scene.views.emplace_back("view_" + std::to_string(v), rig.camera, rig.CameraFromPlant(90.0 * v + 20), mask);
+    scene.views.emplace_back("view_" + std::to_string(v), rig.camera, rig.CameraFromPlant(60.0 * v + 20), mask);
     scene.colours.push_back(SilhouetteColours(scene.views.back(), bgr));
   }
   const SurfaceModel fast = ColourSurface(scene.views, scene.colours, occ);
