@@ -91,6 +91,7 @@ void CheckViews(const std::vector<CarvingView>& views, const std::vector<std::ve
     if (srm.grid.Contains(c)) ThrowInputError("{}: the camera is inside the voxel grid; check the rig and the grid", views[v].name());
   }
 }
+
 // Closed intervals, for bounding the lens-distortion Jacobian over a region.
 struct Interval {
   double lo, hi;
@@ -283,10 +284,10 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
     // Rays that can hit the voxel [lo, hi] (centre q in the camera frame). With all
     // corners in front of the camera, the rays that meet the (convex) voxel are those
     // whose normalised coordinates lie in the convex hull of the projected corners, so in
-    // their bounding rectangle N. Every such ray is some pixel's table entry n(p), so N
-    // can be clipped to the table's rectangle; and since p = f D(n(p)) + c up to the
-    // table's residual, the Jacobian bound puts p within f (J |n - m|) + residual of the
-    // projection of N's centre m.
+    // their bounding rectangle N. Only pixels' rays n(p) matter and they all lie in the
+    // table's rectangle, so N can be clipped to it; and since p = f D(n(p)) + c up to the
+    // table's residual, the Jacobian bound puts p within f (J |n(p) - m|) + residual of
+    // the projection of N's centre m.
     const auto footprint = [&](const Eigen::Vector3d& q, Footprint* f) {
       double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
       for (int k = 0; k < 8; ++k) {
