@@ -46,12 +46,13 @@ Scene RandomViews(std::mt19937* rng, int n, int width, double tilt_height_mm) {
   o.camera_height_mm = tilt_height_mm;
   const Rig rig = simulation::MakeSimulatedRig(o);
   Scene scene;
+  cv::RNG random((*rng)());
   for (int v = 0; v < n; ++v) {
     cv::Mat mask(rig.camera.height, rig.camera.width, CV_8UC1);
-    cv::randu(mask, 0, 4);
+    random.fill(mask, cv::RNG::UNIFORM, 0, 4);
     mask = mask != 0;  // 3/4 of the pixels are "silhouette"
     cv::Mat bgr(rig.camera.height, rig.camera.width, CV_8UC3);
-    cv::randu(bgr, 0, 256);
+    random.fill(bgr, cv::RNG::UNIFORM, 0, 256);
     scene.views.emplace_back("view_" + std::to_string(v), rig.camera, rig.CameraFromPlant(360.0 * v / n + 7), mask);
     scene.colours.push_back(SilhouetteColours(scene.views.back(), bgr));
   }
