@@ -54,6 +54,31 @@ TEST(Segmentation2dSegment, SkipsBackgroundTilesAndKeepsInsideSilhouette) {
   }
 }
 
+// Without silhouette files, eq. 1 on the decoded image decides which tiles to skip: a
+// dark (booth) image with two bright green patches.
+TEST(Segmentation2dSegment, SkipsTilesWithoutPlantColour) {
+  testing::ScratchDir dir;
+  std::filesystem::create_directories(dir / "images");
+  cv::Mat image(600, 800, CV_8UC3, cv::Scalar(40, 10, 10));  // BGR: blue-ish dark, eq. 1 rejects it
+  cv::rectangle(image, cv::Rect(10, 10, 100, 100), cv::Scalar(60, 200, 120), cv::FILLED);
+  cv::rectangle(image, cv::Rect(400, 500, 50, 50), cv::Scalar(60, 200, 120), cv::FILLED);
+  WriteImage(dir / "images" / "view_0.png", image);
+  SegNetModel model = SegNetModel::Create(Architecture::kSegNetLite, 2);
+  model.set_training_image_size({800, 600});
+  model.Save(dir / "model.pt");
+  SegmentOptions options;
+  options.model_path = dir / "model.pt";
+  options.images_dir = dir / "images";
+  options.out_dir = dir / "out";
+  options.skip_by_colour = silhouette::SilhouetteOptions{};
+  const SegmentResult r = Segment(options);
+  EXPECT_EQ(r.tiles_total, 6);
+  EXPECT_EQ(r.tiles_inferred, 2);
+  options.skip_by_colour.reset();
+  options.out_dir = dir / "out-all";
+  EXPECT_EQ(Segment(options).tiles_inferred, 6);
+}
+
 TEST(Segmentation2dSegment, ReductionMatchesTrainingScale) {
   EXPECT_EQ(MatchingReduction(6000, 1500), 4);
   EXPECT_EQ(MatchingReduction(6000, 2000), 4);  // 1500 is nearer 2000 than 3000 in ratio

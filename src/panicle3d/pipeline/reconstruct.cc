@@ -71,10 +71,16 @@ void ReconstructOptions::Check() const {
 LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const std::vector<PosedView>& posed,
                       int reduction, const ProgressCallback& progress) {
   const Camera camera = carving::ReduceCamera(rig.camera, reduction);
+  // Full-resolution masks to write: decode at full size once, compute the mask there and
+  // shrink image and mask, instead of a second, separate silhouette pass over the images.
+  const bool write_masks = options.silhouettes_dir.empty() && !options.write_silhouettes_dir.empty();
+  const int decode_reduction = write_masks ? 1 : reduction;
+  if (write_masks) EnsureWritableDirectory(options.write_silhouettes_dir, "--out");
   cv::Mat background;
   if (options.silhouettes_dir.empty() && options.segmentation.method == silhouette::SilhouetteMethod::kBackground) {
-    background = ReadImage(options.background, reduction);
-    if (background.cols != camera.width || background.rows != camera.height) {
+    background = ReadImage(options.background, decode_reduction);
+    if (background.cols * decode_reduction / reduction != camera.width ||
+        background.rows * decode_reduction / reduction != camera.height) {
       ThrowInputError("{}: the background photo does not have the rig's image size {}x{}", options.background.string(),
                       rig.camera.width, rig.camera.height);
     }
@@ -85,15 +91,32 @@ LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const s
   std::atomic<std::size_t> done{0};
   tbb::parallel_for(std::size_t(0), posed.size(), [&](std::size_t i) {
     const PosedView& view = posed[i];
-    const cv::Mat bgr = ReadImage(view.image_path, reduction);
+    cv::Mat bgr = ReadImage(view.image_path, decode_reduction);
+    cv::Mat mask;
+    if (write_masks) {
+      if (bgr.cols != rig.camera.width || bgr.rows != rig.camera.height) {
+        ThrowInputError("{}: the image is {}x{} but the rig's camera is {}x{}; use the rig.yml of this camera",
+                        view.image_path.string(), bgr.cols, bgr.rows, rig.camera.width, rig.camera.height);
+      }
+      mask = silhouette::ComputeSilhouette(bgr, options.segmentation, background, view.image_path.string());
+      WriteMask(options.write_silhouettes_dir / (fs::path(view.file_name).stem().string() + ".png"), mask);
+      if (reduction > 1) {
+        cv::Mat small_bgr, small_mask;
+        cv::resize(bgr, small_bgr, cv::Size(camera.width, camera.height), 0, 0, cv::INTER_AREA);
+        cv::resize(mask, small_mask, cv::Size(camera.width, camera.height), 0, 0, cv::INTER_AREA);
+        bgr = small_bgr;
+        mask = small_mask >= 128;
+      }
+    }
     if (bgr.cols != camera.width || bgr.rows != camera.height) {
       ThrowInputError("{}: the image is {}x{} at reduction {} but the rig's camera is {}x{} ({}x{} reduced); use the "
                       "rig.yml of this camera",
                       view.image_path.string(), bgr.cols, bgr.rows, reduction, rig.camera.width, rig.camera.height,
                       camera.width, camera.height);
     }
-    cv::Mat mask;
-    if (!options.silhouettes_dir.empty()) {
+    if (write_masks) {
+      // computed above
+    } else if (!options.silhouettes_dir.empty()) {
       const fs::path mask_path = options.silhouettes_dir / (fs::path(view.file_name).stem().string() + ".png");
       mask = ReadMask(mask_path, cv::Size(rig.camera.width, rig.camera.height));
       if (reduction > 1) {

@@ -29,6 +29,10 @@ struct ReconstructOptions {
   // from the images with `segmentation`.
   std::filesystem::path silhouettes_dir;
   silhouette::SilhouetteOptions segmentation;  // default eq1 with m = 80 (paper)
+  // When silhouettes are computed: also write each view's full-resolution mask here as
+  // <stem>.png (what `run` delivers), from the same decode that feeds SFS and SSRM
+  // (empty = do not write).
+  std::filesystem::path write_silhouettes_dir;
   std::filesystem::path background;            // --background, for --method background
   // --decode-reduction: 1, 2, 4 or 8; 0 (default) picks the largest one at which a voxel
   // still spans sqrt(2) px at the far side of the grid (surface::ChooseDecodeReduction).

@@ -20,7 +20,7 @@
 #include "panicle3d/pipeline/peak_rss.h"
 #include "panicle3d/segmentation2d/segment.h"
 #include "panicle3d/segmentation3d/voting.h"
-#include "panicle3d/silhouette/silhouettes_stage.h"
+#include "panicle3d/silhouette/silhouette.h"
 
 namespace panicle3d::pipeline {
 namespace fs = std::filesystem;
@@ -100,22 +100,13 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   StagingDirectory staging(options.out_dir, options.overwrite);
   ReconstructOptions reconstruct = options.reconstruct;
 
-  // Silhouettes at full resolution, written as part of the output.
-  auto t0 = Clock::now();
-  if (reconstruct.silhouettes_dir.empty()) {
-    silhouette::SilhouettesOptions s;
-    s.images_dir = reconstruct.images_dir;
-    s.out_dir = staging.path() / "masks" / "silhouette";
-    s.background = reconstruct.background;
-    s.segmentation = reconstruct.segmentation;
-    const silhouette::SilhouettesResult silhouettes = silhouette::ComputeSilhouettes(s, progress);
-    result.warnings.insert(result.warnings.end(), silhouettes.warnings.begin(), silhouettes.warnings.end());
-    reconstruct.silhouettes_dir = s.out_dir;
-  }
-  result.stages.push_back({"silhouettes", SecondsSince(t0)});
+  // Silhouettes at full resolution are written as part of the output by the
+  // reconstruction's own decode (one pass over the images), so `segment` below must
+  // not need them first: it gets the masks only when they were given.
+  if (reconstruct.silhouettes_dir.empty()) reconstruct.write_silhouettes_dir = staging.path() / "masks" / "silhouette";
 
   // 2D panicle masks of the voting views only.
-  t0 = Clock::now();
+  auto t0 = Clock::now();
   fs::path masks_dir = options.panicle_masks_dir;
   if (masks_dir.empty()) {
     const fs::path subset = staging.path() / ".voting-images";
@@ -126,6 +117,9 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
     s.images_dir = subset;
     s.out_dir = staging.path() / "masks" / "panicle";
     s.silhouettes_dir = reconstruct.silhouettes_dir;
+    if (s.silhouettes_dir.empty() && reconstruct.segmentation.method != silhouette::SilhouetteMethod::kBackground) {
+      s.skip_by_colour = reconstruct.segmentation;
+    }
     segmentation2d::Segment(s, progress);
     fs::remove_all(subset);
     masks_dir = s.out_dir;

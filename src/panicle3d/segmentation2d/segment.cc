@@ -31,6 +31,9 @@ void SegmentOptions::Check() const {
   }
   if (threads < 0 || threads > 1024) ThrowInputError("--threads {}: must be between 0 and 1024", threads);
   std::error_code ec;
+  if (skip_by_colour && skip_by_colour->method == silhouette::SilhouetteMethod::kBackground) {
+    ThrowInternalError("segment: tile skipping by colour cannot use the background method");
+  }
   if (!silhouettes_dir.empty() && !fs::is_directory(silhouettes_dir, ec)) {
     ThrowInputError("--silhouettes {}: folder not found; give the folder of <stem>.png silhouettes",
                     silhouettes_dir.string());
@@ -88,13 +91,15 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     if (!silhouette.empty()) {
       // A reduced pixel is plant if any of its full pixels is (INTER_AREA average > 0).
       cv::resize(silhouette, reduced_silhouette, image.size(), 0, 0, cv::INTER_AREA);
+    } else if (options.skip_by_colour) {
+      reduced_silhouette = silhouette::ComputeSilhouette(image, *options.skip_by_colour, cv::Mat(), images[i].string());
     }
     result.seconds_decode += SecondsSince(phase);
 
     phase = Clock::now();
     const TileLayout layout = MakeTileLayout(image.size());
     const cv::Mat padded = PadToLayout(image, layout);
-    const cv::Mat padded_silhouette = silhouette.empty() ? cv::Mat() : PadToLayout(reduced_silhouette, layout);
+    const cv::Mat padded_silhouette = reduced_silhouette.empty() ? cv::Mat() : PadToLayout(reduced_silhouette, layout);
     std::vector<int> wanted;
     for (int t = 0; t < layout.count(); ++t) {
       if (padded_silhouette.empty() || cv::countNonZero(padded_silhouette(layout.TileRect(t))) > 0) wanted.push_back(t);

@@ -4,10 +4,12 @@
 // are background and skipped; the rest go through the SegNet in batches; the per-tile
 // probabilities are spliced, trimmed, scaled back to the image size and thresholded.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "panicle3d/core/progress.h"
+#include "panicle3d/silhouette/silhouette.h"
 
 namespace panicle3d::segmentation2d {
 
@@ -17,6 +19,10 @@ struct SegmentOptions {
   std::filesystem::path out_dir;           // writes <out>/<stem>.png per view (created)
   std::filesystem::path silhouettes_dir;   // optional <stem>.png silhouettes: tiles outside are skipped
                                            // and the panicle mask is restricted to the silhouette
+  // Without a silhouettes folder: when set, tiles are skipped where this colour rule
+  // (eq. 1 or HSV, not the background method) finds no plant pixel in the decoded image.
+  // `run` uses it, as its full-size silhouettes are written later by the reconstruction.
+  std::optional<silhouette::SilhouetteOptions> skip_by_colour;
   int batch_size = 8;                      // tiles per forward pass
   int reduction = 0;                       // decode at 1/reduction (1, 2, 4, 8); 0 = the one whose width
                                            // is nearest the model's training images
