@@ -1,10 +1,13 @@
 #include "panicle3d/segmentation2d/segment.h"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <system_error>
 
 #include <opencv2/imgproc.hpp>
+#include <tbb/task_group.h>
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
@@ -69,6 +72,8 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
                             ? options.reduction
                             : MatchingReduction(full_size.width, model.training_image_size().width);
   result.reduction = reduction;
+  tbb::task_group writers;
+  std::atomic<std::int64_t> write_microseconds{0};
   for (std::size_t i = 0; i < images.size(); ++i) {
     const std::string stem = images[i].stem().string();
     auto phase = Clock::now();
@@ -115,23 +120,27 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     }
     result.tiles_total += layout.count();
     result.tiles_inferred += static_cast<int>(wanted.size());
-    cv::Mat spliced = SpliceTiles(probability, layout, CV_8UC1);
-    if (spliced.size() != full_size) {
-      cv::Mat resized;
-      cv::resize(spliced, resized, full_size, 0, 0, cv::INTER_LINEAR);
-      spliced = resized;
-    }
-    cv::Mat mask;
-    cv::compare(spliced, 127, mask, cv::CMP_GT);  // probability > 0.5
-    if (!silhouette.empty()) mask &= silhouette;
+    const cv::Mat spliced = SpliceTiles(probability, layout, CV_8UC1);
     result.seconds_infer += SecondsSince(phase);
 
-    phase = Clock::now();
-    WriteMask(options.out_dir / (stem + ".png"), mask);
-    result.seconds_write += SecondsSince(phase);
+    // Scaling to the full size and the PNG encoding (~0.5 s for 6000x4000) overlap with
+    // the next view's inference.
+    const fs::path out_path = options.out_dir / (stem + ".png");
+    writers.run([spliced, silhouette, full_size, out_path, &write_microseconds]() {
+      const auto begin = Clock::now();
+      cv::Mat full = spliced;
+      if (full.size() != full_size) cv::resize(spliced, full, full_size, 0, 0, cv::INTER_LINEAR);
+      cv::Mat mask;
+      cv::compare(full, 127, mask, cv::CMP_GT);  // probability > 0.5
+      if (!silhouette.empty()) mask &= silhouette;
+      WriteMask(out_path, mask);
+      write_microseconds += std::int64_t(1e6 * SecondsSince(begin));
+    });
     ++result.images;
     ReportProgress(progress, "segment", i + 1, images.size());
   }
+  writers.wait();  // rethrows a failed write
+  result.seconds_write = 1e-6 * double(write_microseconds);
   result.seconds_total = SecondsSince(start);
   return result;
 }
