@@ -356,8 +356,19 @@ TEST_F(CorePlyTest, CheckRejectsInconsistentClouds) {
   EXPECT_THROW(cloud.Check("c"), InputError);
   cloud.scalars[0] = {"label", PlyScalarType::kUChar, {0, 256}};
   EXPECT_THROW(cloud.Check("c"), InputError);
-  cloud.scalars[0] = {"red", PlyScalarType::kUChar, {0, 1}};  // clashes with the colour channel
+  cloud.scalars[0] = {"x", PlyScalarType::kFloat, {0, 1}};  // clashes with a coordinate
   EXPECT_THROW(cloud.Check("c"), InputError);
+  cloud.scalars[0] = {"red", PlyScalarType::kUChar, {0, 1}};  // without colours: a plain scalar
+  EXPECT_NO_THROW(cloud.Check("c"));
+  cloud.colors = {{{1, 2, 3}}, {{4, 5, 6}}};  // beside colours: clashes with the colour channel
+  EXPECT_THROW(cloud.Check("c"), InputError);
+  cloud.colors.clear();
+  cloud.scalars.push_back({"green", PlyScalarType::kUChar, {0, 1}});
+  cloud.scalars.push_back({"blue", PlyScalarType::kFloat, {0, 1}});
+  EXPECT_NO_THROW(cloud.Check("c"));
+  cloud.scalars[2].type = PlyScalarType::kUChar;  // all three uchar would read back as the colour
+  EXPECT_THROW(cloud.Check("c"), InputError);
+  cloud.scalars.resize(1);
   cloud.scalars[0] = {"my score", PlyScalarType::kFloat, {0, 1}};
   EXPECT_THROW(cloud.Check("c"), InputError);
   cloud.scalars[0] = {"a", PlyScalarType::kFloat, {0, 1}};
@@ -366,6 +377,45 @@ TEST_F(CorePlyTest, CheckRejectsInconsistentClouds) {
   cloud.scalars.pop_back();
   cloud.points[1].y() = std::numeric_limits<float>::quiet_NaN();
   EXPECT_THROW(cloud.Check("c"), InputError);
+}
+
+// Found by fuzz/fuzz_ply (corpus: invalid_partial_colour.ply is its malformed ancestor):
+// uchar red and green without blue were read as scalars that PointCloud::Check, and so
+// WritePly, then refused.
+TEST_F(CorePlyTest, WhatReadPlyAcceptsCanBeWrittenBack) {
+  const fs::path path = WriteText("partial.ply",
+                                  "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                                  "property float z\nproperty uchar red\nproperty uchar green\nproperty float blue\n"
+                                  "end_header\n1 2 3 4 5 0.5\n6 7 8 9 10 1\n");
+  const PointCloud cloud = ReadPly(path);
+  EXPECT_TRUE(cloud.colors.empty());
+  ASSERT_EQ(cloud.scalars.size(), 3u);
+  EXPECT_NO_THROW(cloud.Check("partial.ply"));
+  WritePly(dir_ / "again.ply", cloud);
+  ExpectSameCloud(ReadPly(dir_ / "again.ply"), cloud);
+}
+
+// A double property is kept as a float scalar (what WritePly emits), so a finite value
+// beyond float range cannot be represented and must not be accepted.
+TEST_F(CorePlyTest, DoubleScalarBeyondFloatRangeIsInputError) {
+  ExpectReadError(WriteText("ascii_big.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                            "property float z\nproperty double time\nend_header\n0 0 0 1\n0 0 0 -1e300\n"),
+                  "vertex 1: property 'time' = -1e+300 is beyond float range");
+  std::string data =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\n"
+      "property float y\nproperty float z\nproperty double time\nend_header\n";
+  const float xyz[3] = {0, 0, 0};
+  const double time = 1e39;
+  data.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  data.append(reinterpret_cast<const char*>(&time), sizeof time);
+  ExpectReadError(WriteText("binary_big.ply", data), "beyond float range");
+  // Non-finite values are representable in a float property and stay accepted.
+  const PointCloud cloud = ReadPly(WriteText("nan.ply",
+                                             "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                                             "property float y\nproperty float z\nproperty double time\n"
+                                             "end_header\n0 0 0 nan\n"));
+  EXPECT_TRUE(std::isnan(cloud.scalars.at(0).values.at(0)));
 }
 
 TEST_F(CorePlyTest, WriteRejectsBadCloudAndLeavesNoFile) {

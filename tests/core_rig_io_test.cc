@@ -298,6 +298,49 @@ TEST_F(CoreRigIoTest, CameraAndRigChecksApply) {
                  "not a rotation matrix");
 }
 
+// Found by fuzz/fuzz_camera_yml: "rows:w3" left rows unset and OpenCV's own matrix reader
+// asked for 48 GB; absurd sizes are now refused before anything is allocated.
+TEST_F(CoreRigIoTest, MatrixHeadersAreCheckedBeforeAllocating) {
+  const std::string k = "camera_matrix: !!opencv-matrix {rows: 3, cols: 3, dt: d, data: [500, 0, 300, 0, 510, 200, 0, 0, 1]}";
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string line = k;
+    line.replace(line.find(from), from.size(), to);
+    return CameraText("camera_matrix", line);
+  };
+  ExpectCameraError(with("rows: 3", "rows: 2000000000"), "camera_matrix needs 'rows' as an integer from 1 to 16");
+  ExpectCameraError(with("cols: 3", "cols: -3"), "needs 'cols'");
+  ExpectCameraError(with("rows: 3, ", ""), "needs 'rows'");
+  ExpectCameraError(with("dt: d", "dt: 3d"), "one-channel 'dt'");
+  ExpectCameraError(with("dt: d", "dt: [d]"), "one-channel 'dt'");
+  ExpectCameraError(with(", 0, 0, 1]", ", 0, 0]"), "'data' as a list of rows x cols = 9 numbers");
+  ExpectCameraError(with("200, 0", "200, \"x\""), "camera_matrix data entry 7 is not a number");
+  // What OpenCV and DESIGN.md write (block style, dt f or d) is still read.
+  const fs::path ok = WriteText("ok.yml", with("dt: d", "dt: f"));
+  EXPECT_EQ(ReadCameraYaml(ok).fx, 500);
+}
+
+// Found by fuzz/fuzz_camera_yml and fuzz_rig_yml: OpenCV 4.6's YAML parser throws
+// std::length_error (not cv::Exception) on an empty key after a deeper-indented one.
+TEST_F(CoreRigIoTest, ParserFailuresOutsideCvExceptionAreInputErrors) {
+  ExpectCameraError(" d:f\n :", "not valid OpenCV YAML");
+  ExpectRigError(" d:f\n :", "not valid OpenCV YAML");
+}
+
+// OpenCV's parser overflowed the stack on 100000 nested '[' (tried by hand on fuzz_camera_yml,
+// whose -max_len=8192 inputs cannot nest that deep).
+TEST_F(CoreRigIoTest, DeepNestingIsRefusedBeforeParsing) {
+  ExpectCameraError("image_width: " + std::string(100000, '['), "nested deeper than 64 levels");
+  ExpectRigError("a: " + std::string(50000, '{') + "\n", "nested deeper than 64 levels");
+  // Brackets inside quotes and comments do not count.
+  const fs::path path = WriteText("quoted.yml", CameraText() + "note: \"" + std::string(100, '[') + "\"\n# " +
+                                                    std::string(100, '{') + "\n");
+  EXPECT_EQ(ReadCameraYaml(path).width, 600);
+}
+
+TEST_F(CoreRigIoTest, HugeFileIsRefusedWithoutReadingIt) {
+  ExpectCameraError(CameraText("image_width") + "# " + std::string(2 << 20, 'x') + "\n", "far too large");
+}
+
 TEST_F(CoreRigIoTest, WritersRejectInvalidValuesAndWriteNothing) {
   Camera camera = SampleCamera();
   camera.fx = std::nan("");

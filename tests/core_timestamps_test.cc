@@ -183,6 +183,30 @@ TEST_F(CoreTimestampsTest, ViewsFromTimestampsRejectsZeroSpeedAndNoImages) {
   EXPECT_THROW(ViewsFromTimestamps({}, 2.0), InputError);
 }
 
+// Found by fuzz/fuzz_timestamps (corpus: invalid_angle_overflow.txt): finite times of
+// 1e308 ms overflowed omega * (t - t0) to an infinite turn angle.
+TEST_F(CoreTimestampsTest, TimesBeyondRangeAreRejected) {
+  ExpectTimestampsError("a.jpg 1e308\nb.jpg 5\n", "line 1: time 1e+308 of 'a.jpg' is beyond +-1e15 ms");
+  ExpectTimestampsError("a.jpg 0\nb.jpg -2e15\n", "line 2");
+  EXPECT_EQ(ReadTimestamps(WriteText("t.txt", "a.jpg 1e15\nb.jpg -1e15\n")).size(), 2u);
+  // The angle file has no such limit: any finite angle is a valid turn.
+  EXPECT_EQ(ReadAnglesFile(WriteText("a.txt", "a.jpg 1e308\nb.jpg 5\n")).size(), 2u);
+}
+
+TEST_F(CoreTimestampsTest, ViewsFromTimestampsRejectsAnOverflowingAngle) {
+  try {
+    ViewsFromTimestamps({{"a.jpg", -1e15}, {"b.jpg", 1e15}}, 1e300);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'b.jpg' at 1000000000000000 ms is 2000000000000000 ms after the first view"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(CoreTimestampsTest, HugeFileIsRefusedWithoutReadingIt) {
+  ExpectTimestampsError("a.jpg 0\n# " + std::string(17 << 20, 'x') + "\n", "far too large");
+}
+
 TEST_F(CoreTimestampsTest, ViewsFromAnglesSortedByThetaWithUnknownTime) {
   const auto views = ViewsFromAngles({{"b.png", 90}, {"a.png", -45.5}, {"c.png", 10}});
   ASSERT_EQ(views.size(), 3u);

@@ -9,6 +9,7 @@
 #include <limits>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
 
 #include <fmt/compile.h>
 #include <fmt/format.h>
@@ -27,10 +28,8 @@ namespace {
 
 constexpr std::size_t kPointsPerChunk = 1 << 16;
 
-bool IsReservedName(const std::string& name) {
-  return name == "x" || name == "y" || name == "z" || name == "red" || name == "green" ||
-         name == "blue";
-}
+bool IsCoordinateName(const std::string& name) { return name == "x" || name == "y" || name == "z"; }
+bool IsColourName(const std::string& name) { return name == "red" || name == "green" || name == "blue"; }
 
 const char* TypeKeyword(PlyScalarType type) {
   switch (type) {
@@ -468,7 +467,7 @@ class VertexSink {
       case Target::kRed: cloud_.colors[v][0] = static_cast<std::uint8_t>(value); break;
       case Target::kGreen: cloud_.colors[v][1] = static_cast<std::uint8_t>(value); break;
       case Target::kBlue: cloud_.colors[v][2] = static_cast<std::uint8_t>(value); break;
-      case Target::kScalar: cloud_.scalars[slot.scalar].values[v] = value; break;
+      case Target::kScalar: SetScalar(i, v, value); break;
     }
   }
 
@@ -501,6 +500,18 @@ class VertexSink {
     cloud_.points[v][axis] = static_cast<float>(value);
   }
 
+  // Only a double property can hold a finite value that a float scalar (the type it is
+  // written back as) cannot.
+  void SetScalar(std::size_t i, std::size_t v, double value) {
+    const Slot& slot = slots_[i];
+    if (slot.kind == Kind::kFloat64 && std::isfinite(value) &&
+        !(std::abs(value) <= std::numeric_limits<float>::max())) {
+      ThrowInputError("{}: vertex {}: property '{}' = {} is beyond float range; scale it or drop the "
+                      "property and re-export", source_, v, cloud_.scalars[slot.scalar].name, value);
+    }
+    cloud_.scalars[slot.scalar].values[v] = value;
+  }
+
   template <typename T>
   void Column(std::size_t i, const char* p, std::size_t stride, std::size_t first, std::size_t n) {
     const Slot& slot = slots_[i];
@@ -523,8 +534,12 @@ class VertexSink {
         break;
       }
       case Target::kScalar: {
-        double* values = cloud_.scalars[slot.scalar].values.data() + first;
-        for (std::size_t k = 0; k < n; ++k) values[k] = static_cast<double>(load(k));
+        if constexpr (std::is_same_v<T, double>) {
+          for (std::size_t k = 0; k < n; ++k) SetScalar(i, first + k, load(k));
+        } else {
+          double* values = cloud_.scalars[slot.scalar].values.data() + first;
+          for (std::size_t k = 0; k < n; ++k) values[k] = static_cast<double>(load(k));
+        }
         break;
       }
     }
@@ -674,9 +689,9 @@ void PointCloud::Check(const std::string& source) const {
   for (std::size_t s = 0; s < scalars.size(); ++s) {
     const PlyScalarField& field = scalars[s];
     if (field.name.empty() || field.name.find_first_of(" \t\r\n") != std::string::npos ||
-        IsReservedName(field.name)) {
-      ThrowInputError("{}: scalar name '{}' is empty, contains whitespace or clashes with x/y/z/"
-                      "red/green/blue; rename it", source, field.name);
+        IsCoordinateName(field.name) || (IsColourName(field.name) && !colors.empty())) {
+      ThrowInputError("{}: scalar name '{}' is empty, contains whitespace or clashes with x/y/z or the "
+                      "red/green/blue colour; rename it", source, field.name);
     }
     for (std::size_t t = 0; t < s; ++t) {
       if (scalars[t].name == field.name) {
@@ -687,6 +702,17 @@ void PointCloud::Check(const std::string& source) const {
     if (field.values.size() != n) {
       ThrowInputError("{}: scalar '{}' has {} values for {} points; give one value per point",
                       source, field.name, field.values.size(), n);
+    }
+    if (IsColourName(field.name) && field.type == PlyScalarType::kUChar && colors.empty()) {
+      // Written out, uchar red, green and blue scalars would read back as the colour.
+      int uchar_colour_scalars = 0;
+      for (const PlyScalarField& other : scalars) {
+        uchar_colour_scalars += IsColourName(other.name) && other.type == PlyScalarType::kUChar;
+      }
+      if (uchar_colour_scalars == 3) {
+        ThrowInputError("{}: uchar scalars red, green and blue would be read back as the colour; store them "
+                        "in `colors` instead", source);
+      }
     }
     double low = -HUGE_VAL, high = HUGE_VAL;
     if (field.type == PlyScalarType::kUChar) IntegerRange(Kind::kUInt8, low, high);

@@ -32,7 +32,9 @@ struct PointCloud {
   const PlyScalarField* FindScalar(const std::string& name) const;  // nullptr if absent
   // Throws InputError naming `source` unless every array has one entry per point, the
   // points are finite, scalar names are unique, non-empty, free of whitespace and not
-  // x/y/z/red/green/blue, and uchar/int values are integers in range.
+  // x/y/z, uchar/int values are integers in range, and the cloud reads back as written:
+  // no red/green/blue scalar beside colours, nor all three as uchar scalars. So whatever
+  // ReadPly returns (e.g. "property float red" as a scalar) can be written again.
   void Check(const std::string& source) const;
 };
 

@@ -1,6 +1,9 @@
 #include "panicle3d/core/rig_io.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <exception>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -27,6 +30,46 @@ std::string OneLine(const cv::Exception& e) {
   return reason;
 }
 
+constexpr std::uintmax_t kMaxYamlBytes = 1 << 20;
+
+// Node accessors of cv::FileNode throw cv::Exception on some malformed trees; those are
+// bad input too.
+template <typename Read>
+auto WithYamlErrors(const std::string& source, Read&& read) {
+  try {
+    return read();
+  } catch (const cv::Exception& e) {
+    ThrowInputError("{}: not valid OpenCV YAML ({}); fix the syntax or recreate it", source, OneLine(e));
+  }
+}
+
+// Deepest [ / { nesting of flow collections, outside quotes and comments. OpenCV's parser
+// recurses once per level and overflows the stack somewhere between 3000 and 100000 levels
+// (100000 '[' crash fuzz_camera_yml); camera.yml and rig.yml need two.
+int FlowNestingDepth(const std::string& yaml) {
+  int depth = 0, deepest = 0;
+  char quote = 0;
+  bool comment = false;
+  for (const char c : yaml) {
+    if (comment) {
+      comment = c != '\n';
+    } else if (quote != 0) {
+      if (c == quote || c == '\n') quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '#') {
+      comment = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+constexpr int kMaxFlowNesting = 64;
+
 // OpenCV 4 refuses YAML without its "%YAML:1.0" directive, which hand-written files
 // usually lack, so the text is read here and the directive supplied when missing.
 cv::FileStorage OpenYaml(const fs::path& path) {
@@ -34,17 +77,32 @@ cv::FileStorage OpenYaml(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) ThrowInputError("{}: file not found; check the path", source);
   if (!fs::is_regular_file(path, ec)) ThrowInputError("{}: is not a file; give a .yml file", source);
+  // Real files are under 2 KB; the limit keeps a wrong path (an image, a PLY) from being
+  // read whole into memory.
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxYamlBytes) {
+    ThrowInputError("{}: {} bytes is far too large for a camera.yml/rig.yml; check the path", source, size);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in.is_open()) ThrowInputError("{}: cannot open the file; check its permissions", source);
   std::ostringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
+  if (FlowNestingDepth(yaml) > kMaxFlowNesting) {
+    ThrowInputError("{}: [ ] / {{ }} nested deeper than {} levels; not a camera.yml/rig.yml, check the path", source,
+                    kMaxFlowNesting);
+  }
   if (yaml.rfind("%YAML", 0) != 0) yaml = "%YAML:1.0\n---\n" + yaml;
   cv::FileStorage storage;
   try {
     storage.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
     ThrowInputError("{}: not valid OpenCV YAML ({}); fix the syntax or recreate it", source, OneLine(e));
+  } catch (const std::exception& e) {
+    // OpenCV 4.6's parser also lets standard exceptions out: a key line " :" after
+    // " d:f" ends in std::length_error (found by fuzz/fuzz_camera_yml).
+    ThrowInputError("{}: not valid OpenCV YAML (the parser failed: {}); fix the syntax or recreate it", source,
+                    e.what());
   }
   if (!storage.isOpened() || !storage.root().isMap()) {
     ThrowInputError("{}: not valid OpenCV YAML (no top-level map of keys); fix the syntax or "
@@ -87,24 +145,50 @@ double ReadReal(const cv::FileStorage& storage, const std::string& key, const st
   return value;
 }
 
+// The matrices of camera.yml and rig.yml are at most 3x3, so no real file needs more.
+constexpr int kMaxMatrixSide = 16;
+
+// Parsed here rather than with `node >> cv::Mat`: OpenCV allocates rows x cols before it
+// looks at the data, so a damaged "rows: 2000000000" would ask for gigabytes.
 cv::Mat ReadMatrix(const cv::FileStorage& storage, const std::string& key,
                    const std::string& source) {
   const cv::FileNode node = RequireKey(storage, key, source);
-  cv::Mat matrix;
-  try {
-    if (node.isMap()) node >> matrix;
-  } catch (const cv::Exception& e) {
-    ThrowInputError("{}: {} is not a valid !!opencv-matrix ({}); fix it", source, key, OneLine(e));
-  }
-  if (matrix.empty()) {
+  if (!node.isMap()) {
     ThrowInputError("{}: {} is not an !!opencv-matrix {{rows, cols, dt, data}}; fix it", source, key);
   }
-  if (matrix.channels() != 1) {
-    ThrowInputError("{}: {} must have one channel, got {}; fix it", source, key, matrix.channels());
+  int size[2] = {0, 0};
+  const char* size_keys[2] = {"rows", "cols"};
+  for (int i = 0; i < 2; ++i) {
+    const cv::FileNode n = node[size_keys[i]];
+    if (!n.isInt() || static_cast<int>(n) < 1 || static_cast<int>(n) > kMaxMatrixSide) {
+      ThrowInputError("{}: {} needs '{}' as an integer from 1 to {}; fix it", source, key, size_keys[i],
+                      kMaxMatrixSide);
+    }
+    size[i] = static_cast<int>(n);
   }
-  matrix.convertTo(matrix, CV_64F);
-  if (!cv::checkRange(matrix)) {
-    ThrowInputError("{}: {} contains a non-finite value; fix it or recalibrate", source, key);
+  const cv::FileNode dt = node["dt"];
+  const std::string type = dt.isString() ? static_cast<std::string>(dt) : std::string();
+  // OpenCV's single-channel element codes; "3d" and the like are multi-channel.
+  if (type.size() != 1 || std::string("ucwsifdh").find(type[0]) == std::string::npos) {
+    ThrowInputError("{}: {} needs a one-channel 'dt' such as d or f; fix it", source, key);
+  }
+  const cv::FileNode data = node["data"];
+  const std::size_t count = static_cast<std::size_t>(size[0]) * static_cast<std::size_t>(size[1]);
+  if (!data.isSeq() || data.size() != count) {
+    ThrowInputError("{}: {} needs 'data' as a list of rows x cols = {} numbers; fix it", source, key, count);
+  }
+  cv::Mat matrix(size[0], size[1], CV_64F);
+  auto* out = matrix.ptr<double>();
+  std::size_t i = 0;
+  for (const cv::FileNode& value : data) {
+    if (!value.isInt() && !value.isReal()) {
+      ThrowInputError("{}: {} data entry {} is not a number; fix it", source, key, i + 1);
+    }
+    out[i] = static_cast<double>(value);
+    if (!std::isfinite(out[i])) {
+      ThrowInputError("{}: {} contains a non-finite value; fix it or recalibrate", source, key);
+    }
+    ++i;
   }
   return matrix;
 }
@@ -160,6 +244,23 @@ Camera ReadCamera(const cv::FileStorage& storage, const std::string& source) {
   return camera;
 }
 
+Rig ReadRig(const cv::FileStorage& storage, const std::string& source) {
+  Rig rig;
+  rig.camera = ReadCamera(storage, source);
+  const cv::Mat r = ReadMatrix(storage, "R_camera_from_world", source);
+  RequireSize(r, 3, 3, "R_camera_from_world", source);
+  cv::Mat t = ReadMatrix(storage, "t_camera_from_world_mm", source);
+  if (t.rows == 1 && t.cols == 3) t = t.t();  // a row vector is an obvious, harmless variant
+  RequireSize(t, 3, 1, "t_camera_from_world_mm", source);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) rig.R_camera_from_world(i, j) = r.at<double>(i, j);
+    rig.t_camera_from_world_mm(i) = t.at<double>(i, 0);
+  }
+  rig.angular_speed_deg_per_s = ReadReal(storage, "angular_speed_deg_per_s", source);
+  rig.Check(source);
+  return rig;
+}
+
 cv::FileStorage OpenYamlForWriting() {
   return cv::FileStorage(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY |
                                      cv::FileStorage::FORMAT_YAML);
@@ -184,7 +285,7 @@ void Finish(cv::FileStorage& storage, const fs::path& path) {
 
 Camera ReadCameraYaml(const fs::path& path) {
   const cv::FileStorage storage = OpenYaml(path);
-  return ReadCamera(storage, path.string());
+  return WithYamlErrors(path.string(), [&] { return ReadCamera(storage, path.string()); });
 }
 
 void WriteCameraYaml(const fs::path& path, const Camera& camera,
@@ -204,20 +305,7 @@ void WriteCameraYaml(const fs::path& path, const Camera& camera,
 Rig ReadRigYaml(const fs::path& path) {
   const std::string source = path.string();
   const cv::FileStorage storage = OpenYaml(path);
-  Rig rig;
-  rig.camera = ReadCamera(storage, source);
-  const cv::Mat r = ReadMatrix(storage, "R_camera_from_world", source);
-  RequireSize(r, 3, 3, "R_camera_from_world", source);
-  cv::Mat t = ReadMatrix(storage, "t_camera_from_world_mm", source);
-  if (t.rows == 1 && t.cols == 3) t = t.t();  // a row vector is an obvious, harmless variant
-  RequireSize(t, 3, 1, "t_camera_from_world_mm", source);
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rig.R_camera_from_world(i, j) = r.at<double>(i, j);
-    rig.t_camera_from_world_mm(i) = t.at<double>(i, 0);
-  }
-  rig.angular_speed_deg_per_s = ReadReal(storage, "angular_speed_deg_per_s", source);
-  rig.Check(source);
-  return rig;
+  return WithYamlErrors(source, [&] { return ReadRig(storage, source); });
 }
 
 void WriteRigYaml(const fs::path& path, const Rig& rig) {

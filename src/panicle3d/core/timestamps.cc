@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <limits>
 #include <string_view>
@@ -41,6 +42,12 @@ std::vector<Entry> ReadNameValueFile(const fs::path& path, const char* what) {
   std::error_code ec;
   if (!fs::exists(path, ec)) ThrowInputError("{}: file not found; check the path", source);
   if (!fs::is_regular_file(path, ec)) ThrowInputError("{}: is not a file; give a text file", source);
+  // ~40 bytes a line: 16 MiB is 400 000 images. Beyond that it is the wrong file (an image,
+  // a video) and would be read line by line into memory.
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > (16u << 20)) {
+    ThrowInputError("{}: {} bytes is far too large for a list of images; check the path", source, size);
+  }
   std::ifstream in(path);
   if (!in.is_open()) ThrowInputError("{}: cannot open the file; check its permissions", source);
 
@@ -88,8 +95,18 @@ std::vector<Entry> ReadNameValueFile(const fs::path& path, const char* what) {
 
 }  // namespace
 
+// Today's Unix time is about 1.8e12 ms; 1e15 ms (31 700 years) leaves room for any clock
+// while keeping omega * (t - t0) far from overflow.
+constexpr double kMaxAbsTimeMs = 1e15;
+
 std::vector<TimedImage> ReadTimestamps(const fs::path& path) {
   std::vector<Entry> entries = ReadNameValueFile(path, "capture time in ms");
+  for (const Entry& entry : entries) {
+    if (!(std::abs(entry.value) <= kMaxAbsTimeMs)) {
+      ThrowInputError("{}: line {}: time {} of '{}' is beyond +-1e15 ms; give capture times in milliseconds",
+                      path.string(), entry.line, entry.value, entry.file_name);
+    }
+  }
   std::stable_sort(entries.begin(), entries.end(),
                    [](const Entry& a, const Entry& b) { return a.value < b.value; });
   for (std::size_t i = 1; i < entries.size(); ++i) {
@@ -157,8 +174,15 @@ std::vector<ViewPose> ViewsFromTimestamps(const std::vector<TimedImage>& images,
   std::vector<ViewPose> views;
   views.reserve(sorted.size());
   for (const TimedImage& image : sorted) {
-    views.push_back({image.file_name, TurnAngleDeg(angular_speed_deg_per_s, image.time_ms, first),
-                     image.time_ms});
+    const double theta = TurnAngleDeg(angular_speed_deg_per_s, image.time_ms, first);
+    // Finite times and speed can still overflow (times near 1e308 ms), and a NaN angle
+    // would silently poison every pose.
+    if (!std::isfinite(theta)) {
+      ThrowInputError("timestamps: '{}' at {} ms is {} ms after the first view, which at {} deg/s is not a "
+                      "finite turn angle; give capture times in ms", image.file_name, image.time_ms,
+                      image.time_ms - first, angular_speed_deg_per_s);
+    }
+    views.push_back({image.file_name, theta, image.time_ms});
   }
   return views;
 }

@@ -14,8 +14,8 @@ struct TimedImage {
 
 // Lines "<file name> <capture time in ms>" in any order; '#' starts a comment (also after
 // data); blank lines are skipped. Returned sorted by time. Throws InputError for a missing
-// file, a line without exactly two fields, a non-numeric or non-finite time, a file name
-// or a time given twice, or no entries at all.
+// file, a line without exactly two fields, a non-numeric or non-finite time or one beyond
+// +-1e15 ms, a file name or a time given twice, or no entries at all.
 std::vector<TimedImage> ReadTimestamps(const std::filesystem::path& path);
 // Writes atomically, times as integers when they are integral (e.g. "IMG_0001.jpg 2000").
 // File names must be non-empty without whitespace or '#', and unique, so the file reads back.
@@ -27,7 +27,7 @@ struct ImageAngle {
 };
 
 // Lines "<file name> <theta in degrees>", same syntax and checks as ReadTimestamps except
-// that equal angles are allowed; returned in file order.
+// that equal angles are allowed and any finite angle is; returned in file order.
 std::vector<ImageAngle> ReadAnglesFile(const std::filesystem::path& path);
 
 struct ViewPose {
@@ -37,7 +37,7 @@ struct ViewPose {
 };
 
 // theta = omega * (t - t_first) / 1000, ordered by time. Throws InputError if `images` is
-// empty or omega is zero or not finite (all views would coincide).
+// empty, omega is zero or not finite (all views would coincide), or an angle overflows.
 std::vector<ViewPose> ViewsFromTimestamps(const std::vector<TimedImage>& images,
                                           double angular_speed_deg_per_s);
 // Ordered by theta (stable for equal angles); time_ms is NaN.
