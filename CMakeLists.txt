@@ -13,6 +13,7 @@ endif()
 option(PANICLE3D_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(PANICLE3D_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PANICLE3D_BUILD_BENCH "Build the benchmarks" ON)
+option(PANICLE3D_FUZZ "Build only the libFuzzer targets of fuzz/ (needs clang; see scripts/fuzz)" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -march=x86-64-v2")
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -28,6 +29,13 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
+
+# The fuzz build is its own configuration: the readers and nothing else (no torch, PCL,
+# tests or CLI), all instrumented for libFuzzer.
+if(PANICLE3D_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 add_subdirectory(src)
 add_subdirectory(apps)

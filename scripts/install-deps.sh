@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev
   opencv-doc  # sample chessboard photos left01-14.jpg for the calibration test
   libtorch-dev
+  clang libclang-rt-14-dev  # libFuzzer and its sanitizer runtimes for scripts/fuzz
 )
 
 missing=()

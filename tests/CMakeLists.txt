@@ -4,7 +4,10 @@ add_executable(panicle3d_tests ${PANICLE3D_TEST_SOURCES})
 target_link_libraries(panicle3d_tests PRIVATE panicle3d GTest::gtest_main GTest::gmock
   opencv_imgproc opencv_imgcodecs opencv_calib3d TBB::tbb)
 target_compile_definitions(panicle3d_tests PRIVATE
-  PANICLE3D_CLI_PATH="$<TARGET_FILE:panicle3d_cli>")
+  PANICLE3D_CLI_PATH="$<TARGET_FILE:panicle3d_cli>"
+  PANICLE3D_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/fuzz/corpus")
+# fuzz_corpus_test.cc replays the corpus through the fuzz targets' own reader drivers.
+target_include_directories(panicle3d_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 add_dependencies(panicle3d_tests panicle3d_cli)
 gtest_discover_tests(panicle3d_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # reconstruct_simulated_test.cc reads SRM.ply/SSRM.ply back with PCL (a reader other than ours).

@@ -1,0 +1,8 @@
+// libFuzzer target for ReadRigYaml (rig.yml: the camera.yml keys plus the turntable pose).
+#include "fuzz_input.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const panicle3d::fuzz::ScratchFile file(".yml");
+  panicle3d::fuzz::Run(panicle3d::fuzz::ReadRigYmlChecked, file.Write(data, size));
+  return 0;
+}
