@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/staging_directory.h"
 
 namespace panicle3d {
 namespace {
@@ -158,6 +159,33 @@ TEST_F(CoreAtomicFileTest, EnsureWritableDirectoryUnderAFileNamesOptionAndFolder
 TEST_F(CoreAtomicFileTest, EnsureWritableDirectoryOnAFileIsInputError) {
   WriteBytesAtomically(dir_ / "file", "x");
   EXPECT_THROW(EnsureWritableDirectory(dir_ / "file", "--out"), InputError);
+}
+
+// A stage that fails after writing some masks leaves nothing of its own behind.
+TEST_F(CoreAtomicFileTest, OutputFolderUndoesAFailedRun) {
+  {
+    OutputFolder out(dir_ / "new" / "masks");
+    WriteBytesAtomically(out.Track("a.png"), "a");
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "new")) << "created folders, parents included, are removed";
+
+  fs::create_directories(dir_ / "kept");
+  WriteBytesAtomically(dir_ / "kept" / "old.png", "old");
+  {
+    OutputFolder out(dir_ / "kept");
+    WriteBytesAtomically(out.Track("a.png"), "a");
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "kept" / "old.png")) << "files the run did not write stay";
+  EXPECT_FALSE(fs::exists(dir_ / "kept" / "a.png"));
+
+  {
+    OutputFolder out(dir_ / "done");
+    WriteBytesAtomically(out.Track("a.png"), "a");
+    out.Commit();
+  }
+  EXPECT_EQ(Slurp(dir_ / "done" / "a.png"), "a");
+  EXPECT_THROW(OutputFolder(dir_ / "done" / "a.png"), InputError) << "a file is not a folder";
+  EXPECT_TRUE(fs::exists(dir_ / "done" / "a.png"));
 }
 
 }  // namespace

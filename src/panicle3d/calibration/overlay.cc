@@ -11,6 +11,7 @@
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/rig_io.h"
+#include "panicle3d/core/staging_directory.h"
 #include "panicle3d/core/view_source.h"
 
 namespace panicle3d::calibration {
@@ -49,7 +50,7 @@ CheckResult CheckCalibration(const CheckOptions& options, const ProgressCallback
     ThrowInputError("{}: no image shows a {} chessboard; check --pattern", options.images_dir.string(),
                     options.pattern.ToString());
   }
-  EnsureWritableDirectory(options.out_dir, "--out");
+  OutputFolder out(options.out_dir);
   const Eigen::Isometry3d plant_from_board = FitBoardOnTurntable(rig, options.pattern, corners, thetas);
   const ReprojectionStats stats = TurntableReprojection(rig, options.pattern, corners, thetas, plant_from_board);
 
@@ -95,10 +96,11 @@ CheckResult CheckCalibration(const CheckOptions& options, const ProgressCallback
     const double scale = std::max(0.4, image.cols / 1500.0);
     cv::putText(image, label, cv::Point(10, int(30 * scale)), cv::FONT_HERSHEY_SIMPLEX, 0.8 * scale,
                 cv::Scalar(0, 255, 255), std::max(1, int(2 * scale)), cv::LINE_AA);
-    view.overlay = options.out_dir / (boards[i].path.stem().string() + "_check.jpg");
+    view.overlay = out.Track(boards[i].path.stem().string() + "_check.jpg");
     WriteImage(view.overlay, image, 90);
     ReportProgress(progress, "overlays", ++done, boards.size());
   });
+  out.Commit();
   return result;
 }
 

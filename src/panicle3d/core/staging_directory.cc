@@ -54,4 +54,38 @@ void StagingDirectory::Commit() {
   if (!old.empty()) fs::remove_all(old, error);
 }
 
+OutputFolder::OutputFolder(const fs::path& dir, const std::string& option) : dir_(dir) {
+  if (!dir.empty()) {
+    std::error_code ec;
+    for (fs::path p = fs::absolute(dir).lexically_normal(); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+      created_ = p;
+      if (p == p.parent_path()) break;
+    }
+  }
+  try {
+    EnsureWritableDirectory(dir, option);
+  } catch (...) {
+    std::error_code ignored;
+    if (!created_.empty()) fs::remove_all(created_, ignored);
+    throw;
+  }
+}
+
+OutputFolder::~OutputFolder() {
+  if (committed_) return;
+  std::error_code ignored;
+  if (!created_.empty()) {
+    fs::remove_all(created_, ignored);
+    return;
+  }
+  for (const fs::path& file : files_) fs::remove(file, ignored);
+}
+
+fs::path OutputFolder::Track(const std::string& name) {
+  fs::path file = dir_ / name;
+  const std::lock_guard<std::mutex> lock(mutex_);
+  files_.push_back(file);
+  return file;
+}
+
 }  // namespace panicle3d

@@ -3,6 +3,9 @@
 // place only when complete, so an interrupted or failed run never leaves a half-written
 // output folder (and an existing one survives a failure).
 #include <filesystem>
+#include <mutex>
+#include <string>
+#include <vector>
 
 namespace panicle3d {
 
@@ -25,6 +28,32 @@ class StagingDirectory {
   std::filesystem::path path_;
   bool overwrite_;
   std::string option_;
+  bool committed_ = false;
+};
+
+// For stages that write one file per view into a folder the user may already keep other
+// files in (masks <stem>.png, overlays), where a staging folder would refuse a non-empty
+// --out: creates the folder (and parents) like EnsureWritableDirectory and, unless
+// Commit() is called, undoes the run's output on destruction. A folder this object
+// created is removed (from the outermost parent it created); in a folder that existed,
+// the files registered with Track() are removed. An existing file replaced by a failed
+// run cannot be restored, but nothing half-written is left.
+class OutputFolder {
+ public:
+  OutputFolder(const std::filesystem::path& dir, const std::string& option = "--out");
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+  // `name` inside the folder, registered for removal on failure (thread-safe).
+  std::filesystem::path Track(const std::string& name);
+  void Commit() { committed_ = true; }
+
+ private:
+  std::filesystem::path dir_;
+  std::filesystem::path created_;  // outermost folder created here, or empty
+  std::mutex mutex_;
+  std::vector<std::filesystem::path> files_;
   bool committed_ = false;
 };
 

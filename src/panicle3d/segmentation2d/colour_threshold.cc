@@ -9,6 +9,7 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/staging_directory.h"
 
 namespace panicle3d::segmentation2d {
 
@@ -121,14 +122,15 @@ cv::Mat ApplyColourThreshold(const ColourThreshold& rule, const cv::Mat& bgr, co
 int SegmentByColourThreshold(const ColourThreshold& rule, const fs::path& images_dir, const fs::path& silhouettes_dir,
                              const fs::path& out_dir) {
   const std::vector<fs::path> images = ListImages(images_dir);
-  EnsureWritableDirectory(out_dir, "--out");
+  OutputFolder out(out_dir);
   for (const fs::path& path : images) {
     const std::string stem = path.stem().string();
     const cv::Mat image = ReadImage(path);
     const cv::Mat silhouette =
         silhouettes_dir.empty() ? cv::Mat() : ReadMask(silhouettes_dir / (stem + ".png"), image.size());
-    WriteMask(out_dir / (stem + ".png"), ApplyColourThreshold(rule, image, silhouette));
+    WriteMask(out.Track(stem + ".png"), ApplyColourThreshold(rule, image, silhouette));
   }
+  out.Commit();
   return static_cast<int>(images.size());
 }
 

@@ -9,6 +9,7 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/staging_directory.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
 #include "panicle3d/segmentation2d/tiling.h"
 
@@ -57,7 +58,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   SegNetModel::SetThreads(options.threads);
   const SegNetModel model = SegNetModel::Load(options.model_path);
   const std::vector<fs::path> images = ListImages(options.images_dir);
-  EnsureWritableDirectory(options.out_dir, "--out");
+  OutputFolder out(options.out_dir);
   SegmentResult result;
   // Views of a plant share one size (DESIGN.md): the first view gives the full size and,
   // when automatic, the reduction that matches the model's training scale.
@@ -122,11 +123,12 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     result.seconds_infer += SecondsSince(phase);
 
     phase = Clock::now();
-    WriteMask(options.out_dir / (stem + ".png"), mask);
+    WriteMask(out.Track(stem + ".png"), mask);
     result.seconds_write += SecondsSince(phase);
     ++result.images;
     ReportProgress(progress, "segment", i + 1, images.size());
   }
+  out.Commit();
   result.seconds_total = SecondsSince(start);
   return result;
 }

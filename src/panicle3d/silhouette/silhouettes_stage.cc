@@ -9,6 +9,7 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/staging_directory.h"
 
 namespace panicle3d::silhouette {
 
@@ -24,7 +25,7 @@ void SilhouettesOptions::Check() const {
 SilhouettesResult ComputeSilhouettes(const SilhouettesOptions& options, const ProgressCallback& progress) {
   options.Check();
   const std::vector<std::filesystem::path> images = ListImages(options.images_dir);
-  EnsureWritableDirectory(options.out_dir, "--out");
+  OutputFolder out(options.out_dir);
   cv::Mat background;
   if (options.segmentation.method == SilhouetteMethod::kBackground) background = ReadImage(options.background);
 
@@ -36,9 +37,10 @@ SilhouettesResult ComputeSilhouettes(const SilhouettesOptions& options, const Pr
     const cv::Mat bgr = ReadImage(images[i]);
     const cv::Mat mask = ComputeSilhouette(bgr, options.segmentation, background, images[i].string());
     result.plant_pixels[i] = std::uint64_t(cv::countNonZero(mask));
-    WriteMask(options.out_dir / (images[i].stem().string() + ".png"), mask);
+    WriteMask(out.Track(images[i].stem().string() + ".png"), mask);
     ReportProgress(progress, "silhouettes", ++done, images.size());
   });
+  out.Commit();
   for (std::size_t i = 0; i < images.size(); ++i) {
     if (result.plant_pixels[i] == 0) {
       result.warnings.push_back(fmt::format("{}: no plant pixel (check --method and its thresholds)",
