@@ -5,6 +5,7 @@
 
 #include "cli_common.h"
 #include "panicle3d/core/atomic_file.h"
+#include "panicle3d/core/error.h"
 #include "panicle3d/evaluation/metrics3d.h"
 #include "panicle3d/pipeline/run.h"
 
@@ -19,7 +20,8 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
   AddReconstructOptions(cmd, &options->reconstruct, method.get(), memory_gb.get());
   cmd->add_option("--model", options->model_path, "SegNet model for the 2D panicle masks (e.g. models/segnet-lite.pt)");
   cmd->add_option("--panicle-masks", options->panicle_masks_dir, "ready-made 2D panicle masks <stem>.png instead");
-  cmd->add_option("--panicle-views", options->panicle_views, "N evenly spaced views vote (default 0: all)");
+  CLI::Option* panicle_views =
+      cmd->add_option("--panicle-views", options->panicle_views, "N evenly spaced views vote (default: all)");
   cmd->add_option("--panicle-view-list", options->panicle_view_list, "voting views by file name")->delimiter(',');
   cmd->add_option("--seed-mm", options->segmentation.supervoxels.seed_resolution_mm,
                   "VCCS seed spacing in mm (default 6)");
@@ -33,6 +35,11 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
   cmd->add_flag("--overwrite", options->overwrite, "replace an existing output folder");
 
   cmd->callback([=, &flags]() {
+    // 0 is the library's "all views"; typed on the command line it is a mistake (issue 6:
+    // fewer than one voting view is an error), so only leaving the option out means all.
+    if (panicle_views->count() > 0 && options->panicle_views == 0) {
+      ThrowInputError("--panicle-views 0: give at least 1 voting view, or leave the option out to vote with all views");
+    }
     *action = [=, &flags]() {
       options->reconstruct.segmentation.method = silhouette::ParseSilhouetteMethod(*method);
       options->reconstruct.memory_budget_bytes = std::uint64_t(*memory_gb * double(1ull << 30));

@@ -310,7 +310,7 @@ TEST_F(CoreRigIoTest, MatrixHeadersAreCheckedBeforeAllocating) {
   ExpectCameraError(with("rows: 3", "rows: 2000000000"), "camera_matrix needs 'rows' as an integer from 1 to 16");
   ExpectCameraError(with("cols: 3", "cols: -3"), "needs 'cols'");
   ExpectCameraError(with("rows: 3, ", ""), "needs 'rows'");
-  ExpectCameraError(with("dt: d", "dt: 3d"), "one-channel 'dt'");
+  ExpectCameraError(with("dt: d", "dt: \"3d\""), "one-channel 'dt'");
   ExpectCameraError(with("dt: d", "dt: [d]"), "one-channel 'dt'");
   ExpectCameraError(with(", 0, 0, 1]", ", 0, 0]"), "'data' as a list of rows x cols = 9 numbers");
   ExpectCameraError(with("200, 0", "200, \"x\""), "camera_matrix data entry 7 is not a number");
