@@ -337,6 +337,16 @@ TEST_F(CoreRigIoTest, DeepNestingIsRefusedBeforeParsing) {
   EXPECT_EQ(ReadCameraYaml(path).width, 600);
 }
 
+// Found by fuzz/fuzz_rig_yml: OpenCV 4.6's parser never returns on this input.
+TEST_F(CoreRigIoTest, ContentAfterTheDocumentMarkerIsRefusedBeforeParsing) {
+  ExpectRigError("%YAML:1.\n---=:a\ndne-\n}", "line 2 has content after '---'");
+  ExpectCameraError(CameraText() + "...\n--- =:a\ndne-\n}", "has content after '---'");
+  // "---" alone, with spaces or a comment, is what OpenCV writes and reads.
+  std::string text = CameraText();
+  text.replace(text.find("---\n"), 4, "---   # document\n");
+  EXPECT_EQ(ReadCameraYaml(WriteText("ok.yml", text)).width, 600);
+}
+
 TEST_F(CoreRigIoTest, HugeFileIsRefusedWithoutReadingIt) {
   ExpectCameraError(CameraText("image_width") + "# " + std::string(2 << 20, 'x') + "\n", "far too large");
 }

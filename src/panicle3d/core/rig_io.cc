@@ -70,6 +70,24 @@ int FlowNestingDepth(const std::string& yaml) {
 
 constexpr int kMaxFlowNesting = 64;
 
+// 1-based number of the first line that starts with the document marker "---" and carries
+// more than a comment after it, or 0. OpenCV 4.6's parser loops forever on such a line
+// when more lines follow ("---=:a" / "dne-" / "}", found by fuzz/fuzz_rig_yml); OpenCV
+// writes "---" alone and hand-written files rarely have one.
+int ContentAfterDocumentMarker(const std::string& yaml) {
+  int line = 1;
+  for (std::size_t start = 0; start < yaml.size(); ++line) {
+    std::size_t end = yaml.find('\n', start);
+    if (end == std::string::npos) end = yaml.size();
+    if (yaml.compare(start, 3, "---") == 0) {
+      const std::size_t rest = yaml.find_first_not_of(" \t\r", start + 3);
+      if (rest < end && yaml[rest] != '#') return line;
+    }
+    start = end + 1;
+  }
+  return 0;
+}
+
 // OpenCV 4 refuses YAML without its "%YAML:1.0" directive, which hand-written files
 // usually lack, so the text is read here and the directive supplied when missing.
 cv::FileStorage OpenYaml(const fs::path& path) {
@@ -91,6 +109,10 @@ cv::FileStorage OpenYaml(const fs::path& path) {
   if (FlowNestingDepth(yaml) > kMaxFlowNesting) {
     ThrowInputError("{}: [ ] / {{ }} nested deeper than {} levels; not a camera.yml/rig.yml, check the path", source,
                     kMaxFlowNesting);
+  }
+  if (const int line = ContentAfterDocumentMarker(yaml)) {
+    ThrowInputError("{}: line {} has content after '---'; put '---' on a line of its own (OpenCV YAML)", source,
+                    line);
   }
   if (yaml.rfind("%YAML", 0) != 0) yaml = "%YAML:1.0\n---\n" + yaml;
   cv::FileStorage storage;
