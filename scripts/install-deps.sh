@@ -12,6 +12,7 @@ packages=(
   libtorch-dev
   libssl-dev  # SHA-256 of batch inputs
   slurm-wlm munge  # the batch test's single-node Slurm cluster
+  clang libclang-rt-14-dev  # libFuzzer and its sanitizer runtimes for scripts/fuzz
 )
 
 missing=()

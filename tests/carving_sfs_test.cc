@@ -215,7 +215,7 @@ TEST(CarvingReducedCamera, ProjectionsScaleWithThePixelGrid) {
     const Camera reduced = ReduceCamera(rig.camera, r);
     EXPECT_EQ(reduced.width, (6000 + r - 1) / r);
     EXPECT_EQ(reduced.height, (4000 + r - 1) / r);
-    for (const Eigen::Vector3d p : {Eigen::Vector3d(100, -50, 1700), Eigen::Vector3d(-400, 300, 1500)}) {
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(100, -50, 1700), Eigen::Vector3d(-400, 300, 1500)}) {
       const Eigen::Vector2d full = rig.camera.Project(p), small = reduced.Project(p);
       EXPECT_NEAR(small.x(), (full.x() + 0.5) / r - 0.5, 1e-9);
       EXPECT_NEAR(small.y(), (full.y() + 0.5) / r - 0.5, 1e-9);

@@ -12,6 +12,7 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/staging_directory.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
 #include "panicle3d/segmentation2d/tiling.h"
 
@@ -63,7 +64,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   SegNetModel::SetThreads(options.threads);
   const SegNetModel model = SegNetModel::Load(options.model_path);
   const std::vector<fs::path> images = ListImages(options.images_dir);
-  EnsureWritableDirectory(options.out_dir, "--out");
+  OutputFolder out(options.out_dir);
   SegmentResult result;
   // Views of a plant share one size (DESIGN.md): the first view gives the full size and,
   // when automatic, the reduction that matches the model's training scale.
@@ -125,7 +126,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
 
     // Scaling to the full size and the PNG encoding (~0.5 s for 6000x4000) overlap with
     // the next view's inference.
-    const fs::path out_path = options.out_dir / (stem + ".png");
+    const fs::path out_path = out.Track(stem + ".png");
     writers.run([spliced, silhouette, full_size, out_path, &write_microseconds]() {
       const auto begin = Clock::now();
       cv::Mat full = spliced;
@@ -141,6 +142,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   }
   writers.wait();  // rethrows a failed write
   result.seconds_write = 1e-6 * double(write_microseconds);
+  out.Commit();
   result.seconds_total = SecondsSince(start);
   return result;
 }
