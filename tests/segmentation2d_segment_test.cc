@@ -12,6 +12,19 @@
 namespace panicle3d::segmentation2d {
 namespace {
 
+// An untrained segnet-lite for 800x600 views in dir/model.pt, reading dir/images and
+// writing dir/out.
+SegmentOptions UntrainedModelOptions(const testing::ScratchDir& dir) {
+  SegNetModel model = SegNetModel::Create(Architecture::kSegNetLite, 2);
+  model.set_training_image_size({800, 600});
+  model.Save(dir / "model.pt");
+  SegmentOptions options;
+  options.model_path = dir / "model.pt";
+  options.images_dir = dir / "images";
+  options.out_dir = dir / "out";
+  return options;
+}
+
 TEST(Segmentation2dSegment, SkipsBackgroundTilesAndKeepsInsideSilhouette) {
   testing::ScratchDir dir;
   std::filesystem::create_directories(dir / "images");
@@ -26,13 +39,7 @@ TEST(Segmentation2dSegment, SkipsBackgroundTilesAndKeepsInsideSilhouette) {
     cv::rectangle(silhouette, cv::Rect(400, 500, 50, 50), cv::Scalar(255), cv::FILLED);
     WriteMask(dir / "silhouettes" / ("view_" + std::to_string(v) + ".png"), silhouette);
   }
-  SegNetModel model = SegNetModel::Create(Architecture::kSegNetLite, 2);
-  model.set_training_image_size({800, 600});
-  model.Save(dir / "model.pt");
-  SegmentOptions options;
-  options.model_path = dir / "model.pt";
-  options.images_dir = dir / "images";
-  options.out_dir = dir / "out";
+  SegmentOptions options = UntrainedModelOptions(dir);
   options.silhouettes_dir = dir / "silhouettes";
   options.batch_size = 1;
   const SegmentResult r = Segment(options);
@@ -63,13 +70,7 @@ TEST(Segmentation2dSegment, SkipsTilesWithoutPlantColour) {
   cv::rectangle(image, cv::Rect(10, 10, 100, 100), cv::Scalar(60, 200, 120), cv::FILLED);
   cv::rectangle(image, cv::Rect(400, 500, 50, 50), cv::Scalar(60, 200, 120), cv::FILLED);
   WriteImage(dir / "images" / "view_0.png", image);
-  SegNetModel model = SegNetModel::Create(Architecture::kSegNetLite, 2);
-  model.set_training_image_size({800, 600});
-  model.Save(dir / "model.pt");
-  SegmentOptions options;
-  options.model_path = dir / "model.pt";
-  options.images_dir = dir / "images";
-  options.out_dir = dir / "out";
+  SegmentOptions options = UntrainedModelOptions(dir);
   options.skip_by_colour = silhouette::SilhouetteOptions{};
   const SegmentResult r = Segment(options);
   EXPECT_EQ(r.tiles_total, 6);

@@ -137,6 +137,15 @@ void Publish(const BatchOptions& o, const nlohmann::json& manifest, PlantRow* ro
   row->report = ReadJsonOrNull(final_dir / "report.json");
 }
 
+// True (and the row filled as done) when OUT/<plant>/ holds the outputs of exactly these
+// inputs and parameters.
+bool FoundComplete(const BatchOptions& o, const std::string& plant, const nlohmann::json& manifest, PlantRow* row) {
+  if (ReadJsonOrNull(PlantOut(o, plant) / "manifest.json") != manifest) return false;
+  row->status = PlantStatus::kDone;
+  row->report = ReadJsonOrNull(PlantOut(o, plant) / "report.json");
+  return true;
+}
+
 std::string DescribeFailedChild(const ChildExit& exit, const fs::path& log) {
   const std::string line = LastErrorLine(log);
   if (exit.signal != 0) {
@@ -237,9 +246,7 @@ BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant)
       try {
         nlohmann::json manifest = BuildManifest(options, plant);
         row.parameters_hash = manifest.at("parameters_hash");
-        if (ReadJsonOrNull(PlantOut(options, plant.name) / "manifest.json") == manifest) {
-          row.status = PlantStatus::kDone;
-          row.report = ReadJsonOrNull(PlantOut(options, plant.name) / "report.json");
+        if (FoundComplete(options, plant.name, manifest, &row)) {
           finished(i);
           continue;
         }
@@ -292,9 +299,7 @@ BatchResult CollectBatch(const BatchOptions& options) {
     try {
       const nlohmann::json manifest = BuildManifest(options, plant);
       row.parameters_hash = manifest.at("parameters_hash");
-      if (ReadJsonOrNull(PlantOut(options, plant.name) / "manifest.json") == manifest) {
-        row.status = PlantStatus::kDone;
-        row.report = ReadJsonOrNull(PlantOut(options, plant.name) / "report.json");
+      if (FoundComplete(options, plant.name, manifest, &row)) {
         ++result.skipped_complete;
       } else if (const nlohmann::json record = ReadJsonOrNull(FailedRecord(options, plant.name)); !record.is_null()) {
         row.status = PlantStatus::kFailed;
