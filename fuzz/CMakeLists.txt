@@ -8,7 +8,7 @@ endif()
 set(PANICLE3D_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 set(core ${PROJECT_SOURCE_DIR}/src/panicle3d/core)
 add_library(panicle3d_fuzz_core STATIC
-  ${core}/atomic_file.cc ${core}/camera.cc ${core}/ply.cc ${core}/rig.cc ${core}/rig_io.cc
+  ${core}/atomic_file.cc ${core}/camera.cc ${core}/ply.cc ${core}/rig.cc ${core}/rig_io.cc ${core}/yaml_subset.cc
   ${core}/timestamps.cc ${core}/voxel_grid.cc)
 target_include_directories(panicle3d_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(panicle3d_fuzz_core PUBLIC ${PANICLE3D_FUZZ_SANITIZERS} PRIVATE -fsanitize=fuzzer-no-link)

@@ -201,8 +201,8 @@ TEST_F(CoreRigIoTest, MissingFileIsInputError) {
 }
 
 TEST_F(CoreRigIoTest, UnparsableYamlIsOneLineInputError) {
-  ExpectCameraError("%YAML:1.0\n---\nimage_width: [1, 2\n", "not valid OpenCV YAML");
-  ExpectCameraError("image_width: {a: \n  - : ]]\n", "not valid OpenCV YAML");
+  ExpectCameraError("%YAML:1.0\n---\nimage_width: [1, 2\n", "line 4: file ends inside [ ]");
+  ExpectCameraError("image_width: {a: \n  - : ]]\n", "line 2: unexpected '-' where a value belongs");
 }
 
 TEST_F(CoreRigIoTest, MissingKeysAreNamed) {
@@ -300,15 +300,16 @@ TEST_F(CoreRigIoTest, MatrixHeadersAreCheckedBeforeAllocating) {
 // Found by fuzz/fuzz_camera_yml and fuzz_rig_yml: OpenCV 4.6's YAML parser throws
 // std::length_error (not cv::Exception) on an empty key after a deeper-indented one.
 TEST_F(CoreRigIoTest, ParserFailuresOutsideCvExceptionAreInputErrors) {
-  ExpectCameraError(" d:f\n :", "not valid OpenCV YAML");
-  ExpectRigError(" d:f\n :", "not valid OpenCV YAML");
+  ExpectCameraError(" d:f\n :", "line 1: indented line outside an !!opencv-matrix block");
+  ExpectRigError("camera_matrix: !!opencv-matrix\n d:f\n :", "line 2: put a space after 'd:'");
 }
 
 // OpenCV's parser overflowed the stack on 100000 nested '[' (tried by hand on fuzz_camera_yml,
 // whose -max_len=8192 inputs cannot nest that deep).
 TEST_F(CoreRigIoTest, DeepNestingIsRefusedBeforeParsing) {
-  ExpectCameraError("image_width: " + std::string(100000, '['), "nested deeper than 64 levels");
-  ExpectRigError("a: " + std::string(50000, '{') + "\n", "nested deeper than 64 levels");
+  ExpectCameraError("image_width: " + std::string(100000, '['), "line 1: [ ] / { } nested too deep");
+  ExpectRigError("a: " + std::string(50000, '{') + "\n", "line 1: expected a matrix field name");
+  ExpectRigError("a: {b: [[1]]}\n", "line 1: [ ] / { } nested too deep");
   // Brackets inside quotes and comments do not count.
   const fs::path path = WriteText("quoted.yml", CameraText() + "note: \"" + std::string(100, '[') + "\"\n# " +
                                                     std::string(100, '{') + "\n");
@@ -317,12 +318,67 @@ TEST_F(CoreRigIoTest, DeepNestingIsRefusedBeforeParsing) {
 
 // Found by fuzz/fuzz_rig_yml: OpenCV 4.6's parser never returns on this input.
 TEST_F(CoreRigIoTest, ContentAfterTheDocumentMarkerIsRefusedBeforeParsing) {
-  ExpectRigError("%YAML:1.\n---=:a\ndne-\n}", "line 2 has content after '---'");
-  ExpectCameraError(CameraText() + "...\n--- =:a\ndne-\n}", "has content after '---'");
+  ExpectRigError("%YAML:1.\n---=:a\ndne-\n}", "line 2: content after '---'");
+  ExpectCameraError(CameraText() + "--- =:a\ndne-\n}", "line 7: '---' may only start the file");
+  ExpectCameraError("---\n--- =:a\ndne-\n}", "line 2: '---' may only start the file");
+  ExpectCameraError("--- =:a\ndne-\n}", "line 1: content after '---'");
   // "---" alone, with spaces or a comment, is what OpenCV writes and reads.
   std::string text = CameraText();
   text.replace(text.find("---\n"), 4, "---   # document\n");
   EXPECT_EQ(ReadCameraYaml(WriteText("ok.yml", text)).width, 600);
+}
+
+// The subset check (core/yaml_subset.h) stands between the file and OpenCV's parser.
+TEST_F(CoreRigIoTest, TextOutsideTheYamlSubsetIsRefusedWithItsLine) {
+  const std::string good = CameraText();  // 6 lines: directive, marker, 4 keys
+  const std::pair<std::string, std::string> cases[] = {
+      {"\tfoo: 1\n", "line 7: unexpected '\\t (tab; indent with spaces)'"},
+      {"image_width: 700\n", "line 7: key 'image_width' appears twice"},
+      {"extra:\n  - 1\n", "line 7: 'extra' has no value"},
+      {"extra: &anchor 1\n", "line 7: unexpected '&' where a value belongs"},
+      {"extra: *anchor\n", "line 7: unexpected '*'"},
+      {"extra: |\n  text\n", "line 7: unexpected '|'"},
+      {"? complex\n", "line 7: unexpected '?'"},
+      {"extra: - 1\n", "line 7: unexpected '-' where a value belongs"},
+      {"extra: [1, 2,]\n", "line 7: unexpected ']' where a value belongs"},
+      {"extra: [1, 2] 3\n", "line 7: unexpected '3' after the value"},
+      {"extra: \"a\\\"b\"\n", "line 7: quoted text holds"},
+      {"extra: [1,\nnext: 2]\n", "line 8: unclosed [ or { on an earlier line"},
+      {"%YAML:1.0\n", "line 7: only a first-line %YAML directive"},
+      {"extra:1\n", "line 7: put a space after 'extra:'"},
+      {"m: !!opencv-matrix\n  rows:\n", "line 8: 'rows' has no value"},
+      {"m: !!opencv-matrix [1]\n", "line 7: after !!opencv-matrix give {rows, cols, dt, data}"},
+      {std::string("extra: \x01\n"), "line 7: unexpected '\\x01'"},
+  };
+  for (const auto& [tail, needle] : cases) ExpectCameraError(good + tail, needle);
+}
+
+TEST_F(CoreRigIoTest, TheYamlSubsetCoversWhatOpenCvAndPeopleWrite) {
+  // OpenCV's own block style with data wrapped over lines, as calibrate writes it.
+  const fs::path written = dir_ / "written.yml";
+  WriteCameraYaml(written, SampleCamera(), 0.25);
+  ExpectSameCamera(ReadCameraYaml(written), SampleCamera());
+  // Hand-written: no directive, comments everywhere, CRLF line ends, quoted strings,
+  // blank lines inside a block matrix, a flow map over several lines.
+  const std::string hand =
+      "# camera of booth 2\r\n"
+      "image_width: 600   # px\r\n"
+      "image_height: 400\r\n"
+      "operator: 'J. Doe'\r\n"
+      "note: \"re-calibrated [after] the lens swap\"\r\n"
+      "camera_matrix: !!opencv-matrix\r\n"
+      "   rows: 3\r\n"
+      "\r\n"
+      "   cols: 3   # 3x3\r\n"
+      "   dt: d\r\n"
+      "   data: [ 500., 0., 300.,   # row 1\r\n"
+      "       0., 510., 200.,\r\n"
+      "       0., 0., 1. ]\r\n"
+      "distortion_coefficients: !!opencv-matrix {rows: 1, cols: 5,\r\n"
+      "    dt: d, data: [0.1, -0.2, 1e-3, +2e-3, 0.03]}\r\n";
+  const Camera camera = ReadCameraYaml(WriteText("hand.yml", hand));
+  EXPECT_EQ(camera.fy, 510);
+  EXPECT_EQ(camera.p2, 0.002);
 }
 
 TEST_F(CoreRigIoTest, HugeFileIsRefusedWithoutReadingIt) {

@@ -14,6 +14,7 @@
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/yaml_subset.h"
 
 namespace panicle3d {
 namespace fs = std::filesystem;
@@ -43,51 +44,6 @@ auto WithYamlErrors(const std::string& source, Read&& read) {
   }
 }
 
-// Deepest [ / { nesting of flow collections, outside quotes and comments. OpenCV's parser
-// recurses once per level and overflows the stack somewhere between 3000 and 100000 levels
-// (100000 '[' crash fuzz_camera_yml); camera.yml and rig.yml need two.
-int FlowNestingDepth(const std::string& yaml) {
-  int depth = 0, deepest = 0;
-  char quote = 0;
-  bool comment = false;
-  for (const char c : yaml) {
-    if (comment) {
-      comment = c != '\n';
-    } else if (quote != 0) {
-      if (c == quote || c == '\n') quote = 0;
-    } else if (c == '"' || c == '\'') {
-      quote = c;
-    } else if (c == '#') {
-      comment = true;
-    } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
-    } else if ((c == ']' || c == '}') && depth > 0) {
-      --depth;
-    }
-  }
-  return deepest;
-}
-
-constexpr int kMaxFlowNesting = 64;
-
-// 1-based number of the first line that starts with the document marker "---" and carries
-// more than a comment after it, or 0. OpenCV 4.6's parser loops forever on such a line
-// when more lines follow ("---=:a" / "dne-" / "}", found by fuzz/fuzz_rig_yml); OpenCV
-// writes "---" alone and hand-written files rarely have one.
-int ContentAfterDocumentMarker(const std::string& yaml) {
-  int line = 1;
-  for (std::size_t start = 0; start < yaml.size(); ++line) {
-    std::size_t end = yaml.find('\n', start);
-    if (end == std::string::npos) end = yaml.size();
-    if (yaml.compare(start, 3, "---") == 0) {
-      const std::size_t rest = yaml.find_first_not_of(" \t\r", start + 3);
-      if (rest < end && yaml[rest] != '#') return line;
-    }
-    start = end + 1;
-  }
-  return 0;
-}
-
 // OpenCV 4 refuses YAML without its "%YAML:1.0" directive, which hand-written files
 // usually lack, so the text is read here and the directive supplied when missing.
 cv::FileStorage OpenYaml(const fs::path& path) {
@@ -106,14 +62,10 @@ cv::FileStorage OpenYaml(const fs::path& path) {
   std::ostringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  if (FlowNestingDepth(yaml) > kMaxFlowNesting) {
-    ThrowInputError("{}: [ ] / {{ }} nested deeper than {} levels; not a camera.yml/rig.yml, check the path", source,
-                    kMaxFlowNesting);
-  }
-  if (const int line = ContentAfterDocumentMarker(yaml)) {
-    ThrowInputError("{}: line {} has content after '---'; put '---' on a line of its own (OpenCV YAML)", source,
-                    line);
-  }
+  // OpenCV's parser hangs, recurses without bound or throws std:: exceptions on some
+  // malformed text (100000 '[' overflowed the stack; "---=:a" / "dne-" / "}" looped
+  // forever, both found by fuzz/fuzz_*_yml): it only sees text of the subset's shape.
+  CheckYamlSubset(yaml, source);
   if (yaml.rfind("%YAML", 0) != 0) yaml = "%YAML:1.0\n---\n" + yaml;
   cv::FileStorage storage;
   try {
