@@ -12,13 +12,18 @@ void RegisterTrain(CLI::App& app, const GlobalFlags& flags, Action* action) {
   auto options = std::make_shared<seg::TrainOptions>();
   auto arch = std::make_shared<std::string>("segnet-lite");
   auto weighting = std::make_shared<std::string>("none");
+  auto schedule = std::make_shared<std::string>("constant");
   CLI::App* cmd = app.add_subcommand("train", "train the 2D panicle SegNet on images and panicle label masks");
   cmd->add_option("--images", options->images_dir, "folder of training images")->required();
   cmd->add_option("--labels", options->labels_dir, "folder of <stem>.png panicle masks (0/255 or 0/1)")->required();
+  cmd->add_option("--silhouettes", options->silhouettes_dir,
+                  "folder of <stem>.png plant silhouettes: the loss counts plant pixels only (inference masks its "
+                  "output with the silhouette); default: every pixel, as the paper");
   cmd->add_option("--out", options->out_path, "model file to write; the checkpoint is <out>.ckpt")->required();
   cmd->add_option("--arch", *arch, "segnet-lite (default) or segnet (paper, VGG16)");
   cmd->add_option("--epochs", options->epochs, "epochs (paper: 100)");
   cmd->add_option("--lr", options->learning_rate, "SGD learning rate (paper: 0.001)");
+  cmd->add_option("--lr-schedule", *schedule, "constant (default, paper) or poly: lr x (1 - done share)^0.9");
   cmd->add_option("--momentum", options->momentum, "SGD momentum (paper: 0.9)");
   cmd->add_option("--val-fraction", options->validation_fraction, "share of images for validation (default 0.1)");
   cmd->add_option("--batch", options->batch_size, "tiles per SGD step (default 4)");
@@ -34,6 +39,7 @@ void RegisterTrain(CLI::App& app, const GlobalFlags& flags, Action* action) {
     *action = [=, &flags]() {
       options->architecture = seg::ParseArchitecture(*arch);
       options->class_weighting = seg::ParseClassWeighting(*weighting);
+      options->learning_rate_schedule = seg::ParseLearningRateSchedule(*schedule);
       StderrProgress progress(flags.quiet);
       const seg::TrainResult r = seg::Train(*options, progress.AsCallback());
       fmt::print("trained {} ({} parameters) -> {}\n", seg::ToString(options->architecture), r.parameters,

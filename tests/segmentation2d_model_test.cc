@@ -1,5 +1,6 @@
 // SegNet model handle: parameter count, save/load round trip, bad model files, and a
 // tiny training run that must overfit (loss falls, IoU rises) and resume exactly.
+#include <cmath>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -113,35 +114,38 @@ void WriteToySet(const std::filesystem::path& dir, int images) {
 
 TEST(Segmentation2dModel, TinyTrainingOverfitsAndResumesExactly) {
   testing::ScratchDir dir;
-  WriteToySet(dir.path(), 2);
+  WriteToySet(dir.path(), 4);
   TrainOptions options;
   options.images_dir = dir / "images";
   options.labels_dir = dir / "labels";
   options.out_path = dir / "model.pt";
-  options.epochs = 12;
+  options.epochs = 8;
   options.learning_rate = 0.05;
-  options.batch_size = 1;  // two SGD steps per epoch
+  // Four SGD steps per epoch. BatchNorm's running statistics (what inference uses) start
+  // at mean 0 / variance 1 and forget that start by 0.9 per step: too few steps and the
+  // evaluated IoU says nothing about what the weights learnt.
+  options.batch_size = 1;
   options.class_weighting = ClassWeighting::kMedianFrequency;
   options.validation_fraction = 0;  // IoU on the training tiles: this is an overfit test
   options.seed = 3;
   const TrainResult full = Train(options);
-  ASSERT_EQ(full.epochs.size(), 12u);
-  EXPECT_EQ(full.train_tiles, 2);
+  ASSERT_EQ(full.epochs.size(), 8u);
+  EXPECT_EQ(full.train_tiles, 4);
   EXPECT_LT(full.epochs.back().loss, 0.5 * full.epochs.front().loss);
   EXPECT_GT(full.epochs.back().validation_iou, full.epochs.front().validation_iou);
   EXPECT_GT(full.epochs.back().validation_iou, 0.6);
   EXPECT_TRUE(std::filesystem::exists(dir / "model.pt.ckpt"));
 
-  // Stop after 6 epochs, resume to 12: the same model as the uninterrupted run.
+  // Stop after 4 epochs, resume to 8: the same model as the uninterrupted run.
   TrainOptions first_half = options;
   first_half.out_path = dir / "half.pt";
-  first_half.epochs = 6;
+  first_half.epochs = 4;
   Train(first_half);
   TrainOptions second_half = first_half;
-  second_half.epochs = 12;
+  second_half.epochs = 8;
   second_half.resume_path = dir / "half.pt.ckpt";
   const TrainResult resumed = Train(second_half);
-  ASSERT_EQ(resumed.epochs.size(), 12u);
+  ASSERT_EQ(resumed.epochs.size(), 8u);
   EXPECT_DOUBLE_EQ(resumed.epochs.back().loss, full.epochs.back().loss);
   const std::vector<cv::Mat> tile = {ReadImage(dir / "images/toy_0.png")};
   const cv::Mat a = SegNetModel::Load(dir / "model.pt").PredictPanicleProbability(tile)[0];
@@ -152,6 +156,89 @@ TEST(Segmentation2dModel, TinyTrainingOverfitsAndResumesExactly) {
   TrainOptions wrong = second_half;
   wrong.architecture = Architecture::kSegNet;
   EXPECT_THROW(Train(wrong), InputError);
+}
+
+// With --silhouettes the loss counts plant pixels only: what the labels say off the plant
+// cannot change the model, and a tile without a plant pixel is not trained on at all.
+TEST(Segmentation2dModel, SilhouetteLossIgnoresOffPlantPixels) {
+  testing::ScratchDir dir;
+  WriteToySet(dir.path(), 1);
+  // Make the image two tiles wide; the plant (silhouette) is the left tile's middle band.
+  const cv::Mat toy = ReadImage(dir / "images/toy_0.png");
+  cv::Mat wide, wide_label;
+  cv::hconcat(toy, toy, wide);
+  cv::Mat label = ReadMask(dir / "labels/toy_0.png", toy.size());
+  cv::hconcat(label, label, wide_label);
+  WriteImage(dir / "images/toy_0.png", wide);
+  WriteMask(dir / "labels/toy_0.png", wide_label);
+  cv::Mat silhouette = cv::Mat::zeros(wide.size(), CV_8UC1);
+  silhouette(cv::Rect(0, kTileHeight / 4, kTileWidth, kTileHeight / 2)).setTo(255);
+  std::filesystem::create_directories(dir / "silhouettes");
+  WriteMask(dir / "silhouettes/toy_0.png", silhouette);
+
+  TrainOptions options;
+  options.images_dir = dir / "images";
+  options.labels_dir = dir / "labels";
+  options.silhouettes_dir = dir / "silhouettes";
+  options.out_path = dir / "a.pt";
+  options.epochs = 3;
+  options.learning_rate = 0.05;
+  options.batch_size = 1;
+  options.validation_fraction = 0;
+  options.seed = 5;
+  const TrainResult a = Train(options);
+  EXPECT_EQ(a.train_tiles, 1);  // the right tile holds no plant pixel
+
+  // Flip every label outside the silhouette: same losses, same weights.
+  cv::Mat flipped = wide_label.clone();
+  cv::Mat outside;
+  cv::bitwise_not(silhouette, outside);
+  cv::Mat inverted;
+  cv::bitwise_not(wide_label, inverted);
+  inverted.copyTo(flipped, outside);
+  WriteMask(dir / "labels/toy_0.png", flipped);
+  options.out_path = dir / "b.pt";
+  const TrainResult b = Train(options);
+  ASSERT_EQ(a.epochs.size(), b.epochs.size());
+  for (std::size_t e = 0; e < a.epochs.size(); ++e) {
+    EXPECT_EQ(a.epochs[e].loss, b.epochs[e].loss) << "epoch " << e + 1;
+    EXPECT_EQ(a.epochs[e].validation_iou, b.epochs[e].validation_iou) << "epoch " << e + 1;
+  }
+  const std::vector<cv::Mat> tile = {toy};
+  const cv::Mat pa = SegNetModel::Load(dir / "a.pt").PredictPanicleProbability(tile)[0];
+  const cv::Mat pb = SegNetModel::Load(dir / "b.pt").PredictPanicleProbability(tile)[0];
+  EXPECT_EQ(cv::norm(pa, pb, cv::NORM_INF), 0.0);
+
+  // Without --silhouettes those labels do count.
+  options.silhouettes_dir.clear();
+  options.out_path = dir / "c.pt";
+  const TrainResult c = Train(options);
+  EXPECT_EQ(c.train_tiles, 2);
+  EXPECT_NE(c.epochs.front().loss, a.epochs.front().loss);
+
+  // A missing silhouette is named.
+  std::filesystem::remove(dir / "silhouettes/toy_0.png");
+  options.silhouettes_dir = dir / "silhouettes";
+  try {
+    Train(options);
+    FAIL() << "accepted a missing silhouette";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no silhouette"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("toy_0.png"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Segmentation2dModel, PolyScheduleDecaysFromTheGivenRate) {
+  TrainOptions options;
+  options.learning_rate = 0.02;
+  options.epochs = 10;
+  EXPECT_EQ(LearningRateOfEpoch(options, 1), 0.02);
+  EXPECT_EQ(LearningRateOfEpoch(options, 10), 0.02);  // constant (paper) by default
+  options.learning_rate_schedule = LearningRateSchedule::kPoly;
+  EXPECT_EQ(LearningRateOfEpoch(options, 1), 0.02);
+  EXPECT_NEAR(LearningRateOfEpoch(options, 6), 0.02 * std::pow(0.5, 0.9), 1e-15);
+  EXPECT_NEAR(LearningRateOfEpoch(options, 10), 0.02 * std::pow(0.1, 0.9), 1e-15);
+  EXPECT_THROW(ParseLearningRateSchedule("cosine"), InputError);
 }
 
 TEST(Segmentation2dModel, BadLabelsAreInputErrorsNamingTheFile) {

@@ -18,7 +18,7 @@ ArchitectureSpec SpecOf(Architecture architecture) {
   if (architecture == Architecture::kSegNet) {
     return {{{64, 64}, {128, 128}, {256, 256, 256}, {512, 512, 512}, {512, 512, 512}}, 1};
   }
-  return {{{16}, {32}, {64}, {64}}, 2};
+  return {{{32, 32}, {64}, {64}, {64}}, 2};
 }
 
 ArchitectureStats ComputeStats(Architecture architecture) {

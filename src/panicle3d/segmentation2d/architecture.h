@@ -15,7 +15,7 @@ inline constexpr int kClasses = 2;  // 0 = not panicle, 1 = panicle
 
 enum class Architecture {
   kSegNet,      // paper: VGG16 encoder (13 conv, 5 pools) and mirrored decoder, with BN
-  kSegNetLite,  // default: stride-2 stem, 4 levels of one conv each, 16-32-64-64 channels, for CPU throughput
+  kSegNetLite,  // default: stride-2 stem, 4 levels, {32,32}-64-64-64 channels, for CPU throughput
 };
 
 // "segnet" or "segnet-lite"; anything else throws InputError naming `option`.

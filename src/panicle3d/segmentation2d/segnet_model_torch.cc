@@ -10,7 +10,9 @@ namespace panicle3d::segmentation2d {
 namespace {
 
 constexpr const char* kFormatKey = "panicle3d_format";
-constexpr const char* kFormat = "panicle3d-segnet-1";
+// -2: segnet-lite became {32,32}-64-64-64 (measured on held-out plants, models/README.md);
+// -1 files hold the older 16-32-64-64 layout.
+constexpr const char* kFormat = "panicle3d-segnet-2";
 
 torch::nn::Conv2d MakeConv(int in, int out, bool bias, int stride = 1) {
   torch::nn::Conv2d conv(torch::nn::Conv2dOptions(in, out, 3).padding(1).stride(stride).bias(bias));
@@ -113,6 +115,10 @@ void WriteModel(const SegNetModel::Impl& model, torch::serialize::OutputArchive&
 
 std::unique_ptr<SegNetModel::Impl> ReadModel(torch::serialize::InputArchive& archive, const std::string& source) {
   c10::IValue format, architecture, width, height;
+  if (archive.try_read(kFormatKey, format) && format.isString() && format.toStringRef() == "panicle3d-segnet-1") {
+    ThrowInputError("{}: a model of an older panicle3d (panicle3d-segnet-1, an older segnet-lite layout); retrain it "
+                    "with panicle3d train or use the shipped models/segnet-lite.pt", source);
+  }
   if (!archive.try_read(kFormatKey, format) || !format.isString() || format.toStringRef() != kFormat) {
     ThrowInputError("{}: not a panicle3d SegNet model ({}); give a file written by panicle3d train", source,
                     kFormat);

@@ -17,13 +17,20 @@ namespace panicle3d::segmentation2d {
 enum class ClassWeighting { kNone, kMedianFrequency };
 ClassWeighting ParseClassWeighting(const std::string& name);  // "none" | "median-frequency"
 
+// kPoly: lr x (1 - (epoch - 1) / epochs)^0.9, set at the start of each epoch (the "poly"
+// decay of DeepLab/PSPNet); it lets a large initial rate settle into a minimum.
+enum class LearningRateSchedule { kConstant, kPoly };
+LearningRateSchedule ParseLearningRateSchedule(const std::string& name);  // "constant" | "poly"
+
 struct TrainOptions {
   std::filesystem::path images_dir;       // training images (required)
   std::filesystem::path labels_dir;       // <stem>.png panicle masks (required)
+  std::filesystem::path silhouettes_dir;  // <stem>.png plant silhouettes: loss only on plant pixels (empty: all, paper)
   std::filesystem::path out_path;         // model file (required); the checkpoint is <out>.ckpt
   Architecture architecture = Architecture::kSegNetLite;  // default segnet-lite
   int epochs = 100;                       // paper: 100
   double learning_rate = 0.001;           // paper: 0.001
+  LearningRateSchedule learning_rate_schedule = LearningRateSchedule::kConstant;  // paper: constant
   double momentum = 0.9;                  // paper: 0.9
   double validation_fraction = 0.1;       // share of images (not tiles) held out for validation IoU
   int batch_size = 4;                     // tiles per SGD step
@@ -55,6 +62,9 @@ struct TrainResult {
 // Writes out_path (the model after the last epoch) and <out_path>.ckpt (model, optimiser
 // state and history) atomically after every epoch. Progress: "train epoch k/N" over the
 // batches, then a finished stage "epoch k/N: loss L, validation IoU V" per epoch.
+// The learning rate of a 1-based epoch under options' schedule.
+double LearningRateOfEpoch(const TrainOptions& options, int epoch);
+
 TrainResult Train(const TrainOptions& options, const ProgressCallback& progress = {});
 
 }  // namespace panicle3d::segmentation2d

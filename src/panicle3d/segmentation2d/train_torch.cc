@@ -1,6 +1,7 @@
 // The SGD loop of Train; data loading and patching live in training_data.cc (no torch).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <numeric>
 #include <random>
 
@@ -26,27 +27,28 @@ std::mt19937_64 EpochRandom(std::uint64_t seed, int epoch) {
   return std::mt19937_64(sequence);
 }
 
-cv::Mat Augment(const cv::Mat& image, std::mt19937_64& random, bool* flip) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  *flip = unit(random) < 0.5;
-  // Brightness and white-balance jitter: the net must not rely on exact colours.
-  const double brightness = 0.85 + 0.3 * unit(random);
-  cv::Scalar gain;
-  for (int c = 0; c < 3; ++c) gain[c] = brightness * (0.94 + 0.12 * unit(random));
-  cv::Mat out;
-  cv::multiply(image, gain, out, 1.0, CV_8UC3);
-  if (*flip) cv::flip(out, out, 1);
-  return out;
+constexpr double kBatchNormMomentum = 0.1;  // torch's default, which the modules are built with
+
+void SetBatchNormMomentum(SegNetModuleImpl& module, double momentum) {
+  for (const auto& child : module.modules(/*include_self=*/false)) {
+    if (auto* bn = child->as<torch::nn::BatchNorm2dImpl>()) bn->options.momentum(momentum);
+  }
 }
 
-torch::Tensor LabelsToTensor(const std::vector<cv::Mat>& labels) {
+// Pixels outside a tile's loss mask get kIgnoredLabel, which cross_entropy skips (its
+// default ignore_index).
+constexpr int64_t kIgnoredLabel = -100;
+
+torch::Tensor LabelsToTensor(const std::vector<cv::Mat>& labels, const std::vector<cv::Mat>& loss_masks) {
   const int64_t n = static_cast<int64_t>(labels.size());
   torch::Tensor target = torch::empty({n, kTileHeight, kTileWidth}, torch::kLong);
   int64_t* out = target.data_ptr<int64_t>();
   for (int64_t t = 0; t < n; ++t) {
+    const cv::Mat& mask = loss_masks[t];
     for (int y = 0; y < kTileHeight; ++y) {
       const unsigned char* row = labels[t].ptr<unsigned char>(y);
-      for (int x = 0; x < kTileWidth; ++x) *out++ = row[x] ? 1 : 0;
+      const unsigned char* counted = mask.empty() ? nullptr : mask.ptr<unsigned char>(y);
+      for (int x = 0; x < kTileWidth; ++x) *out++ = counted && !counted[x] ? kIgnoredLabel : (row[x] ? 1 : 0);
     }
   }
   return target;
@@ -58,13 +60,17 @@ double PanicleIou(SegNetModule& module, const std::vector<const LabelledTile*>& 
   module->eval();
   std::int64_t intersection = 0, union_count = 0;
   for (std::size_t start = 0; start < tiles.size(); start += batch_size) {
-    std::vector<cv::Mat> images, labels;
+    std::vector<cv::Mat> images, labels, loss_masks;
     for (std::size_t i = start; i < std::min(tiles.size(), start + batch_size); ++i) {
       images.push_back(tiles[i]->image);
       labels.push_back(tiles[i]->label);
+      loss_masks.push_back(tiles[i]->loss_mask);
     }
-    const torch::Tensor predicted = module->forward(TilesToTensor(images)).argmax(1).to(torch::kBool);
-    const torch::Tensor truth = LabelsToTensor(labels).to(torch::kBool);
+    // As inference does, only pixels inside the loss mask (the silhouette) can be panicle.
+    const torch::Tensor target = LabelsToTensor(labels, loss_masks);
+    const torch::Tensor predicted =
+        module->forward(TilesToTensor(images)).argmax(1).to(torch::kBool) & (target != kIgnoredLabel);
+    const torch::Tensor truth = target == 1;
     intersection += (predicted & truth).sum().item<int64_t>();
     union_count += (predicted | truth).sum().item<int64_t>();
   }
@@ -72,12 +78,19 @@ double PanicleIou(SegNetModule& module, const std::vector<const LabelledTile*>& 
 }
 
 // SegNet's median-frequency balancing: freq(c) = pixels of c / pixels of the tiles that
-// contain c; weight(c) = median(freq) / freq(c).
+// contain c; weight(c) = median(freq) / freq(c). Only pixels the loss counts are counted.
 std::array<double, 2> MedianFrequencyWeights(const std::vector<const LabelledTile*>& tiles) {
   std::array<double, 2> class_pixels{0, 0}, present_pixels{0, 0};
   for (const LabelledTile* tile : tiles) {
-    const double total = static_cast<double>(tile->label.total());
-    const double panicle = cv::countNonZero(tile->label);
+    double total = static_cast<double>(tile->label.total()), panicle = 0;
+    if (tile->loss_mask.empty()) {
+      panicle = cv::countNonZero(tile->label);
+    } else {
+      cv::Mat counted_label;
+      cv::bitwise_and(tile->label, tile->loss_mask, counted_label);
+      total = cv::countNonZero(tile->loss_mask);
+      panicle = cv::countNonZero(counted_label);
+    }
     const std::array<double, 2> count{total - panicle, panicle};
     for (int c = 0; c < 2; ++c) {
       if (count[c] > 0) {
@@ -112,6 +125,19 @@ void WriteCheckpoint(const fs::path& path, const SegNetModel::Impl& model, torch
 
 }  // namespace
 
+LearningRateSchedule ParseLearningRateSchedule(const std::string& name) {
+  if (name == "constant") return LearningRateSchedule::kConstant;
+  if (name == "poly") return LearningRateSchedule::kPoly;
+  ThrowInputError("--lr-schedule: unknown value '{}'; use constant or poly", name);
+}
+
+double LearningRateOfEpoch(const TrainOptions& options, int epoch) {
+  if (options.learning_rate_schedule == LearningRateSchedule::kConstant) return options.learning_rate;
+  // A function of the epoch alone keeps --resume exact.
+  const double progress = static_cast<double>(epoch - 1) / static_cast<double>(options.epochs);
+  return options.learning_rate * std::pow(1.0 - progress, 0.9);
+}
+
 ClassWeighting ParseClassWeighting(const std::string& name) {
   if (name == "none") return ClassWeighting::kNone;
   if (name == "median-frequency") return ClassWeighting::kMedianFrequency;
@@ -143,6 +169,7 @@ TrainResult Train(const TrainOptions& options, const ProgressCallback& progress)
   TrainingSetOptions data_options;
   data_options.images_dir = options.images_dir;
   data_options.labels_dir = options.labels_dir;
+  data_options.silhouettes_dir = options.silhouettes_dir;
   data_options.background_tile_fraction = options.background_tile_fraction;
   data_options.seed = options.seed;
   const TrainingSet set = LoadTrainingSet(data_options, progress);
@@ -217,30 +244,36 @@ TrainResult Train(const TrainOptions& options, const ProgressCallback& progress)
     std::vector<std::size_t> permutation(train_tiles.size());
     std::iota(permutation.begin(), permutation.end(), 0);
     std::shuffle(permutation.begin(), permutation.end(), random);
+    const double learning_rate = LearningRateOfEpoch(options, epoch);
+    for (auto& group : optimizer.param_groups()) {
+      static_cast<torch::optim::SGDOptions&>(group.options()).lr(learning_rate);
+    }
     module->train();
     double loss_sum = 0;
     const std::size_t batches = (permutation.size() + options.batch_size - 1) / options.batch_size;
     const std::string stage = fmt::format("train epoch {}/{}", epoch, options.epochs);
     for (std::size_t batch = 0; batch < batches; ++batch) {
-      std::vector<cv::Mat> images, labels;
+      std::vector<cv::Mat> images, labels, loss_masks;
       for (std::size_t i = batch * options.batch_size;
            i < std::min(permutation.size(), (batch + 1) * options.batch_size); ++i) {
-        const LabelledTile& tile = *train_tiles[permutation[i]];
-        if (options.augment) {
-          bool flip = false;
-          images.push_back(Augment(tile.image, random, &flip));
-          cv::Mat label = tile.label;
-          if (flip) cv::flip(tile.label, label, 1);
-          labels.push_back(label);
-        } else {
-          images.push_back(tile.image);
-          labels.push_back(tile.label);
-        }
+        const LabelledTile& stored = *train_tiles[permutation[i]];
+        const LabelledTile tile = options.augment ? AugmentTile(stored, random) : stored;
+        images.push_back(tile.image);
+        labels.push_back(tile.label);
+        loss_masks.push_back(tile.loss_mask);
       }
       optimizer.zero_grad();
+      // BatchNorm's running statistics start at mean 0 / variance 1 and forget that start
+      // by 0.9 per step, while the first layer's activations of 0..1 pixels have a variance
+      // near 0.01: evaluation would be off for the first ~50 steps (and a short fine-tune
+      // would never recover). A fresh run therefore takes its first batch's statistics whole.
+      const bool first_step = epoch == 1 && batch == 0;
+      if (first_step) SetBatchNormMomentum(*module, 1.0);
       const torch::Tensor logits = module->forward(TilesToTensor(images));
+      if (first_step) SetBatchNormMomentum(*module, kBatchNormMomentum);
       const torch::Tensor loss = torch::nn::functional::cross_entropy(
-          logits, LabelsToTensor(labels), torch::nn::functional::CrossEntropyFuncOptions().weight(class_weights));
+          logits, LabelsToTensor(labels, loss_masks),
+          torch::nn::functional::CrossEntropyFuncOptions().weight(class_weights));
       loss.backward();
       optimizer.step();
       loss_sum += loss.item<double>();

@@ -4,6 +4,7 @@
 #include <random>
 #include <system_error>
 
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
@@ -30,6 +31,10 @@ TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCal
     ThrowInputError("{}: label folder not found; give --labels with one <stem>.png mask per image",
                     options.labels_dir.string());
   }
+  if (!options.silhouettes_dir.empty() && !fs::is_directory(options.silhouettes_dir, ec)) {
+    ThrowInputError("{}: silhouette folder not found; give --silhouettes with one <stem>.png mask per image",
+                    options.silhouettes_dir.string());
+  }
   TrainingSet set;
   std::mt19937_64 random(options.seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
@@ -48,18 +53,38 @@ TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCal
     }
     cv::Mat label = ReadMask(label_path, image.size());  // names the file and any bad value
     cv::threshold(label, label, 0, 1, cv::THRESH_BINARY);
+    cv::Mat silhouette;
+    if (!options.silhouettes_dir.empty()) {
+      const fs::path silhouette_path = options.silhouettes_dir / (images[i].stem().string() + ".png");
+      if (!fs::is_regular_file(silhouette_path, ec)) {
+        ThrowInputError("{}: no silhouette {} for this image; add the mask or drop --silhouettes",
+                        images[i].string(), silhouette_path.string());
+      }
+      silhouette = ReadMask(silhouette_path, image.size());
+    }
     const TileLayout layout = MakeTileLayout(image.size());
     const cv::Mat padded_image = PadToLayout(image, layout), padded_label = PadToLayout(label, layout);
+    const cv::Mat padded_silhouette = silhouette.empty() ? cv::Mat() : PadToLayout(silhouette, layout);
     set.image_names.push_back(images[i].filename().string());
     for (int t = 0; t < layout.count(); ++t) {
       LabelledTile tile{CutTile(padded_image, layout, t), CutTile(padded_label, layout, t),
+                        padded_silhouette.empty() ? cv::Mat() : CutTile(padded_silhouette, layout, t),
                         static_cast<int>(set.image_names.size()) - 1};
-      const int panicle = cv::countNonZero(tile.label);
       // Draw for every tile so the choice of one tile does not depend on the others' content.
       const bool keep_background = uniform(random) < options.background_tile_fraction;
+      int panicle = 0, counted = static_cast<int>(tile.label.total());
+      if (tile.loss_mask.empty()) {
+        panicle = cv::countNonZero(tile.label);
+      } else {
+        counted = cv::countNonZero(tile.loss_mask);
+        if (counted == 0) continue;  // no plant pixel: the loss would have nothing to count
+        cv::Mat counted_label;
+        cv::bitwise_and(tile.label, tile.loss_mask, counted_label);
+        panicle = cv::countNonZero(counted_label);
+      }
       if (panicle == 0 && !keep_background) continue;
       set.panicle_pixels += panicle;
-      set.pixels += static_cast<std::uint64_t>(tile.label.total());
+      set.pixels += static_cast<std::uint64_t>(counted);
       set.tiles.push_back(std::move(tile));
     }
     ReportProgress(progress, "load training set", i + 1, images.size());
@@ -69,6 +94,30 @@ TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCal
                     options.labels_dir.string());
   }
   return set;
+}
+
+LabelledTile AugmentTile(const LabelledTile& tile, std::mt19937_64& random) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const bool flip = unit(random) < 0.5;
+  // Brightness and white-balance jitter: the net must not rely on exact colours.
+  const double brightness = 0.85 + 0.3 * unit(random);
+  cv::Scalar gain;
+  for (int c = 0; c < 3; ++c) gain[c] = brightness * (0.94 + 0.12 * unit(random));
+  LabelledTile out;
+  out.source_image = tile.source_image;
+  cv::multiply(tile.image, gain, out.image, 1.0, CV_8UC3);
+  if (flip) {
+    // Into fresh Mats: cv::flip into a Mat header that shares the tile's buffer would
+    // mirror the stored label in place, and every later epoch would train on a label
+    // mirrored against its image.
+    cv::flip(out.image, out.image, 1);
+    cv::flip(tile.label, out.label, 1);
+    if (!tile.loss_mask.empty()) cv::flip(tile.loss_mask, out.loss_mask, 1);
+  } else {
+    out.label = tile.label;
+    out.loss_mask = tile.loss_mask;
+  }
+  return out;
 }
 
 std::vector<const LabelledTile*> TilesOfImages(const TrainingSet& set, const std::vector<int>& image_indices) {

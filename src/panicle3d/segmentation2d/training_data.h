@@ -3,6 +3,7 @@
 // DESIGN.md mask format), padded and cut into tiles like the paper.
 #include <cstdint>
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,10 @@ namespace panicle3d::segmentation2d {
 struct LabelledTile {
   cv::Mat image;       // CV_8UC3 BGR, kTileWidth x kTileHeight
   cv::Mat label;       // CV_8UC1, 0 = not panicle, 1 = panicle
+  // CV_8UC1, nonzero where the loss counts (the plant's silhouette); empty = everywhere.
+  // Inference ANDs its output with the silhouette, so off-plant pixels teach nothing but
+  // would dominate the loss (black booth background is most of every tile).
+  cv::Mat loss_mask;
   int source_image = 0;  // index into TrainingSet::image_names
 };
 
@@ -28,6 +33,10 @@ struct TrainingSet {
 struct TrainingSetOptions {
   std::filesystem::path images_dir;  // JPEG/PNG/TIFF images
   std::filesystem::path labels_dir;  // <stem>.png per image: 0 = not panicle, 255 or 1 = panicle
+  // <stem>.png plant silhouettes (DESIGN.md masks); empty = the loss covers every pixel
+  // (paper). With silhouettes, tiles without a plant pixel are dropped and "background
+  // tiles" are the plant tiles without panicle.
+  std::filesystem::path silhouettes_dir;
   // Fraction of tiles without any panicle pixel that are kept (deterministic, by seed);
   // 1 = every tile (paper). Fewer background-only tiles make an epoch cheaper on CPU.
   double background_tile_fraction = 1.0;
@@ -36,9 +45,14 @@ struct TrainingSetOptions {
   void Check() const;
 };
 
-// Throws InputError naming the file for an image without a label, a label of another
-// size or with values other than 0/1/255, mixed image sizes, or an empty folder.
+// Throws InputError naming the file for an image without a label (or silhouette), a
+// label or silhouette of another size or with values other than 0/1/255, mixed image sizes, or an empty folder.
 TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCallback& progress = {});
+
+// A random horizontal flip (p = 0.5, of image, label and loss mask together) and
+// brightness / white-balance jitter of the image. Returns new pixel buffers: `tile`, which
+// the training set keeps for every epoch, is never modified.
+LabelledTile AugmentTile(const LabelledTile& tile, std::mt19937_64& random);
 
 // Tiles of the images whose index is in `image_indices`.
 std::vector<const LabelledTile*> TilesOfImages(const TrainingSet& set, const std::vector<int>& image_indices);
