@@ -75,6 +75,11 @@ TEST(Segmentation2dSegment, SkipsTilesWithoutPlantColour) {
   const SegmentResult r = Segment(options);
   EXPECT_EQ(r.tiles_total, 6);
   EXPECT_EQ(r.tiles_inferred, 2);
+  // The masks stay inside the colour silhouette too (an untrained net marks pixels anywhere).
+  cv::Mat plant = cv::Mat::zeros(600, 800, CV_8UC1);
+  cv::rectangle(plant, cv::Rect(10, 10, 100, 100), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(plant, cv::Rect(400, 500, 50, 50), cv::Scalar(255), cv::FILLED);
+  EXPECT_EQ(cv::countNonZero(ReadMask(dir / "out/view_0.png", {800, 600}) & ~plant), 0);
   options.skip_by_colour.reset();
   options.out_dir = dir / "out-all";
   EXPECT_EQ(Segment(options).tiles_inferred, 6);

@@ -121,7 +121,11 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     }
     result.tiles_total += layout.count();
     result.tiles_inferred += static_cast<int>(wanted.size());
-    const cv::Mat spliced = SpliceTiles(probability, layout, CV_8UC1);
+    cv::Mat spliced = SpliceTiles(probability, layout, CV_8UC1);
+    // The net is trained on plant pixels only (train --silhouettes), so what it says off
+    // the plant means nothing: without full-size silhouettes, the colour silhouette
+    // decides, at the decoded scale (upscaling blurs its edge by at most one reduced pixel).
+    if (silhouette.empty() && !reduced_silhouette.empty()) spliced.setTo(0, reduced_silhouette == 0);
     result.seconds_infer += SecondsSince(phase);
 
     // Scaling to the full size and the PNG encoding (~0.5 s for 6000x4000) overlap with
