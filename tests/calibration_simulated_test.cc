@@ -38,7 +38,19 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 class CalibrationSimulated : public ::testing::Test {
  protected:
+  // GoogleTest reports a test suite whose SetUpTestSuite throws as SKIPPED, which ctest
+  // counts as passing: the failure is kept and every test fails on it instead.
   static void SetUpTestSuite() {
+    try {
+      SetUpShared();
+    } catch (const std::exception& e) {
+      setup_error_ = new std::string(e.what());
+    }
+  }
+  void SetUp() override {
+    if (setup_error_) FAIL() << "shared set-up failed: " << *setup_error_;
+  }
+  static void SetUpShared() {
     root_ = new fs::path(fs::temp_directory_path() / ("panicle3d-calibration-sim-" + std::to_string(::getpid())));
     fs::remove_all(*root_);
     fs::create_directories(*root_);
@@ -72,7 +84,8 @@ class CalibrationSimulated : public ::testing::Test {
         calibration::CalibrateTurntable(TurntableOptionsFor(Sim() / "calib" / "turntable", *root_ / "rig.yml")));
   }
   static void TearDownTestSuite() {
-    fs::remove_all(*root_);
+    if (root_) fs::remove_all(*root_);
+    delete setup_error_;
     delete root_;
     delete sim_;
     delete truth_;
@@ -100,6 +113,7 @@ class CalibrationSimulated : public ::testing::Test {
     return ReadTimestamps(Sim() / "calib" / "turntable" / "timestamps.txt");
   }
 
+  static std::string* setup_error_;
   static fs::path* root_;
   static fs::path* sim_;
   static Rig* truth_;
@@ -107,6 +121,7 @@ class CalibrationSimulated : public ::testing::Test {
   static calibration::IntrinsicsResult* intrinsics_;
   static calibration::TurntableResult* turntable_;
 };
+std::string* CalibrationSimulated::setup_error_ = nullptr;
 fs::path* CalibrationSimulated::root_ = nullptr;
 fs::path* CalibrationSimulated::sim_ = nullptr;
 Rig* CalibrationSimulated::truth_ = nullptr;

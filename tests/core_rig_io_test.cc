@@ -300,7 +300,7 @@ TEST_F(CoreRigIoTest, MatrixHeadersAreCheckedBeforeAllocating) {
 // Found by fuzz/fuzz_camera_yml and fuzz_rig_yml: OpenCV 4.6's YAML parser throws
 // std::length_error (not cv::Exception) on an empty key after a deeper-indented one.
 TEST_F(CoreRigIoTest, ParserFailuresOutsideCvExceptionAreInputErrors) {
-  ExpectCameraError(" d:f\n :", "line 1: indented line outside an !!opencv-matrix block");
+  ExpectCameraError(" d:f\n :", "line 1: indented line outside a block");
   ExpectRigError("camera_matrix: !!opencv-matrix\n d:f\n :", "line 2: put a space after 'd:'");
 }
 
@@ -334,7 +334,8 @@ TEST_F(CoreRigIoTest, TextOutsideTheYamlSubsetIsRefusedWithItsLine) {
   const std::pair<std::string, std::string> cases[] = {
       {"\tfoo: 1\n", "line 7: unexpected '\\t (tab; indent with spaces)'"},
       {"image_width: 700\n", "line 7: key 'image_width' appears twice"},
-      {"extra:\n  - 1\n", "line 7: 'extra' has no value"},
+      {"extra:\n  - - 1\n", "line 8: unexpected '-' where a value belongs"},
+      {"extra:\n  -1\n", "line 8: put a space after '-'"},
       {"extra: &anchor 1\n", "line 7: unexpected '&' where a value belongs"},
       {"extra: *anchor\n", "line 7: unexpected '*'"},
       {"extra: |\n  text\n", "line 7: unexpected '|'"},
@@ -342,6 +343,8 @@ TEST_F(CoreRigIoTest, TextOutsideTheYamlSubsetIsRefusedWithItsLine) {
       {"extra: - 1\n", "line 7: unexpected '-' where a value belongs"},
       {"extra: [1, 2,]\n", "line 7: unexpected ']' where a value belongs"},
       {"extra: [1, 2] 3\n", "line 7: unexpected '3' after the value"},
+      {"extra: [a b]\n", "line 7: expected ',' or ']'"},
+      {"extra: a: b\n", "line 7: unexpected ':' after the value"},
       {"extra: \"a\\\"b\"\n", "line 7: quoted text holds"},
       {"extra: [1,\nnext: 2]\n", "line 8: unclosed [ or { on an earlier line"},
       {"%YAML:1.0\n", "line 7: only a first-line %YAML directive"},
@@ -375,7 +378,17 @@ TEST_F(CoreRigIoTest, TheYamlSubsetCoversWhatOpenCvAndPeopleWrite) {
       "       0., 510., 200.,\r\n"
       "       0., 0., 1. ]\r\n"
       "distortion_coefficients: !!opencv-matrix {rows: 1, cols: 5,\r\n"
-      "    dt: d, data: [0.1, -0.2, 1e-3, +2e-3, 0.03]}\r\n";
+      "    dt: d, data: [0.1, -0.2, 1e-3, +2e-3, 0.03]}\r\n"
+      // What calibrate writes after the camera: OpenCV's block sequence of maps.
+      "views_used: 2\r\n"
+      "per_view_errors:\r\n"
+      "   -\r\n"
+      "      image: view_000.png\r\n"
+      "      rms_px: 6.9e-02\r\n"
+      "   -\r\n"
+      "      image: \"view 001.png\"\r\n"
+      "      reason: no 9x6 chessboard found (ok)   # unquoted, as OpenCV writes it\r\n"
+      "   - 7\r\n";
   const Camera camera = ReadCameraYaml(WriteText("hand.yml", hand));
   EXPECT_EQ(camera.fy, 510);
   EXPECT_EQ(camera.p2, 0.002);

@@ -1,5 +1,6 @@
 // SegNet model handle: parameter count, save/load round trip, bad model files, and a
 // tiny training run that must overfit (loss falls, IoU rises) and resume exactly.
+#include <cstdint>
 #include <cmath>
 #include <fstream>
 
@@ -112,22 +113,28 @@ void WriteToySet(const std::filesystem::path& dir, int images) {
   }
 }
 
-TEST(Segmentation2dModel, TinyTrainingOverfitsAndResumesExactly) {
-  testing::ScratchDir dir;
-  WriteToySet(dir.path(), 4);
+// Training on the toy set in `dir`, one tile per SGD step, IoU on the training tiles.
+TrainOptions ToyTrainOptions(const testing::ScratchDir& dir, const std::string& model, int epochs,
+                             std::uint64_t seed) {
   TrainOptions options;
   options.images_dir = dir / "images";
   options.labels_dir = dir / "labels";
-  options.out_path = dir / "model.pt";
-  options.epochs = 8;
+  options.out_path = dir / model;
+  options.epochs = epochs;
   options.learning_rate = 0.05;
-  // Four SGD steps per epoch. BatchNorm's running statistics (what inference uses) start
-  // at mean 0 / variance 1 and forget that start by 0.9 per step: too few steps and the
-  // evaluated IoU says nothing about what the weights learnt.
   options.batch_size = 1;
+  options.validation_fraction = 0;
+  options.seed = seed;
+  return options;
+}
+
+TEST(Segmentation2dModel, TinyTrainingOverfitsAndResumesExactly) {
+  testing::ScratchDir dir;
+  // Four tiles, so four SGD steps per epoch: BatchNorm's running statistics (what the
+  // evaluated IoU uses) trail the weights by ~10 steps.
+  WriteToySet(dir.path(), 4);
+  TrainOptions options = ToyTrainOptions(dir, "model.pt", 8, 3);
   options.class_weighting = ClassWeighting::kMedianFrequency;
-  options.validation_fraction = 0;  // IoU on the training tiles: this is an overfit test
-  options.seed = 3;
   const TrainResult full = Train(options);
   ASSERT_EQ(full.epochs.size(), 8u);
   EXPECT_EQ(full.train_tiles, 4);
@@ -176,16 +183,8 @@ TEST(Segmentation2dModel, SilhouetteLossIgnoresOffPlantPixels) {
   std::filesystem::create_directories(dir / "silhouettes");
   WriteMask(dir / "silhouettes/toy_0.png", silhouette);
 
-  TrainOptions options;
-  options.images_dir = dir / "images";
-  options.labels_dir = dir / "labels";
+  TrainOptions options = ToyTrainOptions(dir, "a.pt", 3, 5);
   options.silhouettes_dir = dir / "silhouettes";
-  options.out_path = dir / "a.pt";
-  options.epochs = 3;
-  options.learning_rate = 0.05;
-  options.batch_size = 1;
-  options.validation_fraction = 0;
-  options.seed = 5;
   const TrainResult a = Train(options);
   EXPECT_EQ(a.train_tiles, 1);  // the right tile holds no plant pixel
 

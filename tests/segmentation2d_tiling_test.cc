@@ -51,13 +51,14 @@ TEST(Segmentation2dTiling, IdentityRoundTripIsExactAndPadsBlack) {
 }
 
 TEST(Segmentation2dTiling, ArchitectureStatsFollowTheSpec) {
-  // segnet-lite by hand: convs 3->16 (stride 2), 16->32, 32->64, 64->64 and the mirrored
-  // decoder 64->64, 64->32, 32->16, 16->2 (classifier with bias, the rest with BN).
-  const std::int64_t lite = (3 * 16 * 9 + 32) + (16 * 32 * 9 + 64) + (32 * 64 * 9 + 128) + (64 * 64 * 9 + 128) +
-                            (64 * 64 * 9 + 128) + (64 * 32 * 9 + 64) + (32 * 16 * 9 + 32) + (16 * 2 * 9 + 2);
+  // segnet-lite by hand: convs 3->32 (stride 2), 32->32, 32->64, 64->64, 64->64 and the
+  // mirrored decoder 64->64, 64->64, 64->32, 32->32, 32->2 (classifier with bias, the rest with BN).
+  const std::int64_t lite = (3 * 32 * 9 + 64) + (32 * 32 * 9 + 64) + (32 * 64 * 9 + 128) + (64 * 64 * 9 + 128) +
+                            (64 * 64 * 9 + 128) + (64 * 64 * 9 + 128) + (64 * 64 * 9 + 128) + (64 * 32 * 9 + 64) +
+                            (32 * 32 * 9 + 64) + (32 * 2 * 9 + 2);
   EXPECT_EQ(ComputeStats(Architecture::kSegNetLite).parameters, lite);
-  // The stem runs at 180x240: 2 * 9 * 3 * 16 * 180 * 240 FLOPs for the first conv alone.
-  EXPECT_GT(ComputeStats(Architecture::kSegNetLite).flops_per_tile, 2.0 * 9 * 3 * 16 * 180 * 240);
+  // The stem runs at 180x240: the first two convs alone take 2 * 9 * (3 + 32) * 32 * 180 * 240 FLOPs.
+  EXPECT_GT(ComputeStats(Architecture::kSegNetLite).flops_per_tile, 2.0 * 9 * (3 + 32) * 32 * 180 * 240);
   // The paper's SegNet has ~29.4 M parameters (13 VGG16 convs and their mirror).
   EXPECT_NEAR(ComputeStats(Architecture::kSegNet).parameters / 1e6, 29.4, 0.1);
   EXPECT_EQ(ParseArchitecture("segnet"), Architecture::kSegNet);

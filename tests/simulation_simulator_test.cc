@@ -40,13 +40,23 @@ std::string ReadBytes(const fs::path& path) {
 // One plant shared by the consistency tests: rendering is the expensive part.
 class SimulatedPlant : public ::testing::Test {
  protected:
+  // A throwing SetUpTestSuite would show as SKIPPED (which ctest counts as passing): keep
+  // the error and fail every test on it.
   static void SetUpTestSuite() {
-    SimulateOptions o = SmallPlant("", 6, 1200, 800);
-    o.stage = GrowthStage::kMature;
-    root_ = new fs::path(testing::CachedSimulation(o, "consistency"));
-    summary_ = new nlohmann::json(nlohmann::json::parse(ReadBytes(*root_ / "simulation.json")));
+    try {
+      SimulateOptions o = SmallPlant("", 6, 1200, 800);
+      o.stage = GrowthStage::kMature;
+      root_ = new fs::path(testing::CachedSimulation(o, "consistency"));
+      summary_ = new nlohmann::json(nlohmann::json::parse(ReadBytes(*root_ / "simulation.json")));
+    } catch (const std::exception& e) {
+      setup_error_ = new std::string(e.what());
+    }
+  }
+  void SetUp() override {
+    if (setup_error_) FAIL() << "shared set-up failed: " << *setup_error_;
   }
   static void TearDownTestSuite() {
+    delete setup_error_;
     delete summary_;
     delete root_;
   }
@@ -54,7 +64,9 @@ class SimulatedPlant : public ::testing::Test {
   static const nlohmann::json& Summary() { return *summary_; }
   static fs::path* root_;
   static nlohmann::json* summary_;
+  static std::string* setup_error_;
 };
+std::string* SimulatedPlant::setup_error_ = nullptr;
 fs::path* SimulatedPlant::root_ = nullptr;
 nlohmann::json* SimulatedPlant::summary_ = nullptr;
 

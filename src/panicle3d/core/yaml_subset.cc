@@ -15,6 +15,9 @@ constexpr const char* kMatrixTag = "!!opencv-matrix";
 bool IsKeyStart(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
 bool IsKeyChar(char c) { return IsKeyStart(c) || (c >= '0' && c <= '9'); }
 bool IsPlainChar(char c) { return IsKeyChar(c) || c == '.' || c == '+' || c == '-'; }
+// Outside [ ] / { } a plain value runs to the end of the line and may hold what OpenCV
+// writes unquoted: spaces, ( ) / ; (e.g. "reason: no 9x6 chessboard found").
+bool IsBlockPlainChar(char c) { return IsPlainChar(c) || c == ' ' || c == '(' || c == ')' || c == '/' || c == ';'; }
 
 // One pass over the text with a cursor; every check names the line it is on.
 class SubsetChecker {
@@ -37,16 +40,29 @@ class SubsetChecker {
         pos_ += 3;
         if (!RestOfLineIsEmpty()) Fail("content after '---'; put '---' on a line of its own");
       } else if (c == ' ') {
-        if (!in_block_map) Fail("indented line outside an !!opencv-matrix block; start keys in column 1");
+        if (!in_block_map) Fail("indented line outside a block; start keys in column 1");
         SkipSpaces();
-        const std::string field = ParseKey("matrix field");
+        if (Eat('-')) {  // a block sequence item: alone (a block map follows) or "- value"
+          if (!RestOfLineIsEmpty()) {
+            if (!Eat(' ')) Fail("put a space after '-'");
+            SkipSpaces();
+            if (Peek() == '[' || Peek() == '{') {
+              ParseFlow(1);
+            } else {
+              ParseScalar(/*block=*/true);
+            }
+          }
+          FinishLine();
+          continue;
+        }
+        const std::string field = ParseKey("field");
         if (Peek() != ' ' && !AtLineEnd()) Fail(fmt::format("put a space after '{}:'", field));
         SkipSpaces();
         if (RestOfLineIsEmpty()) Fail(fmt::format("'{}' has no value; write it on the same line", field));
         if (Peek() == '[') {
           ParseFlow(1);
         } else {
-          ParseScalar();
+          ParseScalar(/*block=*/true);
         }
       } else if (IsKeyStart(c)) {
         in_block_map = ParseTopLevelEntry();
@@ -58,13 +74,14 @@ class SubsetChecker {
   }
 
  private:
-  // Returns true when the entry opens a block matrix (its fields follow, indented).
+  // Returns true when the entry opens a block (an !!opencv-matrix or a key without a value:
+// its fields or "-" items follow, indented).
   bool ParseTopLevelEntry() {
     const std::string key = ParseKey("key");
     if (!keys_.insert(key).second) Fail(fmt::format("key '{}' appears twice; keep one", key));
     if (Peek() != ' ' && !AtLineEnd()) Fail(fmt::format("put a space after '{}:'", key));
     SkipSpaces();
-    if (RestOfLineIsEmpty()) Fail(fmt::format("'{}' has no value", key));
+    if (RestOfLineIsEmpty()) return true;  // a block map or sequence follows, indented
     if (text_.compare(pos_, 15, kMatrixTag) == 0) {
       pos_ += 15;
       SkipSpaces();
@@ -74,7 +91,7 @@ class SubsetChecker {
     if (Peek() == '{' || Peek() == '[') {
       ParseFlow(1);
     } else {
-      ParseScalar();
+      ParseScalar(/*block=*/true);
     }
     return false;
   }
@@ -88,7 +105,8 @@ class SubsetChecker {
     return key;
   }
 
-  void ParseScalar() {
+  // `block`: outside a flow collection, where a plain value may hold spaces.
+  void ParseScalar(bool block = false) {
     const char c = Peek();
     if (c == '"' || c == '\'') {
       ++pos_;
@@ -104,6 +122,9 @@ class SubsetChecker {
     const char next = pos_ + 1 < text_.size() ? text_[pos_ + 1] : '\0';
     const bool bare_sign = (c == '-' || c == '+') && !((next >= '0' && next <= '9') || next == '.');
     if (bare_sign || !EatPlainRun()) Fail(fmt::format("unexpected '{}' where a value belongs", Printable(c)));
+    if (block) {
+      while (pos_ < text_.size() && IsBlockPlainChar(text_[pos_])) ++pos_;
+    }
   }
 
   // '[' or '{' at the cursor; may continue over indented lines.

@@ -12,9 +12,13 @@
 //      rows: 3                           "name: scalar" or "name: [flow sequence]"
 //      data: [ 1., 2.,
 //          3. ]
+//   key:                                 block sequence / map, as OpenCV writes lists
+//      -                                 ("-" alone before an item's indented fields,
+//         name: scalar                   or "- value")
 //
-// plus blank lines and # comments. Scalars are runs of [A-Za-z0-9_.+-] or "quoted" /
-// 'quoted' text without the quote inside; indentation is spaces; flow collections nest at
+// plus blank lines and # comments. Scalars are runs of [A-Za-z0-9_.+-] (outside [ ] / { }
+// also spaces and ( ) / ;, which OpenCV writes unquoted) or "quoted" / 'quoted' text
+// without the quote inside; indentation is spaces; flow collections nest at
 // most two deep (a map holding a sequence). What the values mean is checked later by the
 // readers.
 #include <string>
