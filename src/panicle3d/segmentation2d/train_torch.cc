@@ -82,15 +82,8 @@ double PanicleIou(SegNetModule& module, const std::vector<const LabelledTile*>& 
 std::array<double, 2> MedianFrequencyWeights(const std::vector<const LabelledTile*>& tiles) {
   std::array<double, 2> class_pixels{0, 0}, present_pixels{0, 0};
   for (const LabelledTile* tile : tiles) {
-    double total = static_cast<double>(tile->label.total()), panicle = 0;
-    if (tile->loss_mask.empty()) {
-      panicle = cv::countNonZero(tile->label);
-    } else {
-      cv::Mat counted_label;
-      cv::bitwise_and(tile->label, tile->loss_mask, counted_label);
-      total = cv::countNonZero(tile->loss_mask);
-      panicle = cv::countNonZero(counted_label);
-    }
+    const LossPixelCounts pixels = CountLossPixels(*tile);
+    const double total = static_cast<double>(pixels.counted), panicle = static_cast<double>(pixels.panicle);
     const std::array<double, 2> count{total - panicle, panicle};
     for (int c = 0; c < 2; ++c) {
       if (count[c] > 0) {

@@ -72,19 +72,11 @@ TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCal
                         static_cast<int>(set.image_names.size()) - 1};
       // Draw for every tile so the choice of one tile does not depend on the others' content.
       const bool keep_background = uniform(random) < options.background_tile_fraction;
-      int panicle = 0, counted = static_cast<int>(tile.label.total());
-      if (tile.loss_mask.empty()) {
-        panicle = cv::countNonZero(tile.label);
-      } else {
-        counted = cv::countNonZero(tile.loss_mask);
-        if (counted == 0) continue;  // no plant pixel: the loss would have nothing to count
-        cv::Mat counted_label;
-        cv::bitwise_and(tile.label, tile.loss_mask, counted_label);
-        panicle = cv::countNonZero(counted_label);
-      }
-      if (panicle == 0 && !keep_background) continue;
-      set.panicle_pixels += panicle;
-      set.pixels += static_cast<std::uint64_t>(counted);
+      const LossPixelCounts counts = CountLossPixels(tile);
+      if (counts.counted == 0) continue;  // no plant pixel: the loss would have nothing to count
+      if (counts.panicle == 0 && !keep_background) continue;
+      set.panicle_pixels += static_cast<std::uint64_t>(counts.panicle);
+      set.pixels += static_cast<std::uint64_t>(counts.counted);
       set.tiles.push_back(std::move(tile));
     }
     ReportProgress(progress, "load training set", i + 1, images.size());
@@ -94,6 +86,13 @@ TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCal
                     options.labels_dir.string());
   }
   return set;
+}
+
+LossPixelCounts CountLossPixels(const LabelledTile& tile) {
+  if (tile.loss_mask.empty()) return {static_cast<std::int64_t>(tile.label.total()), cv::countNonZero(tile.label)};
+  cv::Mat counted_label;
+  cv::bitwise_and(tile.label, tile.loss_mask, counted_label);
+  return {cv::countNonZero(tile.loss_mask), cv::countNonZero(counted_label)};
 }
 
 LabelledTile AugmentTile(const LabelledTile& tile, std::mt19937_64& random) {

@@ -49,6 +49,12 @@ struct TrainingSetOptions {
 // label or silhouette of another size or with values other than 0/1/255, mixed image sizes, or an empty folder.
 TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCallback& progress = {});
 
+// Pixels the loss counts in `tile` (all, or those in its loss mask) and the panicle pixels among them.
+struct LossPixelCounts {
+  std::int64_t counted = 0, panicle = 0;
+};
+LossPixelCounts CountLossPixels(const LabelledTile& tile);
+
 // A random horizontal flip (p = 0.5, of image, label and loss mask together) and
 // brightness / white-balance jitter of the image. Returns new pixel buffers: `tile`, which
 // the training set keeps for every epoch, is never modified.
