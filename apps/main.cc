@@ -12,10 +12,12 @@
 
 #include "cli_common.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/process_memory.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
 
 int main(int argc, char** argv) {
   using namespace panicle3d;
+  KeepFreedMemoryForReuse();
   CLI::App app{"panicle3d " PANICLE3D_VERSION ": 3D rice panicle models from turntable images (Panicle-3D)"};
   app.require_subcommand(1);
   app.fallthrough();

@@ -21,6 +21,7 @@
 
 #include "panicle3d/carving/sfs.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/process_memory.h"
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/view_source.h"
 #include "panicle3d/pipeline/peak_rss.h"
@@ -79,6 +80,7 @@ struct Row {
 }  // namespace
 
 int main(int argc, char** argv) {
+  panicle3d::KeepFreedMemoryForReuse();
   fs::path cache = DefaultCache(argv[0]);
   int dense_slices = 8;
   bool decode_sweep = true;

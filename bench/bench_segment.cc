@@ -19,6 +19,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/process_memory.h"
 #include "panicle3d/segmentation2d/architecture.h"
 #include "panicle3d/segmentation2d/segment.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
@@ -64,6 +65,7 @@ double InferenceTilesPerSecond(Architecture architecture, int tiles, int batch) 
 }  // namespace
 
 int main(int argc, char** argv) {
+  panicle3d::KeepFreedMemoryForReuse();
   int threads = 2, segnet_tiles = 2;
   fs::path plant;
   for (int i = 1; i + 1 < argc; i += 2) {

@@ -17,6 +17,7 @@
 #include "panicle3d/carving/reduced_camera.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
+#include "panicle3d/core/process_memory.h"
 #include "panicle3d/evaluation/metrics3d.h"
 #include "panicle3d/pipeline/reconstruct.h"
 #include "panicle3d/pipeline/run.h"
@@ -53,6 +54,7 @@ struct Stat {
 }  // namespace
 
 int main(int argc, char** argv) {
+  panicle3d::KeepFreedMemoryForReuse();
   CLI::App app{"Table 1 of the paper on simulated plants"};
   int plants = 6, views = 90, width = 1500, height = 1000;
   double voxel_mm = 1.0, seed_mm = 6.0;
