@@ -31,6 +31,9 @@ void RegisterTrain(CLI::App& app, const GlobalFlags& flags, Action* action) {
   cmd->add_flag("--augment", options->augment, "random flips and colour jitter");
   cmd->add_option("--background-tiles", options->background_tile_fraction,
                   "share of panicle-free tiles kept (default 1 = paper)");
+  cmd->add_option("--image-width", options->image_width,
+                  "decode every image this wide (at 1/1, 1/2, 1/4 or 1/8, as segment does), so views of several "
+                  "resolutions train one model at one scale (default: images as they are)");
   cmd->add_option("--seed", options->seed, "random seed: same seed, same model");
   cmd->add_option("--resume", options->resume_path, "continue from a checkpoint <model>.ckpt");
   cmd->add_option("--threads", options->threads, "torch CPU threads (default: one per core)");

@@ -37,6 +37,7 @@ struct TrainOptions {
   ClassWeighting class_weighting = ClassWeighting::kNone;  // SegNet's median-frequency balancing is optional
   bool augment = false;                   // random horizontal flips and brightness/colour jitter
   double background_tile_fraction = 1.0;  // share of panicle-free tiles kept (paper: all)
+  int image_width = 0;                    // decode every image this wide (TrainingSetOptions); 0 = as they are
   std::uint64_t seed = 1;                 // weights, split, data order, augmentation
   std::filesystem::path resume_path;      // checkpoint to continue from (empty: start afresh)
   int threads = 0;                        // torch CPU threads, 0 = one per core

@@ -164,6 +164,7 @@ TrainResult Train(const TrainOptions& options, const ProgressCallback& progress)
   data_options.labels_dir = options.labels_dir;
   data_options.silhouettes_dir = options.silhouettes_dir;
   data_options.background_tile_fraction = options.background_tile_fraction;
+  data_options.image_width = options.image_width;
   data_options.seed = options.seed;
   const TrainingSet set = LoadTrainingSet(data_options, progress);
 

@@ -21,7 +21,78 @@ void TrainingSetOptions::Check() const {
   if (!(background_tile_fraction >= 0.0 && background_tile_fraction <= 1.0)) {
     ThrowInputError("--background-tiles {}: must be between 0 and 1", background_tile_fraction);
   }
+  if (image_width < 0 || image_width > 65536) {
+    ThrowInputError("--image-width {}: use 0 (images as they are) or a width in pixels", image_width);
+  }
 }
+
+namespace {
+
+struct LabelledImage {
+  cv::Mat image, label, silhouette;  // label 0/1, silhouette 0/255 or empty
+};
+
+fs::path CompanionMask(const fs::path& dir, const fs::path& image, const char* what, const char* fix) {
+  const fs::path path = dir / (image.stem().string() + ".png");
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    ThrowInputError("{}: no {} {} for this image; {}", image.string(), what, path.string(), fix);
+  }
+  return path;
+}
+
+// The image at its own size with its label and silhouette (which must match it).
+LabelledImage ReadAsIs(const TrainingSetOptions& options, const fs::path& image_path) {
+  LabelledImage out;
+  const fs::path label_path =
+      CompanionMask(options.labels_dir, image_path, "label", "add the mask or remove the image");
+  out.image = ReadImage(image_path);
+  out.label = ReadMask(label_path, out.image.size());  // names the file and any bad value
+  if (!options.silhouettes_dir.empty()) {
+    out.silhouette = ReadMask(
+        CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop --silhouettes"),
+        out.image.size());
+  }
+  return out;
+}
+
+// The image decoded options.image_width wide; the full-size label gives the view's size.
+LabelledImage ReadReduced(const TrainingSetOptions& options, const fs::path& image_path) {
+  LabelledImage out;
+  const fs::path label_path =
+      CompanionMask(options.labels_dir, image_path, "label", "add the mask or remove the image");
+  const cv::Mat full_label = ReadMask(label_path);
+  int reduction = 0;
+  for (int r : {1, 2, 4, 8}) {
+    if ((full_label.cols + r - 1) / r == options.image_width) reduction = r;
+  }
+  if (reduction == 0) {
+    ThrowInputError("{}: a {}x{} view cannot be decoded {} px wide (only at 1/1, 1/2, 1/4 or 1/8); drop the "
+                    "image or choose another --image-width",
+                    image_path.string(), full_label.cols, full_label.rows, options.image_width);
+  }
+  out.image = ReadImage(image_path, reduction);
+  const cv::Size reduced((full_label.cols + reduction - 1) / reduction, (full_label.rows + reduction - 1) / reduction);
+  if (out.image.size() != reduced) {
+    ThrowInputError("{}: image decodes to {}x{} at 1/{} but its label {} is {}x{} (expected {}x{} at full size); "
+                    "labels must have the image's size",
+                    image_path.string(), out.image.cols, out.image.rows, reduction, label_path.string(),
+                    full_label.cols, full_label.rows, reduced.width * reduction, reduced.height * reduction);
+  }
+  // INTER_AREA averages each reduced pixel's full pixels: >= 128 is a majority, > 0 any.
+  cv::resize(full_label, out.label, reduced, 0, 0, cv::INTER_AREA);
+  out.label = out.label >= 128;
+  if (!options.silhouettes_dir.empty()) {
+    const cv::Mat full_silhouette = ReadMask(
+        CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop --silhouettes"),
+        full_label.size());
+    cv::resize(full_silhouette, out.silhouette, reduced, 0, 0, cv::INTER_AREA);
+    out.silhouette = out.silhouette > 0;
+  }
+  return out;
+}
+
+}  // namespace
 
 TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCallback& progress) {
   options.Check();
@@ -39,29 +110,18 @@ TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCal
   std::mt19937_64 random(options.seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   for (std::size_t i = 0; i < images.size(); ++i) {
-    const fs::path label_path = options.labels_dir / (images[i].stem().string() + ".png");
-    if (!fs::is_regular_file(label_path, ec)) {
-      ThrowInputError("{}: no label {} for this image; add the mask or remove the image", images[i].string(),
-                      label_path.string());
-    }
-    const cv::Mat image = ReadImage(images[i]);
+    LabelledImage read = options.image_width == 0 ? ReadAsIs(options, images[i]) : ReadReduced(options, images[i]);
+    const cv::Mat& image = read.image;
     if (set.image_size.empty()) set.image_size = image.size();
     if (image.size() != set.image_size) {
-      ThrowInputError("{}: image is {}x{} but {} is {}x{}; train on images of one size (one pixel scale)",
+      ThrowInputError("{}: image is {}x{} but {} is {}x{}; train on images of one size (one pixel scale) or give "
+                      "--image-width",
                       images[i].string(), image.cols, image.rows, set.image_names.front(), set.image_size.width,
                       set.image_size.height);
     }
-    cv::Mat label = ReadMask(label_path, image.size());  // names the file and any bad value
-    cv::threshold(label, label, 0, 1, cv::THRESH_BINARY);
-    cv::Mat silhouette;
-    if (!options.silhouettes_dir.empty()) {
-      const fs::path silhouette_path = options.silhouettes_dir / (images[i].stem().string() + ".png");
-      if (!fs::is_regular_file(silhouette_path, ec)) {
-        ThrowInputError("{}: no silhouette {} for this image; add the mask or drop --silhouettes",
-                        images[i].string(), silhouette_path.string());
-      }
-      silhouette = ReadMask(silhouette_path, image.size());
-    }
+    cv::Mat label;
+    cv::threshold(read.label, label, 0, 1, cv::THRESH_BINARY);
+    const cv::Mat& silhouette = read.silhouette;
     const TileLayout layout = MakeTileLayout(image.size());
     const cv::Mat padded_image = PadToLayout(image, layout), padded_label = PadToLayout(label, layout);
     const cv::Mat padded_silhouette = silhouette.empty() ? cv::Mat() : PadToLayout(silhouette, layout);

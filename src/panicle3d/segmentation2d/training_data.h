@@ -40,6 +40,13 @@ struct TrainingSetOptions {
   // Fraction of tiles without any panicle pixel that are kept (deterministic, by seed);
   // 1 = every tile (paper). Fewer background-only tiles make an epoch cheaper on CPU.
   double background_tile_fraction = 1.0;
+  // 0 (default): images are used as they are and must share one size. W > 0: every
+  // image is decoded at the reduction r in {1, 2, 4, 8} that makes it W wide, exactly as
+  // `segment` decodes views (JPEG DCT scaling), so one set can mix views rendered or shot
+  // at different resolutions and the net learns the pixels it will see at inference.
+  // Labels are reduced by majority (a reduced pixel is panicle if at least half of its
+  // full pixels are), silhouettes by "any pixel" as in `segment`.
+  int image_width = 0;
   std::uint64_t seed = 1;
 
   void Check() const;
