@@ -46,17 +46,6 @@ CarvingView::CarvingView(std::string name, const Camera& camera, const Eigen::Is
   }
 }
 
-bool CarvingView::PixelOf(const Eigen::Vector3d& plant_point, int* u, int* v) const {
-  const Eigen::Vector3d c = ToCamera(plant_point);
-  if (!(c.z() > 0)) return false;
-  const Eigen::Vector2d p = camera_.Project(c);
-  const double fu = std::floor(p.x() + 0.5), fv = std::floor(p.y() + 0.5);
-  // Clamp before converting so far-away projections cannot overflow an int.
-  *u = int(std::clamp(fu, -1e9, 1e9));
-  *v = int(std::clamp(fv, -1e9, 1e9));
-  return true;
-}
-
 std::uint64_t CarvingView::CountInBlocks(const PixelRect& rect, std::uint64_t* enclosing_area) const {
   const int b = block_px_;
   const int bx0 = rect.u0 / b, bx1 = rect.u1 / b, by0 = rect.v0 / b, by1 = rect.v1 / b;

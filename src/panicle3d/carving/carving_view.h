@@ -3,6 +3,8 @@
 // pose, and the silhouette cropped to its foreground bounding box with a block-summed
 // integral image for "how many silhouette pixels in this rectangle" queries. Pixels outside
 // the box are background. Memory is ~1 byte per box pixel (plus 4/B^2 for the integral).
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -41,7 +43,15 @@ class CarvingView {
   Eigen::Vector3d ToCamera(const Eigen::Vector3d& plant_point) const { return rotation_ * plant_point + translation_; }
   // Pixel whose square contains the projection (u = floor(x + 0.5)); false when the
   // point is not in front of the camera (z <= 0).
-  bool PixelOf(const Eigen::Vector3d& plant_point, int* u, int* v) const;
+  bool PixelOf(const Eigen::Vector3d& plant_point, int* u, int* v) const {
+    const Eigen::Vector3d c = ToCamera(plant_point);
+    if (!(c.z() > 0)) return false;
+    const Eigen::Vector2d p = camera_.Project(c);
+    // Clamp before converting so far-away projections cannot overflow an int.
+    *u = int(std::clamp(std::floor(p.x() + 0.5), -1e9, 1e9));
+    *v = int(std::clamp(std::floor(p.y() + 0.5), -1e9, 1e9));
+    return true;
+  }
   bool InImage(int u, int v) const { return u >= 0 && v >= 0 && u < camera_.width && v < camera_.height; }
   bool IsForeground(int u, int v) const {
     const int x = u - box_.x, y = v - box_.y;

@@ -22,14 +22,6 @@ void Camera::Check(const std::string& source) const {
   }
 }
 
-Eigen::Vector2d Camera::Distort(const Eigen::Vector2d& p) const {
-  const double x = p.x(), y = p.y();
-  const double r2 = x * x + y * y;
-  const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
-}
-
 Eigen::Vector2d Camera::Undistort(const Eigen::Vector2d& distorted) const {
   if (!HasDistortion()) return distorted;
   Eigen::Vector2d p = distorted;
@@ -45,11 +37,6 @@ Eigen::Vector2d Camera::Undistort(const Eigen::Vector2d& distorted) const {
     if (change < 1e-24) break;
   }
   return p;
-}
-
-Eigen::Vector2d Camera::Project(const Eigen::Vector3d& point_camera) const {
-  const Eigen::Vector2d d = Distort({point_camera.x() / point_camera.z(), point_camera.y() / point_camera.z()});
-  return {fx * d.x() + cx, fy * d.y() + cy};
 }
 
 Eigen::Vector3d Camera::Unproject(const Eigen::Vector2d& pixel) const {
