@@ -16,6 +16,8 @@ void RegisterSegment(CLI::App& app, const GlobalFlags& flags, Action* action) {
   cmd->add_option("--out", options->out_dir, "folder for <stem>.png panicle masks (created)")->required();
   cmd->add_option("--silhouettes", options->silhouettes_dir,
                   "folder of <stem>.png silhouettes: skip background tiles, keep panicles inside the plant");
+  cmd->add_option("--panicle-threshold", options->panicle_threshold,
+                  "panicle probability above which a pixel is panicle (default 0.5)");
   cmd->add_option("--batch", options->batch_size, "tiles per forward pass (default 8)");
   cmd->add_option("--reduction", options->reduction,
                   "decode views at 1/N (1, 2, 4, 8); default: the model's training scale");

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "panicle3d/batch/checksum.h"
 #include "panicle3d/carving/reduced_camera.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
@@ -58,6 +59,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Table 1 of the paper on simulated plants"};
   int plants = 6, views = 90, width = 1500, height = 1000;
   double voxel_mm = 1.0, seed_mm = 6.0;
+  double panicle_threshold = 0.5;
   fs::path model, work = "/tmp/panicle3d-table1";
   app.add_option("--plants", plants, "simulated plants, alternating flowering/mature");
   app.add_option("--views", views);
@@ -66,6 +68,7 @@ int main(int argc, char** argv) {
   app.add_option("--voxel-mm", voxel_mm);
   app.add_option("--seed-mm", seed_mm, "VCCS seed spacing");
   app.add_option("--model", model, "SegNet model: adds the model rows");
+  app.add_option("--panicle-threshold", panicle_threshold, "with --model: SegmentOptions::panicle_threshold");
   app.add_option("--work", work, "cache of simulated plants and masks");
   CLI11_PARSE(app, argc, argv);
 
@@ -124,13 +127,16 @@ int main(int argc, char** argv) {
     for (const std::string& source : sources) {
       fs::path masks_dir = root / "masks" / "panicle";
       if (source == "model") {
-        masks_dir = root / "masks" / "segnet";
+        // Cached per model file and threshold, so a retrained model never meets old masks.
+        masks_dir = root / "masks" /
+                    fmt::format("segnet-{}-t{}", batch::Sha256OfFile(model).substr(0, 16), panicle_threshold);
         if (!fs::exists(masks_dir)) {
           segmentation2d::SegmentOptions s;
           s.model_path = model;
           s.images_dir = root / "images";
           s.out_dir = masks_dir;
           s.silhouettes_dir = root / "masks" / "silhouette";
+          s.panicle_threshold = panicle_threshold;
           segmentation2d::Segment(s);
         }
       }

@@ -212,6 +212,7 @@ std::vector<Case> Cases() {
       {false, "PanicleViewsMoreThanViews", Nothing, kRun + " --panicle-views 5", "--panicle-views"},
       {true, "PanicleViewsZero", Nothing, kRun + " --panicle-views 0", "--panicle-views"},
       {false, "PanicleViewsNegative", Nothing, kRun + " --panicle-views -1", "--panicle-views"},
+      {false, "PanicleThresholdOne", Nothing, kRun + " --panicle-threshold 1", "--panicle-threshold"},
       {false, "PanicleViewListNamesNoView", Nothing, kRun + " --panicle-view-list nope.png", "nope.png"},
       {false, "PanicleMaskMissing", [](const fs::path& d) { fs::remove(d / "masks" / ViewName(2)); }, kRun,
        ViewName(2)},

@@ -78,6 +78,7 @@ std::vector<std::size_t> EvenlySpacedViews(std::size_t views, std::size_t n) {
 void RunOptions::Check() const {
   reconstruct.Check();
   segmentation.Check();
+  segmentation2d::CheckPanicleThreshold(panicle_threshold);
   if (out_dir.empty()) ThrowInputError("--out: give an output folder");
   if (model_path.empty() == panicle_masks_dir.empty()) {
     ThrowInputError("give exactly one of --model model.pt (SegNet) or --panicle-masks DIR (ready-made masks)");
@@ -114,6 +115,7 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
     for (std::size_t i : voting) fs::create_symlink(fs::absolute(posed[i].image_path), subset / posed[i].file_name);
     segmentation2d::SegmentOptions s;
     s.model_path = options.model_path;
+    s.panicle_threshold = options.panicle_threshold;
     s.images_dir = subset;
     s.out_dir = staging.path() / "masks" / "panicle";
     s.silhouettes_dir = reconstruct.silhouettes_dir;

@@ -20,6 +20,7 @@ struct RunOptions {
   ReconstructOptions reconstruct;            // images, rig, views, silhouettes, grid (SFS always uses all views)
   std::filesystem::path model_path;          // --model: SegNet for the 2D panicle masks
   std::filesystem::path panicle_masks_dir;   // --panicle-masks: ready-made <stem>.png masks instead of the model
+  double panicle_threshold = 0.5;            // --panicle-threshold: SegmentOptions::panicle_threshold
   int panicle_views = 0;                     // --panicle-views N: N evenly spaced voting views; 0 = all (paper: 90)
   std::vector<std::string> panicle_view_list;  // --panicle-view-list: voting views by image file name
   segmentation3d::PanicleSegmentationOptions segmentation;  // VCCS + classification

@@ -33,6 +33,7 @@ void SegmentOptions::Check() const {
   if (reduction != 0 && reduction != 1 && reduction != 2 && reduction != 4 && reduction != 8) {
     ThrowInputError("--reduction {}: use 1, 2, 4 or 8 (or 0 for the model's training scale)", reduction);
   }
+  CheckPanicleThreshold(panicle_threshold);
   if (threads < 0 || threads > 1024) ThrowInputError("--threads {}: must be between 0 and 1024", threads);
   std::error_code ec;
   if (skip_by_colour && skip_by_colour->method == silhouette::SilhouetteMethod::kBackground) {
@@ -41,6 +42,12 @@ void SegmentOptions::Check() const {
   if (!silhouettes_dir.empty() && !fs::is_directory(silhouettes_dir, ec)) {
     ThrowInputError("--silhouettes {}: folder not found; give the folder of <stem>.png silhouettes",
                     silhouettes_dir.string());
+  }
+}
+
+void CheckPanicleThreshold(double threshold) {
+  if (!(threshold > 0.0 && threshold < 1.0)) {
+    ThrowInputError("--panicle-threshold {}: give a probability strictly between 0 and 1", threshold);
   }
 }
 
@@ -131,12 +138,14 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     // Scaling to the full size and the PNG encoding (~0.5 s for 6000x4000) overlap with
     // the next view's inference.
     const fs::path out_path = out.Track(stem + ".png");
-    writers.run([spliced, silhouette, full_size, out_path, &write_microseconds]() {
+    // Probabilities are stored as 0..255: p > t  <=>  value > floor(255 t) (0.5 -> 127).
+    const double cut = std::floor(255.0 * options.panicle_threshold);
+    writers.run([spliced, silhouette, full_size, out_path, cut, &write_microseconds]() {
       const auto begin = Clock::now();
       cv::Mat full = spliced;
       if (full.size() != full_size) cv::resize(spliced, full, full_size, 0, 0, cv::INTER_LINEAR);
       cv::Mat mask;
-      cv::compare(full, 127, mask, cv::CMP_GT);  // probability > 0.5
+      cv::compare(full, cut, mask, cv::CMP_GT);
       if (!silhouette.empty()) mask &= silhouette;
       WriteMask(out_path, mask);
       write_microseconds += std::int64_t(1e6 * SecondsSince(begin));

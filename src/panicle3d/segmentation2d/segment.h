@@ -23,6 +23,10 @@ struct SegmentOptions {
   // (eq. 1 or HSV, not the background method) finds no plant pixel in the decoded image.
   // `run` uses it, as its full-size silhouettes are written later by the reconstruction.
   std::optional<silhouette::SilhouetteOptions> skip_by_colour;
+  // A pixel is panicle when the net's probability exceeds this. 0.5 is the arg-max of the
+  // two classes (SegNet's rule); the training's class weighting shifts the net towards
+  // panicle, so a higher value trades 2D recall for precision (README, "3D segmentation").
+  double panicle_threshold = 0.5;
   int batch_size = 8;                      // tiles per forward pass
   int reduction = 0;                       // decode at 1/reduction (1, 2, 4, 8); 0 = the one whose width
                                            // is nearest the model's training images
@@ -40,6 +44,9 @@ struct SegmentResult {
 
 // Throws InputError for a bad model, image or silhouette (naming the file).
 SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& progress = {});
+
+// Throws InputError unless 0 < threshold < 1 (for callers that check options early).
+void CheckPanicleThreshold(double threshold);
 
 // The reduction in {1, 2, 4, 8} whose reduced width is nearest (in ratio) to training_width.
 int MatchingReduction(int image_width, int training_width);
