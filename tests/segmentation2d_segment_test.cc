@@ -1,10 +1,13 @@
 // Segment: output masks have the views' size and stay inside the silhouette; tiles
 // without a silhouette pixel are skipped; the reduction follows the training scale.
+#include <cmath>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/segmentation2d/architecture.h"
 #include "panicle3d/segmentation2d/segment.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
 #include "test_support.h"
@@ -59,6 +62,36 @@ TEST(Segmentation2dSegment, SkipsBackgroundTilesAndKeepsInsideSilhouette) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("view_1.png"), std::string::npos) << e.what();
   }
+}
+
+// The mask is exactly "probability > threshold" of the net's output, at any threshold.
+TEST(Segmentation2dSegment, PanicleThresholdCutsTheNetsProbability) {
+  testing::ScratchDir dir;
+  std::filesystem::create_directories(dir / "images");
+  std::filesystem::create_directories(dir / "silhouettes");
+  cv::Mat image(kTileHeight, kTileWidth, CV_8UC3);  // one tile, decoded at 1/1
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(256));
+  WriteImage(dir / "images" / "view_0.png", image);
+  WriteMask(dir / "silhouettes" / "view_0.png", cv::Mat(image.size(), CV_8UC1, cv::Scalar(255)));
+  SegmentOptions options = UntrainedModelOptions(dir);
+  options.silhouettes_dir = dir / "silhouettes";
+  const cv::Mat probability = SegNetModel::Load(options.model_path).PredictPanicleProbability({image}).front();
+  double lowest = 0, highest = 0;
+  cv::minMaxLoc(probability, &lowest, &highest);
+  ASSERT_LT(lowest + 20, highest) << "an untrained net this flat would not test the threshold";
+  int previous = int(image.total()) + 1;
+  for (const double threshold : {0.3, 0.5, 0.7}) {
+    options.panicle_threshold = threshold;
+    Segment(options);
+    const cv::Mat mask = ReadMask(dir / "out" / "view_0.png", image.size());
+    const cv::Mat expected = probability > std::floor(255 * threshold);
+    EXPECT_EQ(cv::countNonZero(mask != expected), 0) << "threshold " << threshold;
+    EXPECT_LT(cv::countNonZero(mask), previous) << "threshold " << threshold << " selected no fewer pixels";
+    previous = cv::countNonZero(mask);
+    std::filesystem::remove_all(dir / "out");
+  }
+  options.panicle_threshold = 1.0;
+  EXPECT_THROW(Segment(options), InputError);
 }
 
 // Without silhouette files, eq. 1 on the decoded image decides which tiles to skip: a
