@@ -21,7 +21,7 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
   cmd->add_option("--model", options->model_path, "SegNet model for the 2D panicle masks (e.g. models/segnet-lite.pt)");
   cmd->add_option("--panicle-masks", options->panicle_masks_dir, "ready-made 2D panicle masks <stem>.png instead");
   cmd->add_option("--panicle-threshold", options->panicle_threshold,
-                  "with --model: panicle probability above which a pixel is panicle (default 0.5)");
+                  "with --model: panicle probability above which a pixel votes panicle (default 0.7)");
   CLI::Option* panicle_views =
       cmd->add_option("--panicle-views", options->panicle_views, "N evenly spaced views vote (default: all)");
   cmd->add_option("--panicle-view-list", options->panicle_view_list, "voting views by file name")->delimiter(',');

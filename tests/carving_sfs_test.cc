@@ -85,7 +85,7 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
       o.grid = SmallGrid();
       o.outside_image_carves = outside_carves;
       o.top_cell_voxels = scene % 3 == 0 ? 32 : 16;
-      o.leaf_cell_voxels = scene % 3 == 1 ? 1 : 4;
+      o.leaf_cell_voxels = scene % 3 == 1 ? 1 : (scene % 3 == 2 ? 16 : 4);
       const Occupancy dense = CarveDense(views, o);
       const Occupancy fast = CarveHierarchical(views, o);
       ASSERT_GT(dense.indices.size(), 100u) << "scene " << scene;

@@ -25,12 +25,6 @@ void SfsOptions::Check() const {
   }
 }
 
-bool SurvivesView(const CarvingView& view, const Eigen::Vector3d& centre, bool outside_image_carves) {
-  int u, v;
-  if (!view.PixelOf(centre, &u, &v) || !view.InImage(u, v)) return !outside_image_carves;
-  return view.IsForeground(u, v);
-}
-
 std::vector<int> CarvingOrder(const std::vector<CarvingView>& views) {
   const int n = int(views.size());
   std::vector<Eigen::Vector3d> directions(n);
@@ -55,6 +49,42 @@ std::vector<int> CarvingOrder(const std::vector<CarvingView>& views) {
 
 namespace {
 
+// Camera-frame voxel centres of one view, computed the same way by both carvers so they
+// agree voxel for voxel: (first + k step_k + j step_j) + i step_i. A row's start is then
+// shared by its voxels, and the hierarchical carver computes it once per row and view.
+struct GridInView {
+  Eigen::Vector3d first, step_i, step_j, step_k;
+  GridInView(const CarvingView& view, const VoxelGrid& grid)
+      : first(view.ToCamera(grid.Centre(0, 0, 0))),
+        step_i(view.rotation().col(0) * grid.voxel_mm),
+        step_j(view.rotation().col(1) * grid.voxel_mm),
+        step_k(view.rotation().col(2) * grid.voxel_mm) {}
+  Eigen::Vector3d RowStart(int j, int k) const {
+    Eigen::Vector3d start = first + step_k * double(k);
+    start += step_j * double(j);
+    return start;
+  }
+  Eigen::Vector3d At(const Eigen::Vector3d& row_start, int i) const { return row_start + step_i * double(i); }
+};
+
+// Does a voxel centre at camera-frame position `q` survive this view?
+inline bool Survives(const CarvingView& view, const Eigen::Vector3d& q, bool outside_image_carves) {
+  if (!(q.z() > 0)) return !outside_image_carves;
+  const Eigen::Vector2d p = view.camera().Project(q);
+  // Clamp before converting so far-away projections cannot overflow an int.
+  const int u = int(std::clamp(std::floor(p.x() + 0.5), -1e9, 1e9));
+  const int v = int(std::clamp(std::floor(p.y() + 0.5), -1e9, 1e9));
+  if (!view.InImage(u, v)) return !outside_image_carves;
+  return view.IsForeground(u, v);
+}
+
+std::vector<GridInView> GridInViews(const std::vector<CarvingView>& views, const VoxelGrid& grid) {
+  std::vector<GridInView> out;
+  out.reserve(views.size());
+  for (const CarvingView& view : views) out.emplace_back(view, grid);
+  return out;
+}
+
 enum class Verdict { kCarved, kPass, kStraddle };
 
 struct Cell {
@@ -64,7 +94,7 @@ struct Cell {
 class HierarchicalCarver {
  public:
   HierarchicalCarver(const std::vector<CarvingView>& views, const SfsOptions& options)
-      : views_(views), options_(options) {}
+      : views_(views), options_(options), grid_in_views_(GridInViews(views, options.grid)) {}
 
   Verdict Classify(const CarvingView& view, const Cell& cell) const {
     const VoxelGrid& g = options_.grid;
@@ -72,9 +102,17 @@ class HierarchicalCarver {
     const Eigen::Vector3d hi = g.Centre(cell.hi.x() - 1, cell.hi.y() - 1, cell.hi.z() - 1);
     double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
     int behind = 0;
+    // Corners as one transformed corner plus the transformed edges: a few ulps away from
+    // transforming each corner, far inside the padding below.
+    const Eigen::Vector3d q0 = view.ToCamera(lo);
+    const Eigen::Matrix3d& r = view.rotation();
+    const Eigen::Vector3d ex = r.col(0) * (hi.x() - lo.x()), ey = r.col(1) * (hi.y() - lo.y()),
+                          ez = r.col(2) * (hi.z() - lo.z());
     for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
-      const Eigen::Vector3d q = view.ToCamera(p);
+      Eigen::Vector3d q = q0;
+      if (c & 1) q += ex;
+      if (c & 2) q += ey;
+      if (c & 4) q += ez;
       if (!(q.z() > 1e-6)) {
         ++behind;
         continue;
@@ -134,19 +172,30 @@ class HierarchicalCarver {
       return;
     }
     if (size.maxCoeff() <= options_.leaf_cell_voxels) {
+      // View by view over the cell's live voxels: consecutive tests of one view land in a
+      // few pixels of one mask, instead of visiting every view's mask for each voxel.
+      thread_local std::vector<Eigen::Vector3i> alive;  // leaves do not recurse: one per thread suffices
+      alive.clear();
       for (int k = cell.lo.z(); k < cell.hi.z(); ++k)
         for (int j = cell.lo.y(); j < cell.hi.y(); ++j)
-          for (int i = cell.lo.x(); i < cell.hi.x(); ++i) {
-            const Eigen::Vector3d centre = g.Centre(i, j, k);
-            bool survives = true;
-            for (const int v : remaining) {
-              if (!SurvivesView(views_[v], centre, options_.outside_image_carves)) {
-                survives = false;
-                break;
-              }
-            }
-            if (survives) out->push_back(g.Index(i, j, k));
+          for (int i = cell.lo.x(); i < cell.hi.x(); ++i) alive.emplace_back(i, j, k);
+      for (const int v : remaining) {
+        const CarvingView& view = views_[v];
+        const GridInView& in_view = grid_in_views_[v];
+        std::size_t kept = 0;
+        Eigen::Vector3i row(-1, -1, -1);
+        Eigen::Vector3d row_start = Eigen::Vector3d::Zero();
+        for (const Eigen::Vector3i& voxel : alive) {
+          if (voxel.y() != row.y() || voxel.z() != row.z()) {
+            row = voxel;
+            row_start = in_view.RowStart(voxel.y(), voxel.z());
           }
+          if (Survives(view, in_view.At(row_start, voxel.x()), options_.outside_image_carves)) alive[kept++] = voxel;
+        }
+        alive.resize(kept);
+        if (alive.empty()) return;
+      }
+      for (const Eigen::Vector3i& voxel : alive) out->push_back(g.Index(voxel.x(), voxel.y(), voxel.z()));
       return;
     }
     // Split every axis longer than one voxel in two; the copy keeps `remaining` valid
@@ -169,6 +218,7 @@ class HierarchicalCarver {
  private:
   const std::vector<CarvingView>& views_;
   const SfsOptions& options_;
+  const std::vector<GridInView> grid_in_views_;
 };
 
 void CheckViews(const std::vector<CarvingView>& views) {
@@ -226,17 +276,15 @@ Occupancy CarveDense(const std::vector<CarvingView>& views, const SfsOptions& op
   if (k_end < 0 || k_end > g.dims.z()) k_end = g.dims.z();
   k_begin = std::clamp(k_begin, 0, k_end);
   std::vector<std::vector<std::uint64_t>> per_slice(std::size_t(k_end - k_begin));
+  const std::vector<GridInView> grid_in_views = GridInViews(views, g);
   tbb::parallel_for(k_begin, k_end, [&](int k) {
     auto& out = per_slice[std::size_t(k - k_begin)];
     for (int j = 0; j < g.dims.y(); ++j)
       for (int i = 0; i < g.dims.x(); ++i) {
-        const Eigen::Vector3d centre = g.Centre(i, j, k);
         bool survives = true;
-        for (const CarvingView& view : views) {
-          if (!SurvivesView(view, centre, options.outside_image_carves)) {
-            survives = false;
-            break;
-          }
+        for (std::size_t v = 0; v < views.size() && survives; ++v) {
+          const GridInView& in_view = grid_in_views[v];
+          survives = Survives(views[v], in_view.At(in_view.RowStart(j, k), i), options.outside_image_carves);
         }
         if (survives) out.push_back(g.Index(i, j, k));
       }

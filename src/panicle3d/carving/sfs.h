@@ -20,7 +20,7 @@ struct SfsOptions {
   VoxelGrid grid;                     // DESIGN.md default: 1024 x 1024 x 1000 of 1 mm
   bool outside_image_carves = false;  // default false: a view only carves what it sees
   int top_cell_voxels = 32;           // side of the top-level cells (parallel tasks)
-  int leaf_cell_voxels = 4;           // cells at most this big test their voxels one by one
+  int leaf_cell_voxels = 8;           // cells at most this big test their voxels one by one (4: 1.5x slower at paper scale)
   // Padding of a projected cell rectangle, on each side: pad_px plus pad_fraction of the
   // rectangle's larger side. The corners of a box bound its pinhole projection exactly;
   // the padding covers the bending of the box edges by lens distortion (tests check it
@@ -33,9 +33,6 @@ struct SfsOptions {
 
   void Check() const;
 };
-
-// Per-view verdict for one voxel centre: survives this view?
-bool SurvivesView(const CarvingView& view, const Eigen::Vector3d& centre, bool outside_image_carves);
 
 // Order views so that each next view is as far as possible (in viewing direction) from
 // those before it: a cell carved by any view is usually carved by an early one.
