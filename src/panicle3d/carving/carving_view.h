@@ -43,10 +43,9 @@ class CarvingView {
   Eigen::Vector3d ToCamera(const Eigen::Vector3d& plant_point) const { return rotation_ * plant_point + translation_; }
   // Pixel whose square contains the projection (u = floor(x + 0.5)); false when the
   // point is not in front of the camera (z <= 0).
-  bool PixelOf(const Eigen::Vector3d& plant_point, int* u, int* v) const {
-    const Eigen::Vector3d c = ToCamera(plant_point);
-    if (!(c.z() > 0)) return false;
-    const Eigen::Vector2d p = camera_.Project(c);
+  bool PixelOfCameraPoint(const Eigen::Vector3d& camera_point, int* u, int* v) const {
+    if (!(camera_point.z() > 0)) return false;
+    const Eigen::Vector2d p = camera_.Project(camera_point);
     // Clamp before converting so far-away projections cannot overflow an int.
     *u = int(std::clamp(std::floor(p.x() + 0.5), -1e9, 1e9));
     *v = int(std::clamp(std::floor(p.y() + 0.5), -1e9, 1e9));

@@ -69,12 +69,8 @@ struct GridInView {
 
 // Does a voxel centre at camera-frame position `q` survive this view?
 inline bool Survives(const CarvingView& view, const Eigen::Vector3d& q, bool outside_image_carves) {
-  if (!(q.z() > 0)) return !outside_image_carves;
-  const Eigen::Vector2d p = view.camera().Project(q);
-  // Clamp before converting so far-away projections cannot overflow an int.
-  const int u = int(std::clamp(std::floor(p.x() + 0.5), -1e9, 1e9));
-  const int v = int(std::clamp(std::floor(p.y() + 0.5), -1e9, 1e9));
-  if (!view.InImage(u, v)) return !outside_image_carves;
+  int u, v;
+  if (!view.PixelOfCameraPoint(q, &u, &v) || !view.InImage(u, v)) return !outside_image_carves;
   return view.IsForeground(u, v);
 }
 

@@ -92,8 +92,7 @@ cv::Mat ReadImage(const fs::path& path, int reduction) {
     if (reduction > 1) {
       // Same rounding as libjpeg's scaled decode, so a view's size does not depend on
       // its format.
-      const cv::Size reduced((image.cols + reduction - 1) / reduction,
-                             (image.rows + reduction - 1) / reduction);
+      const cv::Size reduced = ReducedImageSize(image.size(), reduction);
       cv::Mat resized;
       cv::resize(image, resized, reduced, 0, 0, cv::INTER_AREA);
       image = resized;

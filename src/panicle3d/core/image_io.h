@@ -14,6 +14,10 @@ namespace panicle3d {
 // then resized with INTER_AREA to the same ceil(w/n) x ceil(h/n). Throws InputError for a
 // missing, unreadable, corrupt or truncated file ("cannot decode ...; re-export or remove it").
 cv::Mat ReadImage(const std::filesystem::path& path, int reduction = 1);
+// The size ReadImage returns for a full_size view at `reduction`: ceil(w/n) x ceil(h/n).
+inline cv::Size ReducedImageSize(cv::Size full_size, int reduction) {
+  return {(full_size.width + reduction - 1) / reduction, (full_size.height + reduction - 1) / reduction};
+}
 
 // 8-bit single-channel, returned as 0/255. Accepts 0 = background and 1 or 255 =
 // foreground; rejects any other value, multi-channel or non-8-bit masks, and (when

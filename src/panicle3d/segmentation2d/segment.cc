@@ -86,7 +86,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     const std::string stem = images[i].stem().string();
     auto phase = Clock::now();
     const cv::Mat image = ReadImage(images[i], reduction);
-    const cv::Size reduced((full_size.width + reduction - 1) / reduction, (full_size.height + reduction - 1) / reduction);
+    const cv::Size reduced = ReducedImageSize(full_size, reduction);
     if (image.size() != reduced) {
       ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", images[i].string(),
                       full_size.width, full_size.height, images.front().string());

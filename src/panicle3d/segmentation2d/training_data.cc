@@ -64,7 +64,7 @@ LabelledImage ReadReduced(const TrainingSetOptions& options, const fs::path& ima
   const cv::Mat full_label = ReadMask(label_path);
   int reduction = 0;
   for (int r : {1, 2, 4, 8}) {
-    if ((full_label.cols + r - 1) / r == options.image_width) reduction = r;
+    if (ReducedImageSize(full_label.size(), r).width == options.image_width) reduction = r;
   }
   if (reduction == 0) {
     ThrowInputError("{}: a {}x{} view cannot be decoded {} px wide (only at 1/1, 1/2, 1/4 or 1/8); drop the "
@@ -72,7 +72,7 @@ LabelledImage ReadReduced(const TrainingSetOptions& options, const fs::path& ima
                     image_path.string(), full_label.cols, full_label.rows, options.image_width);
   }
   out.image = ReadImage(image_path, reduction);
-  const cv::Size reduced((full_label.cols + reduction - 1) / reduction, (full_label.rows + reduction - 1) / reduction);
+  const cv::Size reduced = ReducedImageSize(full_label.size(), reduction);
   if (out.image.size() != reduced) {
     ThrowInputError("{}: image decodes to {}x{} at 1/{} but its label {} is {}x{} (expected {}x{} at full size); "
                     "labels must have the image's size",
