@@ -209,6 +209,33 @@ TEST(CarvingSfs, CountInBlocksBoundsTheExactCount) {
   }
 }
 
+// Both carvers read the silhouette through IsForeground, so the random-scene equality
+// cannot catch a wrong bit: compare it with the mask itself, pixel by pixel, with the
+// foreground box at odd offsets and sizes (tiles cut by the box edges) and outside it.
+TEST(CarvingSfs, IsForegroundIsTheMaskAtEveryPixel) {
+  const Rig rig = SmallRig(120);
+  std::mt19937 rng(11);
+  for (const cv::Rect box : {cv::Rect(3, 5, 37, 29), cv::Rect(0, 0, 120, 80), cv::Rect(119, 79, 1, 1)}) {
+    cv::Mat mask = cv::Mat::zeros(rig.camera.height, rig.camera.width, CV_8UC1);
+    cv::Mat noise(box.size(), CV_8UC1);
+    cv::randu(noise, 0, 2);
+    noise.copyTo(mask(box));
+    // Corners set, so the bounding box is exactly `box`.
+    mask.at<std::uint8_t>(box.y, box.x) = mask.at<std::uint8_t>(box.br().y - 1, box.br().x - 1) = 1;
+    mask *= 255;
+    const CarvingView view("v", rig.camera, rig.CameraFromPlant(0), mask);
+    ASSERT_EQ(view.box(), box);
+    int foreground = 0;
+    for (int v = -2; v < rig.camera.height + 2; ++v)
+      for (int u = -2; u < rig.camera.width + 2; ++u) {
+        const bool expected = view.InImage(u, v) && mask.at<std::uint8_t>(v, u) != 0;
+        ASSERT_EQ(view.IsForeground(u, v), expected) << "pixel " << u << "," << v;
+        foreground += expected;
+      }
+    EXPECT_EQ(std::uint64_t(foreground), view.foreground_pixels());
+  }
+}
+
 TEST(CarvingReducedCamera, ProjectionsScaleWithThePixelGrid) {
   const Rig rig = SmallRig(6000);
   for (const int r : {1, 2, 4, 8}) {

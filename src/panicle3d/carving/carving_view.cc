@@ -27,6 +27,15 @@ CarvingView::CarvingView(std::string name, const Camera& camera, const Eigen::Is
   mask_ /= 255;
   foreground_ = std::uint64_t(cv::countNonZero(mask_));
   if (box_.empty()) return;
+  tiles_per_row_ = (mask_.cols + 7) / 8;
+  tiles_.assign(std::size_t(tiles_per_row_) * std::size_t((mask_.rows + 7) / 8), 0);
+  for (int y = 0; y < mask_.rows; ++y) {
+    const std::uint8_t* row = mask_.ptr<std::uint8_t>(y);
+    std::uint64_t* tile_row = tiles_.data() + std::size_t(y >> 3) * std::size_t(tiles_per_row_);
+    for (int x = 0; x < mask_.cols; ++x) {
+      if (row[x]) tile_row[x >> 3] |= std::uint64_t(1) << (((y & 7) << 3) | (x & 7));
+    }
+  }
   block_x0_ = box_.x / block_px;
   block_y0_ = box_.y / block_px;
   const int bx1 = (box_.x + box_.width - 1) / block_px, by1 = (box_.y + box_.height - 1) / block_px;

@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -92,7 +94,9 @@ class HierarchicalCarver {
   HierarchicalCarver(const std::vector<CarvingView>& views, const SfsOptions& options)
       : views_(views), options_(options), grid_in_views_(GridInViews(views, options.grid)) {}
 
-  Verdict Classify(const CarvingView& view, const Cell& cell) const {
+  // *fill receives the silhouette fraction of the cell's (block-enclosed) rectangle when
+  // the verdict is kStraddle: views where little of the cell is silhouette carve most.
+  Verdict Classify(const CarvingView& view, const Cell& cell, float* fill) const {
     const VoxelGrid& g = options_.grid;
     const Eigen::Vector3d lo = g.Centre(cell.lo.x(), cell.lo.y(), cell.lo.z());
     const Eigen::Vector3d hi = g.Centre(cell.hi.x() - 1, cell.hi.y() - 1, cell.hi.z() - 1);
@@ -119,6 +123,7 @@ class HierarchicalCarver {
       y0 = std::min(y0, px.y());
       y1 = std::max(y1, px.y());
     }
+    *fill = 1.0f;
     if (behind == 8) return options_.outside_image_carves ? Verdict::kCarved : Verdict::kPass;
     if (behind > 0 || !std::isfinite(x0 + x1 + y0 + y1)) return Verdict::kStraddle;
     const double pad = options_.pad_px + options_.pad_fraction * std::max(x1 - x0, y1 - y0);
@@ -145,20 +150,37 @@ class HierarchicalCarver {
       // The enclosing block rectangle is all silhouette; it contains `clipped`.
       return Verdict::kPass;
     }
+    *fill = float(double(count) / double(area));
     return Verdict::kStraddle;
   }
 
+  struct Scratch {  // per recursion depth, reused across cells
+    std::vector<std::pair<float, int>> by_fill;
+    std::vector<int> views;
+  };
+
   // Appends surviving voxel indices of `cell` given the views still undecided.
-  void Carve(const Cell& cell, const std::vector<int>& active, int depth, std::vector<std::vector<int>>* scratch,
+  void Carve(const Cell& cell, const std::vector<int>& active, int depth, std::vector<Scratch>* scratch,
              std::vector<std::uint64_t>* out) const {
     if (int(scratch->size()) <= depth) scratch->resize(depth + 1);
-    std::vector<int>& remaining = (*scratch)[depth];
-    remaining.clear();
+    Scratch& level = (*scratch)[depth];
+    level.by_fill.clear();
     for (const int v : active) {
-      const Verdict verdict = Classify(views_[v], cell);
+      float fill = 1.0f;
+      const Verdict verdict = Classify(views_[v], cell, &fill);
       if (verdict == Verdict::kCarved) return;
-      if (verdict == Verdict::kStraddle) remaining.push_back(v);
+      if (verdict == Verdict::kStraddle) level.by_fill.emplace_back(fill, v);
     }
+    // Emptiest views first, here and in the children: a voxel or child cell is then
+    // usually carved by the first view that looks at it (measured at paper scale, 1 mm:
+    // 147 M voxel tests instead of 265 M with the global order, 10.4 M cell tests instead
+    // of 11.7 M). The set carved does
+    // not depend on the order; ties keep the global order, so the work is deterministic.
+    std::stable_sort(level.by_fill.begin(), level.by_fill.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<int>& remaining = level.views;
+    remaining.clear();
+    for (const auto& fv : level.by_fill) remaining.push_back(fv.second);
     const VoxelGrid& g = options_.grid;
     const Eigen::Vector3i size = cell.hi - cell.lo;
     if (remaining.empty()) {
@@ -238,7 +260,7 @@ Occupancy CarveHierarchical(const std::vector<CarvingView>& views, const SfsOpti
   std::atomic<std::uint64_t> survivors{0};
   std::atomic<std::size_t> done{0};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cell_count, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::vector<std::vector<int>> scratch;
+    std::vector<HierarchicalCarver::Scratch> scratch;
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       const Eigen::Vector3i ci(int(c % cells.x()), int((c / cells.x()) % cells.y()), int(c / (std::size_t(cells.x()) * cells.y())));
       Cell cell;
