@@ -85,6 +85,10 @@ std::vector<GridInView> GridInViews(const std::vector<CarvingView>& views, const
 
 enum class Verdict { kCarved, kPass, kStraddle };
 
+// A leaf tests itself as a whole against a view only while more voxels than this live in it
+// (see CarveLeaf).
+constexpr std::size_t kCellTestAboveVoxels = 128;
+
 struct Cell {
   Eigen::Vector3i lo, hi;  // voxel range [lo, hi)
 };
@@ -154,6 +158,44 @@ class HierarchicalCarver {
     return Verdict::kStraddle;
   }
 
+  // A leaf cell, view by view (in its parent's order) over its live voxels: consecutive
+  // tests of one view land in a few pixels of one mask. The cell as a whole is tested
+  // against a view only while many voxels live: a cell test costs about nine voxel tests
+  // and rarely decides anything once the voxels left lie on the surface. Measured at paper
+  // scale, 1 mm, against testing every view's cell first: 2.8 M cell tests instead of
+  // 10.4 M, 211 M voxel tests instead of 147 M, SFS 12 % faster (best of 12 interleaved).
+  void CarveLeaf(const Cell& cell, const std::vector<int>& active, std::vector<std::uint64_t>* out) const {
+    const VoxelGrid& g = options_.grid;
+    thread_local std::vector<Eigen::Vector3i> alive;  // leaves do not recurse: one per thread suffices
+    alive.clear();
+    for (int k = cell.lo.z(); k < cell.hi.z(); ++k)
+      for (int j = cell.lo.y(); j < cell.hi.y(); ++j)
+        for (int i = cell.lo.x(); i < cell.hi.x(); ++i) alive.emplace_back(i, j, k);
+    for (const int v : active) {
+      const CarvingView& view = views_[v];
+      if (alive.size() > kCellTestAboveVoxels) {
+        float fill = 1.0f;
+        const Verdict verdict = Classify(view, cell, &fill);
+        if (verdict == Verdict::kCarved) return;
+        if (verdict == Verdict::kPass) continue;
+      }
+      const GridInView& in_view = grid_in_views_[v];
+      std::size_t kept = 0;
+      Eigen::Vector3i row(-1, -1, -1);
+      Eigen::Vector3d row_start = Eigen::Vector3d::Zero();
+      for (const Eigen::Vector3i& voxel : alive) {
+        if (voxel.y() != row.y() || voxel.z() != row.z()) {
+          row = voxel;
+          row_start = in_view.RowStart(voxel.y(), voxel.z());
+        }
+        if (Survives(view, in_view.At(row_start, voxel.x()), options_.outside_image_carves)) alive[kept++] = voxel;
+      }
+      alive.resize(kept);
+      if (alive.empty()) return;
+    }
+    for (const Eigen::Vector3i& voxel : alive) out->push_back(g.Index(voxel.x(), voxel.y(), voxel.z()));
+  }
+
   struct Scratch {  // per recursion depth, reused across cells
     std::vector<std::pair<float, int>> by_fill;
     std::vector<int> views;
@@ -162,6 +204,7 @@ class HierarchicalCarver {
   // Appends surviving voxel indices of `cell` given the views still undecided.
   void Carve(const Cell& cell, const std::vector<int>& active, int depth, std::vector<Scratch>* scratch,
              std::vector<std::uint64_t>* out) const {
+    if ((cell.hi - cell.lo).maxCoeff() <= options_.leaf_cell_voxels) return CarveLeaf(cell, active, out);
     if (int(scratch->size()) <= depth) scratch->resize(depth + 1);
     Scratch& level = (*scratch)[depth];
     level.by_fill.clear();
@@ -187,33 +230,6 @@ class HierarchicalCarver {
       for (int k = cell.lo.z(); k < cell.hi.z(); ++k)
         for (int j = cell.lo.y(); j < cell.hi.y(); ++j)
           for (int i = cell.lo.x(); i < cell.hi.x(); ++i) out->push_back(g.Index(i, j, k));
-      return;
-    }
-    if (size.maxCoeff() <= options_.leaf_cell_voxels) {
-      // View by view over the cell's live voxels: consecutive tests of one view land in a
-      // few pixels of one mask, instead of visiting every view's mask for each voxel.
-      thread_local std::vector<Eigen::Vector3i> alive;  // leaves do not recurse: one per thread suffices
-      alive.clear();
-      for (int k = cell.lo.z(); k < cell.hi.z(); ++k)
-        for (int j = cell.lo.y(); j < cell.hi.y(); ++j)
-          for (int i = cell.lo.x(); i < cell.hi.x(); ++i) alive.emplace_back(i, j, k);
-      for (const int v : remaining) {
-        const CarvingView& view = views_[v];
-        const GridInView& in_view = grid_in_views_[v];
-        std::size_t kept = 0;
-        Eigen::Vector3i row(-1, -1, -1);
-        Eigen::Vector3d row_start = Eigen::Vector3d::Zero();
-        for (const Eigen::Vector3i& voxel : alive) {
-          if (voxel.y() != row.y() || voxel.z() != row.z()) {
-            row = voxel;
-            row_start = in_view.RowStart(voxel.y(), voxel.z());
-          }
-          if (Survives(view, in_view.At(row_start, voxel.x()), options_.outside_image_carves)) alive[kept++] = voxel;
-        }
-        alive.resize(kept);
-        if (alive.empty()) return;
-      }
-      for (const Eigen::Vector3i& voxel : alive) out->push_back(g.Index(voxel.x(), voxel.y(), voxel.z()));
       return;
     }
     // Split every axis longer than one voxel in two; the copy keeps `remaining` valid
