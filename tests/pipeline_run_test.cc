@@ -9,6 +9,8 @@
 #include "panicle3d/core/ply.h"
 #include "panicle3d/evaluation/metrics3d.h"
 #include "panicle3d/pipeline/run.h"
+#include "panicle3d/segmentation2d/architecture.h"
+#include "panicle3d/segmentation2d/segnet_model.h"
 #include "simulation_cache.h"
 #include "test_support.h"
 
@@ -69,6 +71,30 @@ TEST(Run, SegmentsTheSimulatedPanicles) {
   const auto report = nlohmann::json::parse(std::ifstream(scratch / "out" / "report.json"));
   EXPECT_EQ(report["counts"]["PM"].get<std::size_t>(), r.pm);
   EXPECT_GT(report["peak_rss_bytes"].get<std::uint64_t>(), 0u);
+}
+
+// With a model, run votes with the masks its segmentation keeps in memory; they must vote
+// exactly as the mask files it wrote do when given back with --panicle-masks. An untrained
+// net at a low threshold marks plenty of pixels, which is all this needs.
+TEST(Run, ModelMasksVoteAsTheirFilesDo) {
+  const fs::path plant = Plant();
+  testing::ScratchDir scratch;
+  segmentation2d::SegNetModel model = segmentation2d::SegNetModel::Create(segmentation2d::Architecture::kSegNetLite, 5);
+  model.set_training_image_size({600, 400});
+  model.Save(scratch / "model.pt");
+  RunOptions with_model = TruthMaskRun(plant, scratch / "model");
+  with_model.panicle_masks_dir.clear();
+  with_model.model_path = scratch / "model.pt";
+  with_model.panicle_threshold = 0.3;
+  const RunResult a = RunPipeline(with_model, "run", {});
+  RunOptions with_files = TruthMaskRun(plant, scratch / "files");
+  with_files.panicle_masks_dir = scratch / "model" / "masks" / "panicle";
+  const RunResult b = RunPipeline(with_files, "run", {});
+  EXPECT_GT(a.mask_points, 0u);
+  EXPECT_EQ(a.mask_points, b.mask_points);
+  EXPECT_EQ(a.pm, b.pm);
+  const PointCloud pm_a = ReadPly(scratch / "model" / "PM.ply"), pm_b = ReadPly(scratch / "files" / "PM.ply");
+  EXPECT_EQ(pm_a.points, pm_b.points);
 }
 
 TEST(Run, FewerVotingViewsStillFindPanicles) {

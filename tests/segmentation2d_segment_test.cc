@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
@@ -92,6 +93,42 @@ TEST(Segmentation2dSegment, PanicleThresholdCutsTheNetsProbability) {
   }
   options.panicle_threshold = 1.0;
   EXPECT_THROW(Segment(options), InputError);
+}
+
+// keep_masks hands back exactly the masks written (run votes with them instead of
+// decoding the PNGs again): same stems in file order, same 0/255 pixels, also with
+// silhouette files stored as 0/1.
+TEST(Segmentation2dSegment, KeptMasksAreTheMasksWritten) {
+  testing::ScratchDir dir;
+  std::filesystem::create_directories(dir / "images");
+  std::filesystem::create_directories(dir / "silhouettes");
+  for (int v = 0; v < 3; ++v) {
+    cv::Mat image(600, 800, CV_8UC3);
+    cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(256));
+    WriteImage(dir / "images" / ("view_" + std::to_string(v) + ".png"), image);
+    cv::Mat silhouette = cv::Mat::zeros(600, 800, CV_8UC1);
+    cv::rectangle(silhouette, cv::Rect(50 * v, 20, 500, 400), cv::Scalar(1), cv::FILLED);
+    cv::imwrite((dir / "silhouettes" / ("view_" + std::to_string(v) + ".png")).string(), silhouette);
+  }
+  SegmentOptions options = UntrainedModelOptions(dir);
+  options.silhouettes_dir = dir / "silhouettes";
+  options.panicle_threshold = 0.3;
+  options.keep_masks = true;
+  const SegmentResult r = Segment(options);
+  ASSERT_EQ(r.masks.size(), 3u);
+  for (int v = 0; v < 3; ++v) {
+    const std::string stem = "view_" + std::to_string(v);
+    EXPECT_EQ(r.masks[v].first, stem);
+    const cv::Mat& kept = r.masks[v].second;
+    const cv::Mat written = ReadMask(dir / "out" / (stem + ".png"), {800, 600});
+    ASSERT_EQ(kept.type(), CV_8UC1);
+    ASSERT_EQ(kept.size(), written.size());
+    EXPECT_GT(cv::countNonZero(written), 0) << "an empty mask would not test the values";
+    EXPECT_EQ(cv::countNonZero(kept != written), 0) << stem;
+  }
+  options.keep_masks = false;
+  options.out_dir = dir / "out-plain";
+  EXPECT_TRUE(Segment(options).masks.empty());
 }
 
 // Without silhouette files, eq. 1 on the decoded image decides which tiles to skip: a

@@ -4,10 +4,13 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
+#include <utility>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
 
 #include "panicle3d/carving/reduced_camera.h"
 #include "panicle3d/core/atomic_file.h"
@@ -109,6 +112,7 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   // 2D panicle masks of the voting views only.
   auto t0 = Clock::now();
   fs::path masks_dir = options.panicle_masks_dir;
+  std::map<std::string, cv::Mat> segmented;  // stem -> mask just written by the segmentation
   if (masks_dir.empty()) {
     const fs::path subset = staging.path() / ".voting-images";
     fs::create_directories(subset);
@@ -122,7 +126,9 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
     if (s.silhouettes_dir.empty() && reconstruct.segmentation.method != silhouette::SilhouetteMethod::kBackground) {
       s.skip_by_colour = reconstruct.segmentation;
     }
-    segmentation2d::Segment(s, progress);
+    s.keep_masks = true;
+    segmentation2d::SegmentResult segment = segmentation2d::Segment(s, progress);
+    for (auto& [stem, mask] : segment.masks) segmented[stem] = std::move(mask);
     fs::remove_all(subset);
     masks_dir = s.out_dir;
   }
@@ -135,19 +141,37 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
         std::max(rig.camera.fx, rig.camera.fy), reconstruct.sfs.grid.voxel_mm,
         MaxGridDepth(rig, posed, reconstruct.sfs.grid));
   }
+  t0 = Clock::now();
   const Camera reduced = carving::ReduceCamera(rig.camera, reconstruct.decode_reduction);
   std::vector<cv::Mat> voting_masks(posed.size());
   for (std::size_t i : voting) {
-    const fs::path mask_path = masks_dir / (fs::path(posed[i].file_name).stem().string() + ".png");
-    if (!fs::exists(mask_path)) {
+    const std::string stem = fs::path(posed[i].file_name).stem().string();
+    const fs::path mask_path = masks_dir / (stem + ".png");
+    if (!segmented.count(stem) && !fs::exists(mask_path)) {
       ThrowInputError("{}: no panicle mask for view {}; give one <stem>.png per voting view", masks_dir.string(),
                       posed[i].file_name);
     }
-    const cv::Mat full = ReadMask(mask_path, cv::Size(rig.camera.width, rig.camera.height));
+  }
+  // Masks given as files are decoded in parallel (a 6000x4000 PNG takes ~0.15 s).
+  tbb::parallel_for(std::size_t(0), voting.size(), [&](std::size_t n) {
+    const std::size_t i = voting[n];
+    const std::string stem = fs::path(posed[i].file_name).stem().string();
+    cv::Mat full;  // 0/255, at the camera's size
+    if (auto it = segmented.find(stem); it != segmented.end()) {
+      std::swap(full, it->second);  // one copy of each mask at a time (2.2 GB for 90 x 24 MP)
+    } else {
+      full = ReadMask(masks_dir / (stem + ".png"), cv::Size(rig.camera.width, rig.camera.height));
+    }
+    if (full.cols == reduced.width && full.rows == reduced.height) {
+      voting_masks[i] = full;
+      return;
+    }
     cv::Mat small;
     cv::resize(full, small, cv::Size(reduced.width, reduced.height), 0, 0, cv::INTER_AREA);
     voting_masks[i] = small >= 128;
-  }
+  });
+  segmented.clear();
+  result.stages.push_back({"voting_masks", SecondsSince(t0)});
   segmentation3d::VoteAccumulator votes;
   const ReconstructResult model = Reconstruct(reconstruct, progress, [&](int view, const std::vector<surface::FirstHit>& hits) {
     if (!voting_masks[std::size_t(view)].empty()) votes.AddView(hits, voting_masks[std::size_t(view)]);

@@ -80,6 +80,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
                             ? options.reduction
                             : MatchingReduction(full_size.width, model.training_image_size().width);
   result.reduction = reduction;
+  if (options.keep_masks) result.masks.resize(images.size());
   tbb::task_group writers;
   std::atomic<std::int64_t> write_microseconds{0};
   for (std::size_t i = 0; i < images.size(); ++i) {
@@ -140,7 +141,9 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     const fs::path out_path = out.Track(stem + ".png");
     // Probabilities are stored as 0..255: p > t  <=>  value > floor(255 t) (0.5 -> 127).
     const double cut = std::floor(255.0 * options.panicle_threshold);
-    writers.run([spliced, silhouette, full_size, out_path, cut, &write_microseconds]() {
+    cv::Mat* kept = options.keep_masks ? &result.masks[i].second : nullptr;
+    if (kept) result.masks[i].first = stem;
+    writers.run([spliced, silhouette, full_size, out_path, cut, kept, &write_microseconds]() {
       const auto begin = Clock::now();
       cv::Mat full = spliced;
       if (full.size() != full_size) cv::resize(spliced, full, full_size, 0, 0, cv::INTER_LINEAR);
@@ -148,6 +151,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
       cv::compare(full, cut, mask, cv::CMP_GT);
       if (!silhouette.empty()) mask &= silhouette;
       WriteMask(out_path, mask);
+      if (kept) *kept = mask != 0;  // as written: 0/255 (each task owns its element)
       write_microseconds += std::int64_t(1e6 * SecondsSince(begin));
     });
     ++result.images;

@@ -6,7 +6,10 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "panicle3d/core/progress.h"
 #include "panicle3d/silhouette/silhouette.h"
@@ -31,6 +34,9 @@ struct SegmentOptions {
   int reduction = 0;                       // decode at 1/reduction (1, 2, 4, 8); 0 = the one whose width
                                            // is nearest the model's training images
   int threads = 0;                         // torch CPU threads, 0 = one per core
+  // Also return the masks written (SegmentResult::masks), so a caller that votes with them
+  // need not decode the PNGs again (`run`: ~15 s for 90 masks of 6000x4000).
+  bool keep_masks = false;
 
   void Check() const;
 };
@@ -40,6 +46,9 @@ struct SegmentResult {
   int reduction = 1;
   int tiles_total = 0, tiles_inferred = 0;  // tiles_total - tiles_inferred were skipped as background
   double seconds_decode = 0, seconds_infer = 0, seconds_write = 0, seconds_total = 0;
+  // With keep_masks: (image stem, the mask written for it: CV_8UC1 0/255 at the image's
+  // full size), in the order of the image files.
+  std::vector<std::pair<std::string, cv::Mat>> masks;
 };
 
 // Throws InputError for a bad model, image or silhouette (naming the file).
