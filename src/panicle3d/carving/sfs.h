@@ -5,7 +5,9 @@
 // brute-force CarveDense while touching mostly the cells near the visual hull's surface:
 // a cell's voxel-centre box is projected (8 corners -> padded pixel rectangle) and
 // decided whole by an integral image when the rectangle is all background (carved) or
-// all silhouette (that view is done for the cell); only straddling cells recurse.
+// all silhouette (that view is done for the cell); only straddling cells recurse, taking
+// their straddling views emptiest first. Leaf cells test their live voxels view by view
+// (testing the leaf as a whole only while many voxels live).
 #include <cstdint>
 #include <vector>
 
@@ -20,7 +22,8 @@ struct SfsOptions {
   VoxelGrid grid;                     // DESIGN.md default: 1024 x 1024 x 1000 of 1 mm
   bool outside_image_carves = false;  // default false: a view only carves what it sees
   int top_cell_voxels = 32;           // side of the top-level cells (parallel tasks)
-  int leaf_cell_voxels = 8;           // cells at most this big test their voxels one by one (4: 1.5x slower at paper scale)
+  int leaf_cell_voxels = 8;           // cells at most this big test their voxels one by one
+                                      // (paper scale: 4 is 1.1x, 16 1.3x slower)
   // Padding of a projected cell rectangle, on each side: pad_px plus pad_fraction of the
   // rectangle's larger side. The corners of a box bound its pinhole projection exactly;
   // the padding covers the bending of the box edges by lens distortion (tests check it
