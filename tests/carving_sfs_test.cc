@@ -80,21 +80,26 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
     // Scenes 4 and 5: ten times the simulated rig's lens distortion (padding check).
     const Rig rig = SmallRig(240, scene >= 4 ? 10.0 : 1.0);
     const std::vector<CarvingView> views = BlobViews(rig, RandomBlobs(&rng, 3 + scene), 6 + scene, scene % 2 ? 1 : 4);
-    for (const bool outside_carves : {false, true}) {
-      SfsOptions o;
-      o.grid = SmallGrid();
-      o.outside_image_carves = outside_carves;
-      o.top_cell_voxels = scene % 3 == 0 ? 32 : 16;
-      o.leaf_cell_voxels = scene % 3 == 1 ? 1 : (scene % 3 == 2 ? 16 : 4);
-      const Occupancy dense = CarveDense(views, o);
-      const Occupancy fast = CarveHierarchical(views, o);
-      ASSERT_GT(dense.indices.size(), 100u) << "scene " << scene;
-      ASSERT_LT(dense.indices.size(), o.grid.VoxelCount() / 4) << "scene " << scene;
-      EXPECT_EQ(fast.indices, dense.indices) << "scene " << scene << " outside_carves " << outside_carves;
-      ++checked;
-    }
+    // Leaves of 8 (the default) hold more voxels than a leaf's whole-cell tests stop at,
+    // and below a top cell of 32 they take views in their parent's sorted order.
+    const std::vector<int> leaves = scene % 3 == 0 ? std::vector<int>{4, 8} : std::vector<int>{scene % 3 == 1 ? 1 : 16};
+    for (const int leaf : leaves)
+      for (const bool outside_carves : {false, true}) {
+        SfsOptions o;
+        o.grid = SmallGrid();
+        o.outside_image_carves = outside_carves;
+        o.top_cell_voxels = scene % 3 == 0 ? 32 : 16;
+        o.leaf_cell_voxels = leaf;
+        const Occupancy dense = CarveDense(views, o);
+        const Occupancy fast = CarveHierarchical(views, o);
+        ASSERT_GT(dense.indices.size(), 100u) << "scene " << scene;
+        ASSERT_LT(dense.indices.size(), o.grid.VoxelCount() / 4) << "scene " << scene;
+        EXPECT_EQ(fast.indices, dense.indices)
+            << "scene " << scene << " leaf " << leaf << " outside_carves " << outside_carves;
+        ++checked;
+      }
   }
-  EXPECT_EQ(checked, 12);
+  EXPECT_EQ(checked, 16);
 }
 
 TEST(CarvingSfs, OutsideImageOptionDecidesVoxelsNoViewSees) {

@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <nlohmann/json.hpp>
 
 #include "panicle3d/core/error.h"
@@ -127,6 +128,35 @@ TEST(Run, BadInputIsRejectedAndLeavesNoOutput) {
   for (const auto& entry : fs::directory_iterator(scratch.path())) {
     EXPECT_EQ(entry.path().filename().string().find("out.partial"), std::string::npos) << "staging left behind";
   }
+}
+
+// Masks are named by the view's stem, so view_000.jpg and view_000.png would vote with one
+// mask (and race for it): rejected, naming the stem, before any output is written.
+TEST(Run, ViewsSharingAStemAreRejected) {
+  const fs::path plant = Plant();
+  testing::ScratchDir scratch;
+  fs::create_directories(scratch / "images");
+  for (const auto& entry : fs::directory_iterator(plant / "images")) {
+    fs::create_symlink(entry.path(), scratch / "images" / entry.path().filename());
+  }
+  cv::imwrite((scratch / "images" / "view_000.png").string(), cv::imread((plant / "images" / "view_000.jpg").string()));
+  std::ifstream in(plant / "timestamps.txt");
+  std::ofstream out(scratch / "timestamps.txt");
+  for (std::string line; std::getline(in, line);) {
+    out << line << "\n";
+    if (line.rfind("view_000.jpg ", 0) == 0) out << "view_000.png " << std::stoll(line.substr(13)) + 1000 << "\n";
+  }
+  out.close();
+  RunOptions o = TruthMaskRun(plant, scratch / "out");
+  o.reconstruct.images_dir = scratch / "images";
+  o.reconstruct.views.timestamps = scratch / "timestamps.txt";
+  try {
+    RunPipeline(o, "run", {});
+    FAIL() << "accepted two views named view_000";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("view_000"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(scratch / "out"));
 }
 
 }  // namespace

@@ -8,7 +8,7 @@ namespace panicle3d::batch {
 namespace {
 
 // Stage names as `run` reports them, in pipeline order.
-const char* const kStages[] = {"silhouettes", "segment2d", "decode", "sfs", "ssrm", "segment3d", "write"};
+const char* const kStages[] = {"silhouettes", "segment2d", "voting_masks", "decode", "sfs", "ssrm", "segment3d", "write"};
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;

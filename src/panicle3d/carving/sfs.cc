@@ -215,10 +215,10 @@ class HierarchicalCarver {
       if (verdict == Verdict::kStraddle) level.by_fill.emplace_back(fill, v);
     }
     // Emptiest views first, here and in the children: a voxel or child cell is then
-    // usually carved by the first view that looks at it (measured at paper scale, 1 mm:
-    // 147 M voxel tests instead of 265 M with the global order, 10.4 M cell tests instead
-    // of 11.7 M). The set carved does
-    // not depend on the order; ties keep the global order, so the work is deterministic.
+    // usually carved by the first view that looks at it (measured at paper scale, 1 mm,
+    // with every leaf tested whole against each view: 147 M voxel tests instead of 265 M
+    // with the global order, 10.4 M cell tests instead of 11.7 M). The set carved does not
+    // depend on the order; ties keep the parent's order, so the work is deterministic.
     std::stable_sort(level.by_fill.begin(), level.by_fill.end(),
                      [](const auto& a, const auto& b) { return a.first < b.first; });
     std::vector<int>& remaining = level.views;

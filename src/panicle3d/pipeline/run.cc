@@ -144,12 +144,25 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   t0 = Clock::now();
   const Camera reduced = carving::ReduceCamera(rig.camera, reconstruct.decode_reduction);
   std::vector<cv::Mat> voting_masks(posed.size());
+  const cv::Size camera_size(rig.camera.width, rig.camera.height);
+  std::set<std::string> stems;
   for (std::size_t i : voting) {
     const std::string stem = fs::path(posed[i].file_name).stem().string();
+    // Masks are named by stem: a.jpg and a.png would share one.
+    if (!stems.insert(stem).second) {
+      ThrowInputError("{}: two views are named {}.*; keep one file per view", options.reconstruct.images_dir.string(),
+                      stem);
+    }
     const fs::path mask_path = masks_dir / (stem + ".png");
-    if (!segmented.count(stem) && !fs::exists(mask_path)) {
+    const auto kept = segmented.find(stem);
+    if (kept == segmented.end() && !fs::exists(mask_path)) {
       ThrowInputError("{}: no panicle mask for view {}; give one <stem>.png per voting view", masks_dir.string(),
                       posed[i].file_name);
+    }
+    if (kept != segmented.end() && kept->second.size() != camera_size) {
+      ThrowInputError("{}: the view is {}x{} but the rig's camera is {}x{}; check the rig and the images",
+                      posed[i].image_path.string(), kept->second.cols, kept->second.rows, camera_size.width,
+                      camera_size.height);
     }
   }
   // Masks given as files are decoded in parallel (a 6000x4000 PNG takes ~0.15 s).
@@ -160,7 +173,7 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
     if (auto it = segmented.find(stem); it != segmented.end()) {
       std::swap(full, it->second);  // one copy of each mask at a time (2.2 GB for 90 x 24 MP)
     } else {
-      full = ReadMask(masks_dir / (stem + ".png"), cv::Size(rig.camera.width, rig.camera.height));
+      full = ReadMask(masks_dir / (stem + ".png"), camera_size);
     }
     if (full.cols == reduced.width && full.rows == reduced.height) {
       voting_masks[i] = full;

@@ -81,8 +81,10 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
                             : MatchingReduction(full_size.width, model.training_image_size().width);
   result.reduction = reduction;
   if (options.keep_masks) result.masks.resize(images.size());
-  tbb::task_group writers;
+  // Declared before the writers, whose tasks add to it: on an exception ~task_group waits
+  // for them, and that must happen while the counter still exists.
   std::atomic<std::int64_t> write_microseconds{0};
+  tbb::task_group writers;
   for (std::size_t i = 0; i < images.size(); ++i) {
     const std::string stem = images[i].stem().string();
     auto phase = Clock::now();
@@ -151,7 +153,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
       cv::compare(full, cut, mask, cv::CMP_GT);
       if (!silhouette.empty()) mask &= silhouette;
       WriteMask(out_path, mask);
-      if (kept) *kept = mask != 0;  // as written: 0/255 (each task owns its element)
+      if (kept) *kept = mask;  // 0/255 as written (each task owns its element)
       write_microseconds += std::int64_t(1e6 * SecondsSince(begin));
     });
     ++result.images;

@@ -35,7 +35,7 @@ struct SegmentOptions {
                                            // is nearest the model's training images
   int threads = 0;                         // torch CPU threads, 0 = one per core
   // Also return the masks written (SegmentResult::masks), so a caller that votes with them
-  // need not decode the PNGs again (`run`: ~15 s for 90 masks of 6000x4000).
+  // need not decode the PNGs again (`run`: ~11 s of wall time for 90 masks of 6000x4000).
   bool keep_masks = false;
 
   void Check() const;
