@@ -1,5 +1,6 @@
 #include "panicle3d/core/view_source.h"
 
+#include <map>
 #include <set>
 
 #include "panicle3d/core/error.h"
@@ -50,6 +51,16 @@ std::vector<PosedView> ResolveViews(const std::filesystem::path& images_dir, con
     if (!listed.count(name)) {
       ThrowInputError("{}: image {} has no entry in {}; add its line or move the image away", images_dir.string(),
                       name, listing);
+    }
+  }
+  // Per-view outputs (silhouettes, panicle masks) are named by stem: a.jpg and a.png
+  // would write, and vote with, one file.
+  std::map<std::string, std::string> by_stem;
+  for (const PosedView& view : views) {
+    const auto [it, added] = by_stem.emplace(std::filesystem::path(view.file_name).stem().string(), view.file_name);
+    if (!added) {
+      ThrowInputError("{}: {} and {} share the name {}; keep one file per view", images_dir.string(), it->second,
+                      view.file_name, it->first);
     }
   }
   return views;

@@ -145,14 +145,10 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   const Camera reduced = carving::ReduceCamera(rig.camera, reconstruct.decode_reduction);
   std::vector<cv::Mat> voting_masks(posed.size());
   const cv::Size camera_size(rig.camera.width, rig.camera.height);
-  std::set<std::string> stems;
+  // One stem per view (ResolveViews rejects a.jpg beside a.png), so each kept mask has one reader.
+  std::vector<std::string> stems(posed.size());
   for (std::size_t i : voting) {
-    const std::string stem = fs::path(posed[i].file_name).stem().string();
-    // Masks are named by stem: a.jpg and a.png would share one.
-    if (!stems.insert(stem).second) {
-      ThrowInputError("{}: two views are named {}.*; keep one file per view", options.reconstruct.images_dir.string(),
-                      stem);
-    }
+    const std::string& stem = stems[i] = fs::path(posed[i].file_name).stem().string();
     const fs::path mask_path = masks_dir / (stem + ".png");
     const auto kept = segmented.find(stem);
     if (kept == segmented.end() && !fs::exists(mask_path)) {
@@ -168,7 +164,7 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   // Masks given as files are decoded in parallel (a 6000x4000 PNG takes ~0.15 s).
   tbb::parallel_for(std::size_t(0), voting.size(), [&](std::size_t n) {
     const std::size_t i = voting[n];
-    const std::string stem = fs::path(posed[i].file_name).stem().string();
+    const std::string& stem = stems[i];
     cv::Mat full;  // 0/255, at the camera's size
     if (auto it = segmented.find(stem); it != segmented.end()) {
       std::swap(full, it->second);  // one copy of each mask at a time (2.2 GB for 90 x 24 MP)
