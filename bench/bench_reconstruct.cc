@@ -70,6 +70,8 @@ struct Row {
   int dense_slices = 0;
   bool dense_matches = false;
   double sfs_s = 0;
+  double scalar_sfs_s = 0;
+  bool scalar_matches = false;
   std::size_t srm = 0;
   double ssrm_s = 0;
   double ssrm_cpu_s = 0;
@@ -148,6 +150,16 @@ int main(int argc, char** argv) {
       const double sfs_cpu_s = CpuSeconds() - sfs_cpu;
       row.srm = srm.indices.size();
       std::fprintf(stderr, "  hierarchical SFS %.2f s (%.1f CPU s), %zu voxels\n", row.sfs_s, sfs_cpu_s, row.srm);
+      {
+        // The same carver with the scalar voxel test: what the algorithm gains without SIMD.
+        carving::SfsOptions scalar = sfs;
+        scalar.simd = false;
+        t = Clock::now();
+        row.scalar_matches = carving::CarveHierarchical(loaded.views, scalar).indices == srm.indices;
+        row.scalar_sfs_s = Since(t);
+        std::fprintf(stderr, "  hierarchical SFS, scalar voxel test %.2f s, %s\n", row.scalar_sfs_s,
+                     row.scalar_matches ? "same voxels" : "DIFFERENT VOXELS");
+      }
 
       // Dense reference on a block of slices through the middle of the plant.
       row.dense_slices = dense_slices > 0 ? std::max(1, int(dense_slices / voxel_mm)) : 0;
@@ -195,18 +207,21 @@ int main(int argc, char** argv) {
     fmt::print("image decode, all views (libjpeg DCT scaling):");
     for (const auto& [r, s] : decode) fmt::print("  1/{}: {:.1f} s", r, s);
     fmt::print("\n\n");
-    fmt::print("| voxel | grid | decode R | decode+eq1 s | dense SFS s (extrap.) | hier. SFS s | speed-up | SRM voxels | "
-               "SSRM s | SSRM voxels | peak RSS GB |\n");
-    fmt::print("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    fmt::print("| voxel | grid | decode R | decode+eq1 s | dense SFS s (extrap.) | hier. SFS s | speed-up | hier. scalar s "
+               "| speed-up | SRM voxels | SSRM s | SSRM voxels | peak RSS GB |\n");
+    fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Row& r : rows) {
       const int n = int(1024 / r.voxel_mm);
-      fmt::print("| {} mm | {}x{}x{} | 1/{} | {:.1f} | {:.1f} ({} slices{}) | {:.2f} | {:.0f}x | {} | {:.2f} | {} | {:.2f} |\n",
+      fmt::print("| {} mm | {}x{}x{} | 1/{} | {:.1f} | {:.1f} ({} slices{}) | {:.2f} | {:.1f}x | {:.2f}{} | {:.1f}x | {} | "
+                 "{:.2f} | {} | {:.2f} |\n",
                  r.voxel_mm, n, n, int(1000 / r.voxel_mm), r.reduction, r.decode_s, r.dense_s, r.dense_slices,
-                 r.dense_matches ? ", equal" : ", DIFFERENT", r.sfs_s, r.dense_s / r.sfs_s, r.srm, r.ssrm_s,
-                 r.ssrm_voxels, r.rss / 1e9);
+                 r.dense_matches ? ", equal" : ", DIFFERENT", r.sfs_s, r.dense_s / r.sfs_s, r.scalar_sfs_s,
+                 r.scalar_matches ? "" : " (DIFFERENT)", r.dense_s / r.scalar_sfs_s, r.srm, r.ssrm_s, r.ssrm_voxels,
+                 r.rss / 1e9);
     }
     fmt::print("\npeak RSS is cumulative over the rows (VmHWM); dense SFS timed on the listed slices at z = 400 mm "
-               "and scaled by nz / slices.\n");
+               "and scaled by nz / slices; it and 'hier. scalar' use the scalar voxel test, 'hier. SFS' the default "
+               "(AVX2: {}).\n", carving::SimdVoxelTestAvailable() ? "yes" : "no on this CPU");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_reconstruct: %s\n", e.what());
     return 1;

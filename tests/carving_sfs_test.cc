@@ -2,6 +2,7 @@
 // scenes, an analytic sphere, and the reduced-resolution camera.
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -9,6 +10,7 @@
 #include "panicle3d/carving/carving_view.h"
 #include "panicle3d/carving/reduced_camera.h"
 #include "panicle3d/carving/sfs.h"
+#include "panicle3d/carving/voxel_test.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/simulation/simulated_rig.h"
 
@@ -88,6 +90,7 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
         SfsOptions o;
         o.grid = SmallGrid();
         o.outside_image_carves = outside_carves;
+        o.simd = scene != 2;  // one scene with the scalar voxel test in the leaves
         o.top_cell_voxels = scene % 3 == 0 ? 32 : 16;
         o.leaf_cell_voxels = leaf;
         const Occupancy dense = CarveDense(views, o);
@@ -95,7 +98,7 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
         ASSERT_GT(dense.indices.size(), 100u) << "scene " << scene;
         ASSERT_LT(dense.indices.size(), o.grid.VoxelCount() / 4) << "scene " << scene;
         EXPECT_EQ(fast.indices, dense.indices)
-            << "scene " << scene << " leaf " << leaf << " outside_carves " << outside_carves;
+            << "scene " << scene << " leaf " << leaf << " outside_carves " << outside_carves << " simd " << o.simd;
         ++checked;
       }
   }
@@ -238,6 +241,72 @@ TEST(CarvingSfs, IsForegroundIsTheMaskAtEveryPixel) {
         foreground += expected;
       }
     EXPECT_EQ(std::uint64_t(foreground), view.foreground_pixels());
+  }
+}
+
+// The hierarchical carver's leaves use the four-wide voxel test; the dense reference and
+// the random-scene equality use it only through the carver. Here every lane is checked
+// against Survives itself: noise masks (a one-pixel error flips half the answers), a fine
+// grid of voxels a fraction of a pixel apart (projections on pixel borders), a grid
+// reaching behind the cameras and beyond the images, strong distortion, an empty view,
+// and counts that are not a multiple of four.
+TEST(CarvingSfs, FourWideVoxelTestIsTheScalarTest) {
+  if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar test runs";
+  std::mt19937 rng(5);
+  for (const double distortion : {1.0, 10.0}) {
+    const Rig rig = SmallRig(150, distortion);
+    std::vector<CarvingView> views;
+    for (int v = 0; v < 4; ++v) {
+      cv::Mat mask = cv::Mat::zeros(rig.camera.height, rig.camera.width, CV_8UC1);
+      if (v < 3) {
+        const cv::Rect box(7 * v + 3, 5 * v + 1, 120 - 9 * v, 80 - 11 * v);
+        cv::Mat noise(box.size(), CV_8UC1);
+        cv::randu(noise, 0, 2);
+        noise.copyTo(mask(box));
+        mask *= 255;
+      }
+      views.emplace_back("v", rig.camera, rig.CameraFromPlant(90.0 * v + 10), mask);
+    }
+    VoxelGrid fine;
+    fine.origin_mm = {-60, -60, 300};
+    fine.dims = {96, 96, 96};
+    fine.voxel_mm = 120.0 / 96 / 3;  // about a third of a pixel at the plant
+    VoxelGrid wide;
+    wide.origin_mm = {-3000, -3000, -1500};
+    wide.dims = {64, 64, 64};
+    wide.voxel_mm = 6000.0 / 64;
+    int lanes_checked = 0, survivors = 0, carved = 0;
+    for (const VoxelGrid& grid : {fine, wide}) {
+      std::uniform_int_distribution<int> coordinate(0, grid.dims.x() - 1);
+      for (const CarvingView& view : views) {
+        const GridInView in_view(view, grid);
+        for (const bool outside_carves : {false, true}) {
+          for (const int n : {1, 2, 3, 4, 5, 7, 64, 509}) {
+            std::vector<std::int32_t> i(n + 3), j(n + 3), k(n + 3);
+            for (int a = 0; a < n; ++a) {
+              i[a] = coordinate(rng);
+              j[a] = coordinate(rng);
+              k[a] = coordinate(rng);
+            }
+            std::vector<std::int32_t> si = i, sj = j, sk = k;
+            const int kept4 = KeepSurvivors(view, in_view, outside_carves, true, i.data(), j.data(), k.data(), n);
+            const int kept1 = KeepSurvivors(view, in_view, outside_carves, false, si.data(), sj.data(), sk.data(), n);
+            ASSERT_EQ(kept4, kept1) << "n " << n << " distortion " << distortion;
+            for (int a = 0; a < kept1; ++a) {
+              ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a])) << "voxel " << a;
+              ASSERT_TRUE(Survives(view, in_view.At(in_view.RowStart(sj[a], sk[a]), si[a]), outside_carves));
+            }
+            lanes_checked += n;
+            survivors += kept1;
+            carved += n - kept1;
+          }
+        }
+      }
+    }
+    EXPECT_EQ(lanes_checked, 2 * 4 * 2 * 595);
+    // Both answers occur often: the comparison is not between two always-true tests.
+    EXPECT_GT(survivors, lanes_checked / 10);
+    EXPECT_GT(carved, lanes_checked / 10);
   }
 }
 

@@ -41,6 +41,9 @@ class CarvingView {
   const cv::Rect& box() const { return box_; }                         // foreground bounding box
   std::uint64_t foreground_pixels() const { return foreground_; }
   const cv::Mat& mask_crop() const { return mask_; }                   // 0/1 over box()
+  // Bit tiles of the mask over box(), as IsForeground reads them.
+  const std::uint64_t* tiles() const { return tiles_.data(); }
+  int tiles_per_row() const { return tiles_per_row_; }
 
   Eigen::Vector3d ToCamera(const Eigen::Vector3d& plant_point) const { return rotation_ * plant_point + translation_; }
   // Pixel whose square contains the projection (u = floor(x + 0.5)); false when the

@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include "panicle3d/carving/voxel_test.h"
 #include "panicle3d/core/error.h"
 
 namespace panicle3d::carving {
@@ -26,6 +27,8 @@ void SfsOptions::Check() const {
     ThrowInputError("SFS padding must be finite and >= 0");
   }
 }
+
+bool SimdVoxelTestAvailable() { return CpuHasAvx2(); }
 
 std::vector<int> CarvingOrder(const std::vector<CarvingView>& views) {
   const int n = int(views.size());
@@ -51,31 +54,6 @@ std::vector<int> CarvingOrder(const std::vector<CarvingView>& views) {
 
 namespace {
 
-// Camera-frame voxel centres of one view, computed the same way by both carvers so they
-// agree voxel for voxel: (first + k step_k + j step_j) + i step_i. A row's start is then
-// shared by its voxels, and the hierarchical carver computes it once per row and view.
-struct GridInView {
-  Eigen::Vector3d first, step_i, step_j, step_k;
-  GridInView(const CarvingView& view, const VoxelGrid& grid)
-      : first(view.ToCamera(grid.Centre(0, 0, 0))),
-        step_i(view.rotation().col(0) * grid.voxel_mm),
-        step_j(view.rotation().col(1) * grid.voxel_mm),
-        step_k(view.rotation().col(2) * grid.voxel_mm) {}
-  Eigen::Vector3d RowStart(int j, int k) const {
-    Eigen::Vector3d start = first + step_k * double(k);
-    start += step_j * double(j);
-    return start;
-  }
-  Eigen::Vector3d At(const Eigen::Vector3d& row_start, int i) const { return row_start + step_i * double(i); }
-};
-
-// Does a voxel centre at camera-frame position `q` survive this view?
-inline bool Survives(const CarvingView& view, const Eigen::Vector3d& q, bool outside_image_carves) {
-  int u, v;
-  if (!view.PixelOfCameraPoint(q, &u, &v) || !view.InImage(u, v)) return !outside_image_carves;
-  return view.IsForeground(u, v);
-}
-
 std::vector<GridInView> GridInViews(const std::vector<CarvingView>& views, const VoxelGrid& grid) {
   std::vector<GridInView> out;
   out.reserve(views.size());
@@ -91,6 +69,19 @@ constexpr std::size_t kCellTestAboveVoxels = 128;
 
 struct Cell {
   Eigen::Vector3i lo, hi;  // voxel range [lo, hi)
+};
+
+// A leaf's live voxels as coordinate arrays, readable up to a multiple of 4 past the end.
+struct LeafVoxels {
+  std::vector<std::int32_t> i, j, k;
+  void Resize(std::size_t count) {
+    const std::size_t padded = (count + 3) / 4 * 4;
+    if (i.size() < padded) {
+      i.resize(padded);
+      j.resize(padded);
+      k.resize(padded);
+    }
+  }
 };
 
 class HierarchicalCarver {
@@ -164,36 +155,33 @@ class HierarchicalCarver {
   // and rarely decides anything once the voxels left lie on the surface. Measured at paper
   // scale, 1 mm, against testing every view's cell first: 2.8 M cell tests instead of
   // 10.4 M, 211 M voxel tests instead of 147 M, SFS 12 % faster (best of 12 interleaved).
+  // The live voxels are kept as coordinate arrays for KeepSurvivors' four-wide test.
   void CarveLeaf(const Cell& cell, const std::vector<int>& active, std::vector<std::uint64_t>* out) const {
     const VoxelGrid& g = options_.grid;
-    thread_local std::vector<Eigen::Vector3i> alive;  // leaves do not recurse: one per thread suffices
-    alive.clear();
+    thread_local LeafVoxels alive;  // leaves do not recurse: one per thread suffices
+    const Eigen::Vector3i size = cell.hi - cell.lo;
+    alive.Resize(std::size_t(size.x()) * std::size_t(size.y()) * std::size_t(size.z()));
+    int n = 0;
     for (int k = cell.lo.z(); k < cell.hi.z(); ++k)
       for (int j = cell.lo.y(); j < cell.hi.y(); ++j)
-        for (int i = cell.lo.x(); i < cell.hi.x(); ++i) alive.emplace_back(i, j, k);
+        for (int i = cell.lo.x(); i < cell.hi.x(); ++i, ++n) {
+          alive.i[n] = i;
+          alive.j[n] = j;
+          alive.k[n] = k;
+        }
     for (const int v : active) {
       const CarvingView& view = views_[v];
-      if (alive.size() > kCellTestAboveVoxels) {
+      if (std::size_t(n) > kCellTestAboveVoxels) {
         float fill = 1.0f;
         const Verdict verdict = Classify(view, cell, &fill);
         if (verdict == Verdict::kCarved) return;
         if (verdict == Verdict::kPass) continue;
       }
-      const GridInView& in_view = grid_in_views_[v];
-      std::size_t kept = 0;
-      Eigen::Vector3i row(-1, -1, -1);
-      Eigen::Vector3d row_start = Eigen::Vector3d::Zero();
-      for (const Eigen::Vector3i& voxel : alive) {
-        if (voxel.y() != row.y() || voxel.z() != row.z()) {
-          row = voxel;
-          row_start = in_view.RowStart(voxel.y(), voxel.z());
-        }
-        if (Survives(view, in_view.At(row_start, voxel.x()), options_.outside_image_carves)) alive[kept++] = voxel;
-      }
-      alive.resize(kept);
-      if (alive.empty()) return;
+      n = KeepSurvivors(view, grid_in_views_[v], options_.outside_image_carves, options_.simd, alive.i.data(),
+                        alive.j.data(), alive.k.data(), n);
+      if (n == 0) return;
     }
-    for (const Eigen::Vector3i& voxel : alive) out->push_back(g.Index(voxel.x(), voxel.y(), voxel.z()));
+    for (int a = 0; a < n; ++a) out->push_back(g.Index(alive.i[a], alive.j[a], alive.k[a]));
   }
 
   struct Scratch {  // per recursion depth, reused across cells

@@ -7,7 +7,7 @@
 // decided whole by an integral image when the rectangle is all background (carved) or
 // all silhouette (that view is done for the cell); only straddling cells recurse, taking
 // their straddling views emptiest first. Leaf cells test their live voxels view by view
-// (testing the leaf as a whole only while many voxels live).
+// (testing the leaf as a whole only while many voxels live), four at a time with AVX2.
 #include <cstdint>
 #include <vector>
 
@@ -30,12 +30,18 @@ struct SfsOptions {
   // is conservative with 10x the simulated rig's distortion).
   double pad_px = 0.5;
   double pad_fraction = 0.02;
+  // Leaf voxels tested four at a time with AVX2 where the CPU has it (same answer bit for
+  // bit; paper scale, 1 mm: SFS 1.8x faster); false runs the scalar test everywhere.
+  bool simd = true;
   // Stop with InputError when more voxels than this survive (0 = no limit); callers
   // derive it from the memory they may use.
   std::uint64_t max_voxels = 0;
 
   void Check() const;
 };
+
+// True when SfsOptions::simd runs the AVX2 voxel test on this CPU.
+bool SimdVoxelTestAvailable();
 
 // Order views so that each next view is as far as possible (in viewing direction) from
 // those before it: a cell carved by any view is usually carved by an early one.
