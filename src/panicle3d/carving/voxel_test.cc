@@ -24,6 +24,26 @@ int KeepSurvivorsScalar(const CarvingView& view, const GridInView& in_view, bool
 }
 
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
+// For each 4-bit survivor mask, the byte shuffle moving the surviving 32-bit lanes to the
+// front in order.
+struct CompactTable {
+  alignas(16) std::uint8_t rows[16][16];
+  CompactTable() {
+    for (int mask = 0; mask < 16; ++mask) {
+      int out = 0;
+      for (int lane = 0; lane < 4; ++lane) {
+        if (!((mask >> lane) & 1)) continue;
+        for (int b = 0; b < 4; ++b) rows[mask][4 * out + b] = std::uint8_t(4 * lane + b);
+        ++out;
+      }
+      for (; out < 4; ++out)
+        for (int b = 0; b < 4; ++b) rows[mask][4 * out + b] = 0x80;  // zero
+    }
+  }
+};
+const CompactTable kCompactTable;
+const auto& kCompact = kCompactTable.rows;
+
 // Survives for four voxels: every line below is one step of GridInView, Camera::Project,
 // Camera::Distort, PixelOfCameraPoint, InImage or IsForeground, as mul and add (never FMA)
 // in their order, so each lane rounds exactly as the scalar code does.
@@ -53,13 +73,15 @@ __attribute__((target("avx2"))) int KeepSurvivorsAvx2(const CarvingView& view, c
   const __m128i width = _mm_set1_epi32(cam.width), height = _mm_set1_epi32(cam.height),
                 minus_one = _mm_set1_epi32(-1), seven = _mm_set1_epi32(7),
                 tiles_per_row = _mm_set1_epi32(view.tiles_per_row());
-  const std::uint64_t* tiles = view.tiles();
-  const int unseen_survives = outside_image_carves ? 0 : 1;
+  static const std::uint64_t kNoTiles = 0;
+  const std::uint64_t* tiles = view.box().empty() ? &kNoTiles : view.tiles();
+  const int unseen_lanes = outside_image_carves ? 0 : 0xF;
   int kept = 0;
   for (int a = 0; a < n; a += 4) {
-    const __m256d id = _mm256_cvtepi32_pd(_mm_loadu_si128(reinterpret_cast<const __m128i*>(i + a)));
-    const __m256d jd = _mm256_cvtepi32_pd(_mm_loadu_si128(reinterpret_cast<const __m128i*>(j + a)));
-    const __m256d kd = _mm256_cvtepi32_pd(_mm_loadu_si128(reinterpret_cast<const __m128i*>(k + a)));
+    const __m128i i4 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(i + a));
+    const __m128i j4 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(j + a));
+    const __m128i k4 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(k + a));
+    const __m256d id = _mm256_cvtepi32_pd(i4), jd = _mm256_cvtepi32_pd(j4), kd = _mm256_cvtepi32_pd(k4);
     __m256d qx = _mm256_add_pd(first_x, _mm256_mul_pd(sk_x, kd));
     __m256d qy = _mm256_add_pd(first_y, _mm256_mul_pd(sk_y, kd));
     __m256d qz = _mm256_add_pd(first_z, _mm256_mul_pd(sk_z, kd));
@@ -101,21 +123,25 @@ __attribute__((target("avx2"))) int KeepSurvivorsAvx2(const CarvingView& view, c
     const __m128i tile = _mm_and_si128(
         readable, _mm_add_epi32(_mm_mullo_epi32(_mm_srli_epi32(by, 3), tiles_per_row), _mm_srli_epi32(bx, 3)));
     const __m128i bit = _mm_or_si128(_mm_slli_epi32(_mm_and_si128(by, seven), 3), _mm_and_si128(bx, seven));
-    alignas(16) std::int32_t tile_of[4], bit_of[4], readable_of[4], seen_of[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(tile_of), tile);
-    _mm_store_si128(reinterpret_cast<__m128i*>(bit_of), bit);
-    _mm_store_si128(reinterpret_cast<__m128i*>(readable_of), readable);
-    _mm_store_si128(reinterpret_cast<__m128i*>(seen_of), seen);
-    // Scalar tile reads: measured faster here than an AVX2 gather.
-    const int lanes = std::min(4, n - a);
-    for (int l = 0; l < lanes; ++l) {
-      const int foreground = readable_of[l] ? int((tiles[tile_of[l]] >> bit_of[l]) & 1u) : 0;
-      const int survives = seen_of[l] ? foreground : unseen_survives;
-      i[kept] = i[a + l];
-      j[kept] = j[a + l];
-      k[kept] = k[a + l];
-      kept += survives;
-    }
+    const int seen_lanes = _mm_movemask_ps(_mm_castsi128_ps(seen));
+    const int readable_lanes = _mm_movemask_ps(_mm_castsi128_ps(readable));
+    // Scalar tile reads (measured faster here than an AVX2 gather); unreadable lanes read
+    // word 0 of a non-empty view or the zero word of an empty one, and are masked off.
+    const std::uint64_t w0 = tiles[_mm_extract_epi32(tile, 0)], w1 = tiles[_mm_extract_epi32(tile, 1)],
+                        w2 = tiles[_mm_extract_epi32(tile, 2)], w3 = tiles[_mm_extract_epi32(tile, 3)];
+    const int foreground_lanes = int((w0 >> _mm_extract_epi32(bit, 0)) & 1u) |
+                                 int((w1 >> _mm_extract_epi32(bit, 1)) & 1u) << 1 |
+                                 int((w2 >> _mm_extract_epi32(bit, 2)) & 1u) << 2 |
+                                 int((w3 >> _mm_extract_epi32(bit, 3)) & 1u) << 3;
+    const int live_lanes = n - a >= 4 ? 0xF : (1 << (n - a)) - 1;
+    const int survivors = ((foreground_lanes & readable_lanes) | (~seen_lanes & unseen_lanes)) & live_lanes;
+    // Compact the survivors' coordinates in registers; the 16-byte stores end at most at
+    // lane a + 3, inside what this step has read.
+    const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompact[survivors]));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(i + kept), _mm_shuffle_epi8(i4, order));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(j + kept), _mm_shuffle_epi8(j4, order));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(k + kept), _mm_shuffle_epi8(k4, order));
+    kept += __builtin_popcount(unsigned(survivors));
   }
   return kept;
 }
