@@ -1,11 +1,14 @@
 // Reconstruction at paper scale: 90 views of 6000x4000 of the simulated plant (rendered
 // once and cached in build/bench-cache/paper-plant), eq. 1 silhouettes, then on the 1 mm
 // paper grid and on 2 mm and 0.5 mm grids: image decode (+ silhouettes) time per
-// reduction, dense brute-force SFS (timed on a block of z slices and extrapolated
-// linearly to the whole grid), hierarchical SFS, SSRM, and peak RSS. Prints one table.
-//   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices N] [--voxel-mm LIST] [--decode-sweep 0|1]
-// --voxel-mm 1 (comma-separated) restricts the rows; --dense-slices 0 skips the dense
-// reference; --decode-sweep 0 skips the pure-decode timings.
+// reduction, dense brute-force SFS (on the whole grid, or timed on slices spread evenly
+// over z and extrapolated), hierarchical SFS, SSRM, and peak RSS. Prints one table.
+//   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices N|all] [--voxel-mm LIST] [--decode-sweep 0|1]
+// --voxel-mm 1 (comma-separated) restricts the rows; --dense-slices N times the dense
+// reference on N slices spread evenly over z (0 skips it); the default is the whole grid
+// up to 2^30 voxels (1 and 2 mm), 64 slices beyond. A block of slices through the middle
+// of the plant is no sample of the grid: at 1 mm its slices cost ~1.3x the mean slice.
+// --decode-sweep 0 skips the pure-decode timings.
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -68,6 +71,7 @@ struct Row {
   double decode_s = 0;
   double dense_s = 0;
   int dense_slices = 0;
+  bool dense_whole = false;
   bool dense_matches = false;
   double sfs_s = 0;
   double scalar_sfs_s = 0;
@@ -84,13 +88,13 @@ struct Row {
 int main(int argc, char** argv) {
   panicle3d::KeepFreedMemoryForReuse();
   fs::path cache = DefaultCache(argv[0]);
-  int dense_slices = 8;
+  int dense_slices = -1;  // -1: whole grid up to 2^30 voxels, else 64; -2: whole grid
   bool decode_sweep = true;
   std::vector<double> voxel_sizes{1.0, 2.0, 0.5};
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--cache") cache = argv[i + 1];
-    if (a == "--dense-slices") dense_slices = std::stoi(argv[i + 1]);
+    if (a == "--dense-slices") dense_slices = std::string(argv[i + 1]) == "all" ? -2 : std::stoi(argv[i + 1]);
     if (a == "--decode-sweep") decode_sweep = std::stoi(argv[i + 1]) != 0;
     if (a == "--voxel-mm") {
       voxel_sizes.clear();
@@ -155,27 +159,48 @@ int main(int argc, char** argv) {
         carving::SfsOptions scalar = sfs;
         scalar.simd = false;
         t = Clock::now();
-        row.scalar_matches = carving::CarveHierarchical(loaded.views, scalar).indices == srm.indices;
+        const carving::Occupancy scalar_srm = carving::CarveHierarchical(loaded.views, scalar);
         row.scalar_sfs_s = Since(t);
+        row.scalar_matches = scalar_srm.indices == srm.indices;
         std::fprintf(stderr, "  hierarchical SFS, scalar voxel test %.2f s, %s\n", row.scalar_sfs_s,
                      row.scalar_matches ? "same voxels" : "DIFFERENT VOXELS");
       }
 
-      // Dense reference on a block of slices through the middle of the plant.
-      row.dense_slices = dense_slices > 0 ? std::max(1, int(dense_slices / voxel_mm)) : 0;
+      // Dense reference: the whole grid, or single slices spread evenly over z (computed in
+      // parallel like the whole grid) scaled by nz / slices.
+      const int nz = sfs.grid.dims.z();
+      const bool whole = dense_slices == -2 || (dense_slices == -1 && sfs.grid.VoxelCount() <= (std::uint64_t(1) << 30));
+      row.dense_slices = whole ? nz : std::min(dense_slices == -1 ? 64 : dense_slices, nz);
+      row.dense_whole = whole;
       if (row.dense_slices > 0) {
-        const int k0 = int(400 / voxel_mm);
+        std::vector<int> slices;
+        for (int s = 0; s < row.dense_slices && !whole; ++s) slices.push_back(int((2 * std::int64_t(s) + 1) * nz / (2 * row.dense_slices)));
+        std::vector<std::vector<std::uint64_t>> per_slice(slices.size());
         t = Clock::now();
-        const carving::Occupancy block = carving::CarveDense(loaded.views, sfs, k0, k0 + row.dense_slices);
-        row.dense_s = Since(t) * double(sfs.grid.dims.z()) / row.dense_slices;
-        std::vector<std::uint64_t> expected;
-        const std::uint64_t lo = sfs.grid.Index(0, 0, k0), hi = sfs.grid.Index(0, 0, k0 + row.dense_slices);
-        for (const auto i : srm.indices) {
-          if (i >= lo && i < hi) expected.push_back(i);
+        std::vector<std::uint64_t> dense;
+        if (whole) {
+          dense = carving::CarveDense(loaded.views, sfs).indices;
+        } else {
+          tbb::parallel_for(std::size_t(0), slices.size(), [&](std::size_t s) {
+            per_slice[s] = carving::CarveDense(loaded.views, sfs, slices[s], slices[s] + 1).indices;
+          });
         }
-        row.dense_matches = expected == block.indices;
-        std::fprintf(stderr, "  dense SFS (extrapolated) %.1f s, block %s\n", row.dense_s,
-                     row.dense_matches ? "matches" : "DIFFERS");
+        row.dense_s = Since(t) * double(nz) / row.dense_slices;
+        std::vector<std::uint64_t> expected;
+        if (whole) {
+          expected = srm.indices;
+        } else {
+          for (std::size_t s = 0; s < slices.size(); ++s) {
+            dense.insert(dense.end(), per_slice[s].begin(), per_slice[s].end());
+            const std::uint64_t lo = sfs.grid.Index(0, 0, slices[s]), hi = sfs.grid.Index(0, 0, slices[s] + 1);
+            for (const auto i : srm.indices) {
+              if (i >= lo && i < hi) expected.push_back(i);
+            }
+          }
+        }
+        row.dense_matches = expected == dense;
+        std::fprintf(stderr, "  dense SFS%s %.1f s, %s\n", whole ? "" : " (extrapolated)", row.dense_s,
+                     row.dense_matches ? "same voxels" : "DIFFERENT VOXELS");
       }
 
       t = Clock::now();
@@ -207,21 +232,23 @@ int main(int argc, char** argv) {
     fmt::print("image decode, all views (libjpeg DCT scaling):");
     for (const auto& [r, s] : decode) fmt::print("  1/{}: {:.1f} s", r, s);
     fmt::print("\n\n");
-    fmt::print("| voxel | grid | decode R | decode+eq1 s | dense SFS s (extrap.) | hier. SFS s | speed-up | hier. scalar s "
+    fmt::print("| voxel | grid | decode R | decode+eq1 s | dense SFS s | hier. SFS s | speed-up | hier. scalar s "
                "| speed-up | SRM voxels | SSRM s | SSRM voxels | peak RSS GB |\n");
     fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Row& r : rows) {
       const int n = int(1024 / r.voxel_mm);
-      fmt::print("| {} mm | {}x{}x{} | 1/{} | {:.1f} | {:.1f} ({} slices{}) | {:.2f} | {:.1f}x | {:.2f}{} | {:.1f}x | {} | "
+      const std::string dense_what =
+          r.dense_whole ? "whole grid" : fmt::format("{} of {} slices", r.dense_slices, int(1000 / r.voxel_mm));
+      fmt::print("| {} mm | {}x{}x{} | 1/{} | {:.1f} | {:.1f} ({}{}) | {:.2f} | {:.1f}x | {:.2f}{} | {:.1f}x | {} | "
                  "{:.2f} | {} | {:.2f} |\n",
-                 r.voxel_mm, n, n, int(1000 / r.voxel_mm), r.reduction, r.decode_s, r.dense_s, r.dense_slices,
+                 r.voxel_mm, n, n, int(1000 / r.voxel_mm), r.reduction, r.decode_s, r.dense_s, dense_what,
                  r.dense_matches ? ", equal" : ", DIFFERENT", r.sfs_s, r.dense_s / r.sfs_s, r.scalar_sfs_s,
                  r.scalar_matches ? "" : " (DIFFERENT)", r.dense_s / r.scalar_sfs_s, r.srm, r.ssrm_s, r.ssrm_voxels,
                  r.rss / 1e9);
     }
-    fmt::print("\npeak RSS is cumulative over the rows (VmHWM); dense SFS timed on the listed slices at z = 400 mm "
-               "and scaled by nz / slices; it and 'hier. scalar' use the scalar voxel test, 'hier. SFS' the default "
-               "(AVX2: {}).\n", carving::SimdVoxelTestAvailable() ? "yes" : "no on this CPU");
+    fmt::print("\npeak RSS is cumulative over the rows (VmHWM); dense SFS on the whole grid, or on single slices "
+               "spread evenly over z and scaled by nz / slices; it and 'hier. scalar' use the scalar voxel test, 'hier. "
+               "SFS' the default (AVX2: {}).\n", carving::SimdVoxelTestAvailable() ? "yes" : "no on this CPU");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_reconstruct: %s\n", e.what());
     return 1;

@@ -254,7 +254,8 @@ TEST(CarvingSfs, FourWideVoxelTestIsTheScalarTest) {
   if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar test runs";
   std::mt19937 rng(5);
   for (const double distortion : {1.0, 10.0}) {
-    const Rig rig = SmallRig(150, distortion);
+    Rig rig = SmallRig(150, distortion);
+    rig.camera.k3 = -0.02 * distortion;  // the simulated lens has none; exercise the r^6 term
     std::vector<CarvingView> views;
     for (int v = 0; v < 4; ++v) {
       cv::Mat mask = cv::Mat::zeros(rig.camera.height, rig.camera.width, CV_8UC1);
@@ -282,8 +283,10 @@ TEST(CarvingSfs, FourWideVoxelTestIsTheScalarTest) {
         const GridInView in_view(view, grid);
         for (const bool outside_carves : {false, true}) {
           for (const int n : {1, 2, 3, 4, 5, 7, 64, 509}) {
+            // Past n, up to the multiple of 4, coordinates as stale as a leaf's: lanes the
+            // kernel must ignore.
             std::vector<std::int32_t> i(n + 3), j(n + 3), k(n + 3);
-            for (int a = 0; a < n; ++a) {
+            for (int a = 0; a < n + 3; ++a) {
               i[a] = coordinate(rng);
               j[a] = coordinate(rng);
               k[a] = coordinate(rng);

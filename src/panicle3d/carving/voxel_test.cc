@@ -13,8 +13,15 @@ namespace {
 int KeepSurvivorsScalar(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
                         std::int32_t* i, std::int32_t* j, std::int32_t* k, int n) {
   int kept = 0;
+  int row_j = 0, row_k = 0;
+  Eigen::Vector3d row_start = in_view.RowStart(row_j, row_k);
   for (int a = 0; a < n; ++a) {
-    const bool survives = Survives(view, in_view.At(in_view.RowStart(j[a], k[a]), i[a]), outside_image_carves);
+    if (j[a] != row_j || k[a] != row_k) {  // leaves list their voxels row by row
+      row_j = j[a];
+      row_k = k[a];
+      row_start = in_view.RowStart(row_j, row_k);
+    }
+    const bool survives = Survives(view, in_view.At(row_start, i[a]), outside_image_carves);
     i[kept] = i[a];
     j[kept] = j[a];
     k[kept] = k[a];
