@@ -31,7 +31,7 @@ struct SfsOptions {
   double pad_px = 0.5;
   double pad_fraction = 0.02;
   // Leaf voxels tested four at a time with AVX2 where the CPU has it (same answer bit for
-  // bit; paper scale, 1 mm: SFS 1.8x faster); false runs the scalar test everywhere.
+  // bit; paper scale, 1 mm: SFS 1.18 s instead of 2.15 s); false runs the scalar test.
   bool simd = true;
   // Stop with InputError when more voxels than this survive (0 = no limit); callers
   // derive it from the memory they may use.
