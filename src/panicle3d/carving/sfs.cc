@@ -28,8 +28,6 @@ void SfsOptions::Check() const {
   }
 }
 
-bool SimdVoxelTestAvailable() { return CpuHasAvx2(); }
-
 std::vector<int> CarvingOrder(const std::vector<CarvingView>& views) {
   const int n = int(views.size());
   std::vector<Eigen::Vector3d> directions(n);

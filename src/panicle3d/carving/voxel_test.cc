@@ -156,7 +156,7 @@ __attribute__((target("avx2"))) int KeepSurvivorsAvx2(const CarvingView& view, c
 
 }  // namespace
 
-bool CpuHasAvx2() {
+bool SimdVoxelTestAvailable() {
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
   static const bool has = __builtin_cpu_supports("avx2");
   return has;
@@ -168,7 +168,7 @@ bool CpuHasAvx2() {
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
                   std::int32_t* i, std::int32_t* j, std::int32_t* k, int n) {
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
-  if (simd && CpuHasAvx2()) return KeepSurvivorsAvx2(view, in_view, outside_image_carves, i, j, k, n);
+  if (simd && SimdVoxelTestAvailable()) return KeepSurvivorsAvx2(view, in_view, outside_image_carves, i, j, k, n);
 #endif
   (void)simd;
   return KeepSurvivorsScalar(view, in_view, outside_image_carves, i, j, k, n);

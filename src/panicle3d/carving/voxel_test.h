@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "panicle3d/carving/carving_view.h"
+#include "panicle3d/carving/sfs.h"
 #include "panicle3d/core/voxel_grid.h"
 
 namespace panicle3d::carving {
@@ -34,15 +35,12 @@ inline bool Survives(const CarvingView& view, const Eigen::Vector3d& q, bool out
   return view.IsForeground(u, v);
 }
 
-// True when this CPU runs the AVX2 form of KeepSurvivors.
-bool CpuHasAvx2();
-
 // Keeps, in order, the voxels (i[a], j[a], k[a]), a < n, whose centres survive `view`
 // and returns how many; i, j and k must be readable up to n rounded up to a multiple of 4.
-// With `simd` on an AVX2 CPU, four voxels at a time with the same IEEE operations in the
-// same order as Survives (no FMA), so the answer is the same bit for bit: the leaves'
-// voxel tests are most of the hierarchical carver's time, and the dense reference keeps
-// the scalar test.
+// With `simd` where SimdVoxelTestAvailable() (sfs.h), four voxels at a time with the same
+// IEEE operations in the same order as Survives (no FMA), so the answer is the same bit
+// for bit: the leaves' voxel tests are most of the hierarchical carver's time, and the
+// dense reference keeps the scalar test.
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
                   std::int32_t* i, std::int32_t* j, std::int32_t* k, int n);
 
