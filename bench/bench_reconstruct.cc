@@ -3,7 +3,7 @@
 // paper grid and on 2 mm and 0.5 mm grids: image decode (+ silhouettes) time per
 // reduction, dense brute-force SFS (on the whole grid, or timed on slices spread evenly
 // over z and extrapolated), hierarchical SFS, SSRM, and peak RSS. Prints one table.
-//   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices N|all] [--voxel-mm LIST] [--decode-sweep 0|1]
+//   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices auto|all|N] [--voxel-mm LIST] [--decode-sweep 0|1]
 // --voxel-mm 1 (comma-separated) restricts the rows; --dense-slices N times the dense
 // reference on N slices spread evenly over z (0 skips it); the default is the whole grid
 // up to 2^30 voxels (1 and 2 mm), 64 slices beyond. A block of slices through the middle
@@ -15,10 +15,12 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
@@ -88,23 +90,28 @@ struct Row {
 int main(int argc, char** argv) {
   panicle3d::KeepFreedMemoryForReuse();
   fs::path cache = DefaultCache(argv[0]);
-  int dense_slices = -1;  // -1: whole grid up to 2^30 voxels, else 64; -2: whole grid
+  std::string dense_slices_arg = "auto";
   bool decode_sweep = true;
   std::vector<double> voxel_sizes{1.0, 2.0, 0.5};
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--cache") cache = argv[i + 1];
-    if (a == "--dense-slices") dense_slices = std::string(argv[i + 1]) == "all" ? -2 : std::stoi(argv[i + 1]);
-    if (a == "--decode-sweep") decode_sweep = std::stoi(argv[i + 1]) != 0;
-    if (a == "--voxel-mm") {
-      voxel_sizes.clear();
-      std::size_t at = 0;
-      const std::string list = argv[i + 1];
-      while (at <= list.size()) {
-        const std::size_t comma = std::min(list.find(',', at), list.size());
-        voxel_sizes.push_back(std::stod(list.substr(at, comma - at)));
-        at = comma + 1;
-      }
+  CLI::App app{"SFS (dense vs hierarchical), SSRM and image decode on the paper-scale simulated plant"};
+  app.add_option("--cache", cache, "the rendered plant (rendered there first if missing: 10-40 min)");
+  app.add_option("--voxel-mm", voxel_sizes, "voxel sizes, one row each")->delimiter(',')->check(CLI::PositiveNumber);
+  app.add_option("--dense-slices", dense_slices_arg,
+                 "dense reference: 'auto' (whole grid up to 2^30 voxels, else 64 slices spread over z), 'all', "
+                 "or N slices (0 skips it)");
+  app.add_option("--decode-sweep", decode_sweep, "time a decode of all views at 1/1, 1/2, 1/4, 1/8");
+  CLI11_PARSE(app, argc, argv);
+  int dense_slices = -1;  // -1: whole grid up to 2^30 voxels, else 64; -2: whole grid
+  if (dense_slices_arg == "all") {
+    dense_slices = -2;
+  } else if (dense_slices_arg != "auto") {
+    try {
+      std::size_t used = 0;
+      dense_slices = std::stoi(dense_slices_arg, &used);
+      if (used != dense_slices_arg.size() || dense_slices < 0) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "--dense-slices: '%s' is not auto, all or a count >= 0\n", dense_slices_arg.c_str());
+      return 2;
     }
   }
   try {

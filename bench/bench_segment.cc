@@ -10,12 +10,12 @@
 // - training seconds per tile and per epoch of the shipped model's data set.
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <string>
 
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/image_io.h"
@@ -68,11 +68,11 @@ int main(int argc, char** argv) {
   panicle3d::KeepFreedMemoryForReuse();
   int threads = 2, segnet_tiles = 2;
   fs::path plant;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--segnet-tiles")) segnet_tiles = std::atoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--plant")) plant = argv[i + 1];
-  }
+  CLI::App app{"SegNet / segnet-lite CPU inference speed (tiles/s) and full-resolution cost per view"};
+  app.add_option("--threads", threads, "torch intra-op threads")->check(CLI::PositiveNumber);
+  app.add_option("--segnet-tiles", segnet_tiles, "tiles timed for the full SegNet (slow)")->check(CLI::PositiveNumber);
+  app.add_option("--plant", plant, "a simulated plant folder")->check(CLI::ExistingDirectory);
+  CLI11_PARSE(app, argc, argv);
   SegNetModel::SetThreads(threads);
   const fs::path work = fs::temp_directory_path() / ("panicle3d-bench-segment-" + std::to_string(::getpid()));
   fs::create_directories(work);
