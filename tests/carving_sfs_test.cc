@@ -198,6 +198,9 @@ TEST(CarvingSfs, CountInBlocksBoundsTheExactCount) {
   mask *= 255;
   const CarvingView exact("v", rig.camera, rig.CameraFromPlant(0), mask, 1);
   const CarvingView blocked("v", rig.camera, rig.CameraFromPlant(0), mask, 4);
+  // Blocks are addressed with shifts.
+  EXPECT_THROW(CarvingView("v", rig.camera, rig.CameraFromPlant(0), mask, 3), InternalError);
+  EXPECT_THROW(CarvingView("v", rig.camera, rig.CameraFromPlant(0), mask, 0), InternalError);
   std::uniform_int_distribution<int> u(0, rig.camera.width - 1), v(0, rig.camera.height - 1);
   for (int trial = 0; trial < 200; ++trial) {
     int u0 = u(rng), u1 = u(rng), v0 = v(rng), v1 = v(rng);

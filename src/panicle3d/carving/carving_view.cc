@@ -14,13 +14,15 @@ CarvingView::CarvingView(std::string name, const Camera& camera, const Eigen::Is
     : name_(std::move(name)),
       camera_(camera),
       rotation_(camera_from_plant.linear()),
-      translation_(camera_from_plant.translation()),
-      block_px_(block_px) {
+      translation_(camera_from_plant.translation()) {
   if (mask.type() != CV_8UC1 || mask.cols != camera.width || mask.rows != camera.height) {
     ThrowInputError("{}: the silhouette is {}x{} but the camera expects {}x{}; check the rig and the images", name_,
                     mask.cols, mask.rows, camera.width, camera.height);
   }
-  if (block_px < 1) ThrowInternalError("CarvingView: block_px must be >= 1");
+  if (block_px < 1 || block_px > 1024 || (block_px & (block_px - 1)) != 0) {
+    ThrowInternalError("CarvingView: block_px must be a power of two in 1..1024");
+  }
+  block_shift_ = __builtin_ctz(unsigned(block_px));
   cv::Mat binary = mask != 0;
   box_ = cv::boundingRect(binary);
   binary(box_).copyTo(mask_);
@@ -36,14 +38,14 @@ CarvingView::CarvingView(std::string name, const Camera& camera, const Eigen::Is
       if (row[x]) tile_row[x >> 3] |= std::uint64_t(1) << (((y & 7) << 3) | (x & 7));
     }
   }
-  block_x0_ = box_.x / block_px;
-  block_y0_ = box_.y / block_px;
-  const int bx1 = (box_.x + box_.width - 1) / block_px, by1 = (box_.y + box_.height - 1) / block_px;
+  block_x0_ = box_.x >> block_shift_;
+  block_y0_ = box_.y >> block_shift_;
+  const int bx1 = (box_.x + box_.width - 1) >> block_shift_, by1 = (box_.y + box_.height - 1) >> block_shift_;
   cv::Mat counts = cv::Mat::zeros(by1 - block_y0_ + 1, bx1 - block_x0_ + 1, CV_32S);
   for (int y = 0; y < mask_.rows; ++y) {
     const std::uint8_t* row = mask_.ptr<std::uint8_t>(y);
-    int* out = counts.ptr<int>((y + box_.y) / block_px - block_y0_);
-    for (int x = 0; x < mask_.cols; ++x) out[(x + box_.x) / block_px - block_x0_] += row[x];
+    int* out = counts.ptr<int>(((y + box_.y) >> block_shift_) - block_y0_);
+    for (int x = 0; x < mask_.cols; ++x) out[((x + box_.x) >> block_shift_) - block_x0_] += row[x];
   }
   integral_ = cv::Mat::zeros(counts.rows + 1, counts.cols + 1, CV_32S);
   for (int y = 0; y < counts.rows; ++y) {
@@ -53,20 +55,6 @@ CarvingView::CarvingView(std::string name, const Camera& camera, const Eigen::Is
       integral_.at<int>(y + 1, x + 1) = integral_.at<int>(y, x + 1) + running;
     }
   }
-}
-
-std::uint64_t CarvingView::CountInBlocks(const PixelRect& rect, std::uint64_t* enclosing_area) const {
-  const int b = block_px_;
-  const int bx0 = rect.u0 / b, bx1 = rect.u1 / b, by0 = rect.v0 / b, by1 = rect.v1 / b;
-  const int eu1 = std::min(bx1 * b + b - 1, camera_.width - 1), ev1 = std::min(by1 * b + b - 1, camera_.height - 1);
-  *enclosing_area = std::uint64_t(eu1 - bx0 * b + 1) * std::uint64_t(ev1 - by0 * b + 1);
-  if (integral_.empty()) return 0;
-  const int x0 = std::max(bx0 - block_x0_, 0), y0 = std::max(by0 - block_y0_, 0);
-  const int x1 = std::min(bx1 - block_x0_, integral_.cols - 2), y1 = std::min(by1 - block_y0_, integral_.rows - 2);
-  if (x1 < x0 || y1 < y0) return 0;
-  const std::int64_t sum = std::int64_t(integral_.at<int>(y1 + 1, x1 + 1)) - integral_.at<int>(y0, x1 + 1) -
-                           integral_.at<int>(y1 + 1, x0) + integral_.at<int>(y0, x0);
-  return std::uint64_t(sum);
 }
 
 }  // namespace panicle3d::carving

@@ -28,9 +28,9 @@ struct PixelRect {
 class CarvingView {
  public:
   CarvingView() = default;
-  // mask: CV_8UC1 of camera.width x camera.height, non-zero = silhouette. block_px >= 1
-  // is the integral image's cell: counts are only asked for block-aligned rectangles
-  // enclosing the query (block_px = 1 is exact).
+  // mask: CV_8UC1 of camera.width x camera.height, non-zero = silhouette. block_px, a
+  // power of two, is the integral image's cell: counts are only asked for block-aligned
+  // rectangles enclosing the query (block_px = 1 is exact).
   CarvingView(std::string name, const Camera& camera, const Eigen::Isometry3d& camera_from_plant, const cv::Mat& mask,
               int block_px = 4);
 
@@ -66,8 +66,22 @@ class CarvingView {
   // Silhouette pixels in the block-aligned rectangle enclosing `rect`, which must lie in
   // the image; *enclosing_area receives that rectangle's area clipped to the image. So
   // count == 0 proves `rect` is background, count == *enclosing_area proves it is all
-  // silhouette; anything else decides nothing.
-  std::uint64_t CountInBlocks(const PixelRect& rect, std::uint64_t* enclosing_area) const;
+  // silhouette; anything else decides nothing. Inline, with shifts for the power-of-two
+  // block: the hierarchical carver asks this millions of times per plant.
+  std::uint64_t CountInBlocks(const PixelRect& rect, std::uint64_t* enclosing_area) const {
+    const int s = block_shift_, b = 1 << s;
+    const int bx0 = rect.u0 >> s, bx1 = rect.u1 >> s, by0 = rect.v0 >> s, by1 = rect.v1 >> s;
+    const int eu1 = std::min(bx1 * b + b - 1, camera_.width - 1), ev1 = std::min(by1 * b + b - 1, camera_.height - 1);
+    *enclosing_area = std::uint64_t(eu1 - bx0 * b + 1) * std::uint64_t(ev1 - by0 * b + 1);
+    if (integral_.empty()) return 0;
+    const int x0 = std::max(bx0 - block_x0_, 0), y0 = std::max(by0 - block_y0_, 0);
+    const int x1 = std::min(bx1 - block_x0_, integral_.cols - 2), y1 = std::min(by1 - block_y0_, integral_.rows - 2);
+    if (x1 < x0 || y1 < y0) return 0;
+    const std::int32_t* top = integral_.ptr<std::int32_t>(y0);
+    const std::int32_t* bottom = integral_.ptr<std::int32_t>(y1 + 1);
+    const std::int64_t sum = std::int64_t(bottom[x1 + 1]) - top[x1 + 1] - bottom[x0] + top[x0];
+    return std::uint64_t(sum);
+  }
 
  private:
   std::string name_;
@@ -81,7 +95,7 @@ class CarvingView {
   // one line per image row (measured at paper scale: SFS 3.7 s with the byte mask, 3.1 s).
   std::vector<std::uint64_t> tiles_;
   int tiles_per_row_ = 0;
-  int block_px_ = 4;
+  int block_shift_ = 2;  // block side = 1 << block_shift_ pixels
   cv::Mat integral_;  // CV_32S, (blocks_y + 1) x (blocks_x + 1), blocks anchored at the image origin
   int block_x0_ = 0, block_y0_ = 0;  // first block covered by integral_
   std::uint64_t foreground_ = 0;
