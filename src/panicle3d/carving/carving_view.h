@@ -30,9 +30,12 @@ class CarvingView {
   CarvingView() = default;
   // mask: CV_8UC1 of camera.width x camera.height, non-zero = silhouette. block_px, a
   // power of two, is the integral image's cell: counts are only asked for block-aligned
-  // rectangles enclosing the query (block_px = 1 is exact).
+  // rectangles enclosing the query (block_px = 1 is exact). The default 8 (one entry
+  // per bit tile) measured ~5 % faster SFS at paper scale than 4 (4 of 5 interleaved
+  // pairs): the cell tests wait on integral-image cache misses, and this integral is a
+  // quarter of the size.
   CarvingView(std::string name, const Camera& camera, const Eigen::Isometry3d& camera_from_plant, const cv::Mat& mask,
-              int block_px = 4);
+              int block_px = 8);
 
   const std::string& name() const { return name_; }
   const Camera& camera() const { return camera_; }
@@ -95,7 +98,7 @@ class CarvingView {
   // one line per image row (measured at paper scale: SFS 3.7 s with the byte mask, 3.1 s).
   std::vector<std::uint64_t> tiles_;
   int tiles_per_row_ = 0;
-  int block_shift_ = 2;  // block side = 1 << block_shift_ pixels
+  int block_shift_ = 3;  // block side = 1 << block_shift_ pixels
   cv::Mat integral_;  // CV_32S, (blocks_y + 1) x (blocks_x + 1), blocks anchored at the image origin
   int block_x0_ = 0, block_y0_ = 0;  // first block covered by integral_
   std::uint64_t foreground_ = 0;
