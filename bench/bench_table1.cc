@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   panicle3d::KeepFreedMemoryForReuse();
   CLI::App app{"Table 1 of the paper on simulated plants"};
   int plants = 6, views = 90, width = 1500, height = 1000;
-  double voxel_mm = 1.0, seed_mm = 6.0;
+  double voxel_mm = 1.0, seed_mm = segmentation3d::SupervoxelOptions{}.seed_resolution_mm;
   double panicle_threshold = pipeline::RunOptions{}.panicle_threshold;
   fs::path model, work = "/tmp/panicle3d-table1";
   app.add_option("--plants", plants, "simulated plants, alternating flowering/mature");
