@@ -15,7 +15,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -98,22 +97,18 @@ int main(int argc, char** argv) {
   app.add_option("--voxel-mm", voxel_sizes, "voxel sizes, one row each")->delimiter(',')->check(CLI::PositiveNumber);
   app.add_option("--dense-slices", dense_slices_arg,
                  "dense reference: 'auto' (whole grid up to 2^30 voxels, else 64 slices spread over z), 'all', "
-                 "or N slices (0 skips it)");
+                 "or N slices (0 skips it)")
+      ->check(CLI::Validator(
+          [](std::string& value) -> std::string {
+            const bool count = !value.empty() && value.size() < 9 &&
+                               value.find_first_not_of("0123456789") == std::string::npos;
+            return value == "auto" || value == "all" || count ? "" : "'" + value + "' is not auto, all or a count >= 0";
+          },
+          "auto|all|N"));
   app.add_option("--decode-sweep", decode_sweep, "time a decode of all views at 1/1, 1/2, 1/4, 1/8");
   CLI11_PARSE(app, argc, argv);
-  int dense_slices = -1;  // -1: whole grid up to 2^30 voxels, else 64; -2: whole grid
-  if (dense_slices_arg == "all") {
-    dense_slices = -2;
-  } else if (dense_slices_arg != "auto") {
-    try {
-      std::size_t used = 0;
-      dense_slices = std::stoi(dense_slices_arg, &used);
-      if (used != dense_slices_arg.size() || dense_slices < 0) throw std::invalid_argument("");
-    } catch (const std::exception&) {
-      std::fprintf(stderr, "--dense-slices: '%s' is not auto, all or a count >= 0\n", dense_slices_arg.c_str());
-      return 2;
-    }
-  }
+  // -1: whole grid up to 2^30 voxels, else 64; -2: whole grid; else that many slices.
+  const int dense_slices = dense_slices_arg == "auto" ? -1 : dense_slices_arg == "all" ? -2 : std::stoi(dense_slices_arg);
   try {
     const fs::path root = EnsurePlant(cache);
     pipeline::ReconstructOptions options;
