@@ -1,8 +1,10 @@
 // panicle3d: one subcommand per pipeline stage. Commands only parse arguments and call
 // the library; every failure ends here as a one-line message and an exit code
 // (DESIGN.md: 1 bad input or usage, 2 internal error).
+#include <cerrno>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <memory>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -12,12 +14,14 @@
 
 #include "cli_common.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/interrupt.h"
 #include "panicle3d/core/process_memory.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
 
 int main(int argc, char** argv) {
   using namespace panicle3d;
   KeepFreedMemoryForReuse();
+  InstallInterruptHandler();
   CLI::App app{"panicle3d " PANICLE3D_VERSION ": 3D rice panicle models from turntable images (Panicle-3D)"};
   app.require_subcommand(1);
   app.fallthrough();
@@ -93,6 +97,19 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "panicle3d: error: %s\n", e.what());
+    return 1;
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "\npanicle3d: %s; the unfinished output was removed\n", e.what());
+    return 128 + e.signal_number();
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the library did not check (a name too long, a folder without permission):
+    // the user's to fix, unless the disk is full or failing.
+    const int code = e.code().value();
+    if (code == ENOSPC || code == EDQUOT || code == EIO) {
+      std::fprintf(stderr, "panicle3d: error: %s; free disk space or choose another folder\n", e.what());
+      return 2;
+    }
+    std::fprintf(stderr, "panicle3d: error: %s; check the path\n", e.what());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "panicle3d: internal error: %s (please report it)\n", e.what());

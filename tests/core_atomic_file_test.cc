@@ -1,13 +1,17 @@
 #include "panicle3d/core/atomic_file.h"
 
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -168,6 +172,75 @@ TEST_F(CoreAtomicFileTest, OutputFolderUndoesAFailedRun) {
   EXPECT_EQ(Slurp(dir_ / "done" / "a.png"), "a");
   EXPECT_THROW(OutputFolder(dir_ / "done" / "a.png"), InputError) << "a file is not a folder";
   EXPECT_TRUE(fs::exists(dir_ / "done" / "a.png"));
+}
+
+// A rename onto a FIFO (or /dev/null, as root) would replace it with a regular file.
+TEST_F(CoreAtomicFileTest, TargetThatIsNotARegularFileIsInputErrorAndStays) {
+  const fs::path fifo = dir_ / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    WriteBytesAtomically(fifo, "x");
+    FAIL() << "wrote over a FIFO";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_EQ(Leftovers("pipe"), std::vector<std::string>{});
+}
+
+// The temp suffix must fit in NAME_MAX, and train checks its files before hours of work.
+TEST_F(CoreAtomicFileTest, NameWithoutRoomForTheTempSuffixIsInputError) {
+  const long name_max = ::pathconf(dir_.c_str(), _PC_NAME_MAX);
+  ASSERT_GT(name_max, 40);
+  const fs::path too_long = dir_ / std::string(std::size_t(name_max) - 10, 'a');
+  EXPECT_THROW(CheckWritableFile(too_long), InputError);
+  EXPECT_THROW(WriteBytesAtomically(too_long, "x"), InputError);
+  EXPECT_NO_THROW(CheckWritableFile(dir_ / std::string(std::size_t(name_max) - 40, 'a')));
+  EXPECT_THROW(StagingDirectory(dir_ / std::string(std::size_t(name_max) - 10, 'b'), false), InputError);
+  EXPECT_EQ(Leftovers(), std::vector<std::string>{});
+}
+
+TEST_F(CoreAtomicFileTest, OutputMustNotBeOrHoldAnInput) {
+  fs::create_directories(dir_ / "plant" / "images");
+  WriteBytesAtomically(dir_ / "plant" / "rig.yml", "x");
+  const std::vector<fs::path> inputs = {dir_ / "plant" / "images", dir_ / "plant" / "rig.yml", fs::path()};
+  // The same folder however spelled: trailing slash, "..", relative to the working folder.
+  EXPECT_THROW(CheckOutputSparesInputs(dir_ / "plant" / "images" / "", inputs, false), InputError);
+  EXPECT_THROW(CheckOutputSparesInputs(dir_ / "plant" / "x" / ".." / "images", inputs, false), InputError);
+  EXPECT_THROW(CheckOutputSparesInputs(fs::relative(dir_ / "plant" / "images"), inputs, false), InputError);
+  // Holding an input matters only to an output that replaces the whole folder.
+  EXPECT_NO_THROW(CheckOutputSparesInputs(dir_ / "plant", inputs, false));
+  EXPECT_THROW(CheckOutputSparesInputs(dir_ / "plant", inputs, true), InputError);
+  EXPECT_THROW(CheckOutputSparesInputs(dir_, inputs, true), InputError);
+  // Siblings and names that only share a prefix are not inside.
+  EXPECT_NO_THROW(CheckOutputSparesInputs(dir_ / "plant" / "out", inputs, true));
+  EXPECT_NO_THROW(CheckOutputSparesInputs(dir_ / "pla", inputs, true));
+  EXPECT_NO_THROW(CheckOutputSparesInputs(dir_ / "plant" / "images2", inputs, true));
+  EXPECT_THROW(StagingDirectory(dir_ / "plant", true, inputs), InputError);
+  EXPECT_THROW(OutputFolder(dir_ / "plant" / "images", inputs), InputError);
+  EXPECT_TRUE(fs::exists(dir_ / "plant" / "rig.yml"));
+}
+
+// Ctrl-C between two runs of the same --out left <out>.partial-<pid>: the next run removes
+// it once that process is gone, and leaves a live process's staging folder alone.
+TEST_F(CoreAtomicFileTest, StagingRemovesWhatDeadRunsLeftBeside) {
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // `child` is now a pid no process has
+  const std::string dead = std::to_string(child), alive = std::to_string(::getppid());
+  const std::vector<std::string> left = {"out.partial-" + dead, "out.old-" + dead, "out.partial-" + alive,
+                                         "out.partial-x1", "outer.partial-" + dead};
+  for (const std::string& name : left) {
+    fs::create_directories(dir_ / name / "inner");
+  }
+  {
+    StagingDirectory staging(dir_ / "out", false);
+    staging.Commit();
+  }
+  std::vector<std::string> names = Leftovers();
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"out", "out.partial-" + alive, "out.partial-x1", "outer.partial-" + dead}));
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "panicle3d/batch/manifest.h"
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/json_text.h"
 
 namespace panicle3d::batch {
 namespace fs = std::filesystem;
@@ -115,13 +116,13 @@ void RecordFailure(const BatchOptions& o, PlantRow* row, const std::string& reas
   row->reason = reason;
   const nlohmann::json record = {{"plant", row->plant}, {"reason", reason}, {"parameters_hash", row->parameters_hash},
                                  {"log", LogPath(o, row->plant).string()}};
-  WriteBytesAtomically(FailedRecord(o, row->plant), record.dump(2) + "\n");
+  WriteBytesAtomically(FailedRecord(o, row->plant), JsonText(record));
 }
 
 // The child succeeded: seal OUT/<plant>.partial with its manifest and move it into place.
 void Publish(const BatchOptions& o, const nlohmann::json& manifest, PlantRow* row) {
   const fs::path partial = PartialOut(o, row->plant), final_dir = PlantOut(o, row->plant);
-  WriteBytesAtomically(partial / "manifest.json", manifest.dump(2) + "\n");
+  WriteBytesAtomically(partial / "manifest.json", JsonText(manifest));
   std::error_code ec;
   fs::path old;
   if (fs::exists(final_dir)) {

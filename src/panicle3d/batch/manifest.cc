@@ -3,6 +3,7 @@
 #include "panicle3d/batch/checksum.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/json_text.h"
 
 namespace panicle3d::batch {
 namespace fs = std::filesystem;
@@ -38,7 +39,7 @@ nlohmann::json BuildManifest(const BatchOptions& options, const PlantInput& plan
 
 std::string ParametersHash(const nlohmann::json& manifest) {
   // nlohmann::json keeps object keys sorted, so dump() is canonical.
-  return Sha256OfBytes(manifest.at("parameters").dump());
+  return Sha256OfBytes(JsonText(manifest.at("parameters"), -1));
 }
 
 }  // namespace panicle3d::batch

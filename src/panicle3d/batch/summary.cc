@@ -3,6 +3,7 @@
 
 #include "panicle3d/batch/batch.h"
 #include "panicle3d/core/atomic_file.h"
+#include "panicle3d/core/json_text.h"
 
 namespace panicle3d::batch {
 namespace {
@@ -73,7 +74,7 @@ void WriteSummary(const BatchOptions& options, const BatchResult& result) {
                                   {"ignored_folders", result.ignored},
                                   {"plants", plants}};
   WriteBytesAtomically(options.out_dir / "summary.csv", csv);
-  WriteBytesAtomically(options.out_dir / "summary.json", summary.dump(2) + "\n");
+  WriteBytesAtomically(options.out_dir / "summary.json", JsonText(summary));
 }
 
 }  // namespace panicle3d::batch

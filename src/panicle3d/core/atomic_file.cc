@@ -49,8 +49,7 @@ void RemoveQuietly(const fs::path& path) {
 
 }  // namespace
 
-void WriteFileAtomically(const fs::path& path,
-                         const std::function<void(const fs::path& temp_path)>& write) {
+void CheckWritableFile(const fs::path& path) {
   if (path.empty() || !path.has_filename()) {
     ThrowInputError("'{}': not a file path; give a file name to write", path.string());
   }
@@ -65,10 +64,30 @@ void WriteFileAtomically(const fs::path& path,
     ThrowInputError("{}: folder {} is not writable ({}); choose a writable folder",
                     path.string(), dir.string(), std::strerror(errno));
   }
-  if (fs::is_directory(path, ec)) {
+  const fs::file_status status = fs::status(path, ec);
+  if (fs::is_directory(status)) {
     ThrowInputError("{}: is a folder; choose a file name to write", path.string());
   }
+  if (fs::exists(status) && !fs::is_regular_file(status)) {
+    ThrowInputError("{}: exists and is not a regular file (a device, pipe or socket), which writing would replace; "
+                    "choose a file path",
+                    path.string());
+  }
+  // The temporary name adds ".tmp-<pid>-<counter>" (up to ~32 characters).
+  const long name_max = ::pathconf(dir.c_str(), _PC_NAME_MAX);
+  const std::size_t limit = name_max > 0 ? std::size_t(name_max) : 255;
+  if (path.filename().string().size() + 32 > limit) {
+    ThrowInputError("{}: file name too long ({} characters, this folder allows {} with room for a temporary "
+                    "suffix); choose a shorter name",
+                    path.string(), path.filename().string().size(), limit - 32);
+  }
+}
 
+void WriteFileAtomically(const fs::path& path,
+                         const std::function<void(const fs::path& temp_path)>& write) {
+  CheckWritableFile(path);
+  const fs::path dir = DirectoryOf(path);
+  std::error_code ec;
   const fs::path temp = dir / (path.filename().string() + ".tmp-" + UniqueSuffix());
   try {
     write(temp);

@@ -16,6 +16,12 @@ namespace panicle3d {
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& temp_path)>& write);
 
+// The checks WriteFileAtomically makes before writing, for commands that should fail
+// before hours of work rather than after (train): `path` names a file (not a folder, device
+// or pipe, which a rename would replace) in an existing writable folder, and its name
+// leaves room for the temporary suffix. Throws InputError naming `path`.
+void CheckWritableFile(const std::filesystem::path& path);
+
 // WriteFileAtomically with a callback that writes `bytes` verbatim.
 void WriteBytesAtomically(const std::filesystem::path& path, std::string_view bytes);
 

@@ -19,7 +19,7 @@ inline void ReportProgress(const ProgressCallback& callback, const std::string& 
 }
 
 // Draws "stage  done/total  pct  elapsed  ETA" on stderr, redrawn in place at most 5
-// times a second. Silent when stderr is not a terminal or when quiet is set, except
+// times a second, and throws Interrupted (core/interrupt.h) once SIGINT / SIGTERM arrived. Silent when stderr is not a terminal or when quiet is set, except
 // that a stage's completion line is printed when stderr is not a terminal and not quiet,
 // so logs of batch runs still show each finished stage.
 class StderrProgress {

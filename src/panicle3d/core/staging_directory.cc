@@ -1,6 +1,10 @@
 #include "panicle3d/core/staging_directory.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <string>
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
@@ -8,18 +12,91 @@
 namespace panicle3d {
 namespace fs = std::filesystem;
 
-StagingDirectory::StagingDirectory(const fs::path& destination, bool overwrite, const std::string& option)
-    : destination_(fs::absolute(destination).lexically_normal()), overwrite_(overwrite), option_(option) {
+namespace {
+
+fs::path Resolved(const fs::path& path) {
+  std::error_code ec;
+  fs::path resolved = fs::weakly_canonical(fs::absolute(path), ec);
+  if (ec) resolved = fs::absolute(path).lexically_normal();
+  if (resolved.filename().empty()) resolved = resolved.parent_path();
+  return resolved;
+}
+
+bool IsWithin(const fs::path& inner, const fs::path& outer) {
+  auto a = inner.begin(), b = outer.begin();
+  for (; b != outer.end(); ++a, ++b) {
+    if (a == inner.end() || *a != *b) return false;
+  }
+  return true;
+}
+
+// `<name>.partial-<pid>` / `<name>.old-<pid>` beside `destination` whose process is gone.
+void RemoveAbandonedSiblings(const fs::path& destination) {
+  const std::string name = destination.filename().string();
+  std::error_code ec;
+  for (fs::directory_iterator it(destination.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string entry = it->path().filename().string();
+    for (const std::string marker : {".partial-", ".old-"}) {
+      const std::string prefix = name + marker;
+      if (entry.size() <= prefix.size() || entry.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string pid_text = entry.substr(prefix.size());
+      if (pid_text.find_first_not_of("0123456789") != std::string::npos || pid_text.size() > 9) continue;
+      const pid_t pid = pid_t(std::stol(pid_text));
+      if (pid <= 0 || pid == getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+      std::error_code ignored;
+      fs::remove_all(it->path(), ignored);
+    }
+  }
+}
+
+}  // namespace
+
+void CheckOutputSparesInputs(const fs::path& out, const std::vector<fs::path>& inputs, bool whole_folder,
+                             const std::string& option) {
+  if (out.empty()) return;
+  const fs::path resolved_out = Resolved(out);
+  for (const fs::path& input : inputs) {
+    if (input.empty()) continue;
+    const fs::path resolved_input = Resolved(input);
+    if (resolved_input == resolved_out) {
+      ThrowInputError("{} {}: is also an input of this command; choose another output folder", option, out.string());
+    }
+    if (whole_folder && IsWithin(resolved_input, resolved_out)) {
+      ThrowInputError("{} {}: holds the input {}, which replacing the folder would delete; choose an output folder "
+                      "outside the inputs",
+                      option, out.string(), input.string());
+    }
+  }
+}
+
+void StagingDirectory::CheckDestination(const fs::path& destination, bool overwrite, const std::vector<fs::path>& inputs,
+                                        const std::string& option) {
   if (destination.empty()) ThrowInputError("{}: give an output folder", option);
-  if (destination_.filename().empty()) destination_ = destination_.parent_path();
-  EnsureWritableDirectory(destination_.parent_path(), option);
-  if (fs::exists(destination_) && !fs::is_directory(destination_)) {
-    ThrowInputError("{} {}: exists and is not a folder; choose another path", option, destination_.string());
+  fs::path resolved = fs::absolute(destination).lexically_normal();
+  if (resolved.filename().empty()) resolved = resolved.parent_path();
+  CheckOutputSparesInputs(destination, inputs, true, option);
+  EnsureWritableDirectory(resolved.parent_path(), option);
+  const long name_max = ::pathconf(resolved.parent_path().c_str(), _PC_NAME_MAX);
+  const std::size_t limit = name_max > 0 ? std::size_t(name_max) : 255;
+  if (resolved.filename().string().size() + 24 > limit) {  // room for ".partial-<pid>"
+    ThrowInputError("{} {}: folder name too long ({} characters, at most {} here); choose a shorter name", option,
+                    destination.string(), resolved.filename().string().size(), limit - 24);
   }
-  if (fs::exists(destination_) && !overwrite && !fs::is_empty(destination_)) {
+  if (fs::exists(resolved) && !fs::is_directory(resolved)) {
+    ThrowInputError("{} {}: exists and is not a folder; choose another path", option, resolved.string());
+  }
+  if (fs::exists(resolved) && !overwrite && !fs::is_empty(resolved)) {
     ThrowInputError("{} {}: already exists and is not empty; remove it, choose another folder or pass --overwrite",
-                    option, destination_.string());
+                    option, resolved.string());
   }
+}
+
+StagingDirectory::StagingDirectory(const fs::path& destination, bool overwrite, const std::vector<fs::path>& inputs,
+                                   const std::string& option)
+    : destination_(fs::absolute(destination).lexically_normal()), overwrite_(overwrite), option_(option) {
+  CheckDestination(destination, overwrite, inputs, option);
+  if (destination_.filename().empty()) destination_ = destination_.parent_path();
+  RemoveAbandonedSiblings(destination_);
   path_ = destination_.parent_path() / (destination_.filename().string() + ".partial-" + std::to_string(getpid()));
   std::error_code ignored;
   fs::remove_all(path_, ignored);
@@ -54,7 +131,9 @@ void StagingDirectory::Commit() {
   if (!old.empty()) fs::remove_all(old, error);
 }
 
-OutputFolder::OutputFolder(const fs::path& dir, const std::string& option) : dir_(dir) {
+OutputFolder::OutputFolder(const fs::path& dir, const std::vector<fs::path>& inputs, const std::string& option)
+    : dir_(dir) {
+  CheckOutputSparesInputs(dir, inputs, false, option);
   if (!dir.empty()) {
     std::error_code ec;
     for (fs::path p = fs::absolute(dir).lexically_normal(); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {

@@ -9,15 +9,30 @@
 
 namespace panicle3d {
 
+// Throws InputError naming `option` when the output folder `out` is one of `inputs` (files
+// or folders; empty paths are skipped), or, with `whole_folder` (an output that replaces
+// the folder, as StagingDirectory with --overwrite does), when it holds one: either would
+// overwrite or delete what the command reads.
+void CheckOutputSparesInputs(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs,
+                             bool whole_folder, const std::string& option = "--out");
+
 class StagingDirectory {
  public:
-  // Checks that `destination`'s parent is writable and that `destination` is absent or
-  // empty unless `overwrite`; throws InputError naming `option` otherwise. Creates the
-  // staging folder.
-  StagingDirectory(const std::filesystem::path& destination, bool overwrite, const std::string& option = "--out");
+  // Checks that `destination`'s parent is writable, that `destination` is absent or empty
+  // unless `overwrite`, and that it neither is nor holds one of `inputs`; throws InputError
+  // naming `option` otherwise. Removes staging and replaced folders that interrupted runs
+  // (processes no longer alive) left beside `destination`, then creates the staging folder.
+  StagingDirectory(const std::filesystem::path& destination, bool overwrite,
+                   const std::vector<std::filesystem::path>& inputs = {}, const std::string& option = "--out");
   ~StagingDirectory();
   StagingDirectory(const StagingDirectory&) = delete;
   StagingDirectory& operator=(const StagingDirectory&) = delete;
+
+  // The constructor's checks alone, creating nothing: for commands that should refuse a bad
+  // --out before their work rather than when writing the result.
+  static void CheckDestination(const std::filesystem::path& destination, bool overwrite,
+                               const std::vector<std::filesystem::path>& inputs = {},
+                               const std::string& option = "--out");
 
   const std::filesystem::path& path() const { return path_; }
   // Renames the staging folder to the destination (replacing an old one when allowed).
@@ -40,7 +55,10 @@ class StagingDirectory {
 // run cannot be restored, but nothing half-written is left.
 class OutputFolder {
  public:
-  OutputFolder(const std::filesystem::path& dir, const std::string& option = "--out");
+  // Throws InputError when `dir` is one of `inputs` (CheckOutputSparesInputs): the files
+  // written would land among, or over, what the command reads.
+  OutputFolder(const std::filesystem::path& dir, const std::vector<std::filesystem::path>& inputs = {},
+               const std::string& option = "--out");
   ~OutputFolder();
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;

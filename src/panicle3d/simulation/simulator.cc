@@ -12,6 +12,7 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/json_text.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/staging_directory.h"
@@ -257,7 +258,7 @@ SimulateResult Simulate(const SimulateOptions& options, const ProgressCallback& 
       {"seconds", {{"generate", result.seconds_generate}, {"render", result.seconds_render},
                    {"voxelize", result.seconds_voxelize}, {"calibration", result.seconds_calibration}}},
       {"warnings", result.warnings}};
-  WriteBytesAtomically(root / "simulation.json", summary.dump(2) + "\n");
+  WriteBytesAtomically(root / "simulation.json", JsonText(summary));
   staging.Commit();
   result.seconds_total = SecondsSince(start);
   return result;

@@ -1,0 +1,39 @@
+#include "panicle3d/core/interrupt.h"
+
+#include <signal.h>
+
+#include <atomic>
+#include <string>
+
+namespace panicle3d {
+namespace {
+
+std::atomic<int> g_signal{0};
+
+extern "C" void RecordSignal(int signal_number) {
+  g_signal.store(signal_number);
+  // Async-signal-safe: restores the default action, so a second signal terminates.
+  ::signal(signal_number, SIG_DFL);
+}
+
+}  // namespace
+
+Interrupted::Interrupted(int signal_number)
+    : std::runtime_error(signal_number == SIGTERM ? "terminated (SIGTERM)" : "interrupted (SIGINT)"),
+      signal_number_(signal_number) {}
+
+void InstallInterruptHandler() {
+  struct sigaction action {};
+  action.sa_handler = RecordSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;  // no SA_RESTART: a blocking wait returns and the caller reports sooner
+  ::sigaction(SIGINT, &action, nullptr);
+  ::sigaction(SIGTERM, &action, nullptr);
+}
+
+void ThrowIfInterrupted() {
+  const int signal_number = g_signal.load();
+  if (signal_number != 0) throw Interrupted(signal_number);
+}
+
+}  // namespace panicle3d
