@@ -1,9 +1,11 @@
 // panicle3d evaluate 2d: compares predicted with truth masks; prints a table, optionally JSON.
 // `evaluate` is a command group so that `evaluate 3d` can join it.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "cli_common.h"
 #include "panicle3d/core/atomic_file.h"
+#include "panicle3d/core/json_text.h"
 #include "panicle3d/evaluation/metrics2d.h"
 
 namespace panicle3d::cli {
@@ -20,6 +22,7 @@ void RegisterEvaluate(CLI::App& app, const GlobalFlags& /*flags*/, Action* actio
 
   cmd->callback([=]() {
     *action = [=]() {
+      if (!json_path->empty()) CheckWritableFile(*json_path);
       const evaluation::Evaluate2dResult r = evaluation::Evaluate2d(*options);
       fmt::print("{:<28} {:>9} {:>9} {:>9} {:>9}\n", "image", "precision", "recall", "IoU", "F");
       for (const auto& image : r.images) {
@@ -28,7 +31,12 @@ void RegisterEvaluate(CLI::App& app, const GlobalFlags& /*flags*/, Action* actio
       }
       fmt::print("{:<28} {:9.4f} {:9.4f} {:9.4f} {:9.4f}\n", "mean", r.mean.precision, r.mean.recall, r.mean.iou,
                  r.mean.f_measure);
-      if (!json_path->empty()) WriteBytesAtomically(*json_path, evaluation::ToJson(r).dump(2) + "\n");
+      if (!r.truth_without_prediction.empty()) {
+        spdlog::warn("{} truth masks in {} have no prediction (first: {}); the mean covers the {} predicted views",
+                     r.truth_without_prediction.size(), options->truth_dir.string(), r.truth_without_prediction[0],
+                     r.images.size());
+      }
+      if (!json_path->empty()) WriteBytesAtomically(*json_path, JsonText(evaluation::ToJson(r)));
     };
   });
 }

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli_common.h"
+#include "panicle3d/core/staging_directory.h"
 #include "panicle3d/pipeline/reconstruct.h"
 
 namespace panicle3d::cli {
@@ -25,10 +26,12 @@ void RegisterReconstruct(CLI::App& app, const GlobalFlags& flags, Action* action
       options->segmentation.method = silhouette::ParseSilhouetteMethod(*method);
       options->memory_budget_bytes = std::uint64_t(*memory_gb * double(1ull << 30));
       StderrProgress progress(flags.quiet);
+      // Before the work, not only when writing the result.
+      StagingDirectory::CheckDestination(*out_dir, *overwrite, options->InputPaths());
       const pipeline::ReconstructResult r = pipeline::Reconstruct(*options, progress.AsCallback());
       for (const auto& warning : r.warnings) spdlog::warn("{}", warning);
       const nlohmann::json parameters = ReconstructParameters(*options, *method);
-      pipeline::WriteReconstruction(*out_dir, *overwrite, r, "reconstruct", parameters);
+      pipeline::WriteReconstruction(*out_dir, *overwrite, r, "reconstruct", parameters, options->InputPaths());
       fmt::print("reconstructed {} views (decode reduction {}) into {}: SRM {} voxels, SSRM {} voxels\n",
                  r.view_names.size(), r.decode_reduction, out_dir->string(), r.srm.indices.size(),
                  r.ssrm.indices.size());

@@ -6,6 +6,7 @@
 #include "cli_common.h"
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/json_text.h"
 #include "panicle3d/evaluation/metrics3d.h"
 #include "panicle3d/pipeline/run.h"
 
@@ -57,6 +58,8 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
       parameters["min_directions"] = options->segmentation.classify.min_directions;
       parameters["internal_passes"] = options->segmentation.classify.internal_passes;
       StderrProgress progress(flags.quiet);
+      evaluation::TruthVoxels truth_voxels;
+      if (!truth->empty()) truth_voxels = evaluation::ReadTruthVoxels(*truth, options->reconstruct.sfs.grid);
       const pipeline::RunResult r = pipeline::RunPipeline(*options, "run", parameters, progress.AsCallback());
       for (const auto& warning : r.warnings) spdlog::warn("{}", warning);
       const std::string out = options->out_dir.string();
@@ -66,8 +69,8 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
       fmt::print("  report            {}/report.json\n", out);
       for (const auto& s : r.stages) fmt::print("  {:<12} {:7.2f} s\n", s.name, s.seconds);
       if (!truth->empty()) {
-        const auto m = evaluation::EvaluatePanicleFiles(options->out_dir / "SRM.ply", options->out_dir / "PM.ply",
-                                                        *truth, options->reconstruct.sfs.grid);
+        const auto m =
+            evaluation::EvaluatePanicleFiles(options->out_dir / "SRM.ply", options->out_dir / "PM.ply", truth_voxels);
         fmt::print("  3D IoU {:.3f} (precision {:.3f}, recall {:.3f}) against {}\n", m.iou, m.precision, m.recall,
                    truth->string());
       }
@@ -90,6 +93,7 @@ void RegisterEvaluate3d(CLI::App& app, const GlobalFlags& /*flags*/, Action* act
   AddGridOptions(cmd, grid.get());
   cmd->callback([=]() {
     *action = [=]() {
+      if (!json->empty()) CheckWritableFile(*json);
       const evaluation::Metrics3d m = evaluation::EvaluatePanicleFiles(*srm, *pm, *truth, *grid);
       fmt::print("SRM voxels {}  (labels transferred from the nearest truth voxel: {})\n", m.srm_voxels,
                  m.labels_transferred);
@@ -99,7 +103,7 @@ void RegisterEvaluate3d(CLI::App& app, const GlobalFlags& /*flags*/, Action* act
         const nlohmann::json j = {{"srm_voxels", m.srm_voxels}, {"tp", m.tp}, {"fp", m.fp}, {"fn", m.fn},
                                   {"tn", m.tn}, {"labels_transferred", m.labels_transferred}, {"iou", m.iou},
                                   {"precision", m.precision}, {"recall", m.recall}, {"f_measure", m.f_measure}};
-        WriteBytesAtomically(*json, j.dump(2) + "\n");
+        WriteBytesAtomically(*json, JsonText(j));
       }
     };
   });

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "panicle3d/calibration/intrinsics.h"
+#include "panicle3d/core/error.h"
 #include "panicle3d/core/rig_io.h"
 #include "test_support.h"
 
@@ -63,6 +64,31 @@ TEST(CalibrationOpenCvDoc, SampleChessboardPhotosMatchReferenceIntrinsics) {
               "%d of %zu views\n",
               r.camera.fx, reference.fx, r.camera.fy, reference.fy, r.camera.cx, reference.cx, r.camera.cy,
               reference.cy, r.rms_px, r.used_views, r.views.size());
+}
+
+// Six copies of one photo: calibrateCamera returns a plausible camera (fx 10 % off on the
+// reviewer's run) whose focal length nothing determined; the boards' planes are 0 deg apart.
+TEST(CalibrationOpenCvDoc, BoardsNeverTiltedApartAreRejected) {
+  ASSERT_TRUE(fs::exists(kDataDir / "left_intrinsics.yml")) << "install opencv-doc (scripts/install-deps.sh does)";
+  testing::ScratchDir scratch;
+  const fs::path samples = scratch / "samples", images = scratch / "images";
+  fs::create_directories(samples);
+  fs::create_directories(images);
+  ASSERT_GE(CopySamplePhotos(samples), 13);
+  for (int i = 0; i < 6; ++i) fs::copy_file(samples / "left01.jpg", images / ("copy" + std::to_string(i) + ".jpg"));
+  calibration::IntrinsicsOptions options;
+  options.images_dir = images;
+  options.pattern.inner_x = 9;
+  options.pattern.inner_y = 6;
+  options.pattern.square_mm = 25.0;
+  options.out = scratch / "camera.yml";
+  try {
+    calibration::CalibrateIntrinsics(options);
+    FAIL() << "six copies of one board accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("same angle"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(options.out));
 }
 
 // Through the CLI: a pattern that does not match the board is one line on stderr, exit

@@ -20,6 +20,8 @@
 // "Non-monotonic" times are not an error by design (DESIGN.md: lines may come in any order,
 // views are ordered by time); the time-related cases are equal times, a duplicate file,
 // and times that do not parse.
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
@@ -248,6 +250,29 @@ std::vector<Case> Cases() {
                                                                              fs::copy_options::overwrite_existing); },
        "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/out.json" + kGrid,
        "truth.ply"},
+      // --- outputs that would destroy inputs, and checks made before the work --------------
+      {true, "RunOutIsTheImagesFolder", Nothing, Replace(kRun, "--out {d}/out", "--out {d}/images --overwrite"),
+       "--out"},
+      {false, "RunOutHoldsTheInputs", Nothing, Replace(kRun, "--out {d}/out", "--out {d} --overwrite"), "--out"},
+      {false, "ReconstructOutIsTheImagesFolder", Nothing,
+       Replace(kReconstruct, "--out {d}/out", "--out {d}/images --overwrite"), "--out"},
+      {true, "SilhouettesIntoTheImagesFolder", Nothing, "silhouettes --images {d}/images --out {d}/images", "--out"},
+      {false, "ReconstructOutNameTooLong", Nothing, kReconstruct + std::string(250, 'x'), "too long"},
+      {true, "RunWithAnAbsentTruth", Nothing, kRun + " --truth {d}/absent.ply", "absent.ply"},
+      {false, "Evaluate3dJsonOntoAFifo", [](const fs::path& d) { ASSERT_EQ(::mkfifo((d / "fifo").c_str(), 0600), 0); },
+       "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/fifo" + kGrid, "fifo"},
+      {false, "Evaluate3dVertexCountBeyond64Bits",
+       write_text("PM.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551617\n"
+                            "property float x\nproperty float y\nproperty float z\nend_header\n"),
+       "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/out.json" + kGrid,
+       "PM.ply"},
+      {true, "ReconstructWithTheGridBehindEveryCamera",
+       [](const fs::path& d) {
+         Rig rig = TestRig();
+         rig.t_camera_from_world_mm.z() = -500;
+         WriteRigYaml(d / "rig.yml", rig);
+       },
+       kReconstruct, "rig.yml"},
       // --- calibration (issue 3) -------------------------------------------------------------
       {false, "IntrinsicsWithoutBoards", Nothing,
        "calibrate intrinsics --images {d}/plain --pattern 9x6 --square-mm 25 --out {d}/out.yml", "plain"},
@@ -327,6 +352,23 @@ TEST(CliBadInputControl, TheUntouchedInputsWork) {
   const auto r = testing::RunCli("-q " + Replace(kRun, "{d}", d), scratch.path());
   EXPECT_EQ(r.exit_code, 0) << r.stderr_text;
   EXPECT_TRUE(fs::exists(scratch / "out" / "PM.ply"));
+}
+
+// --out onto the inputs with --overwrite once replaced the images with the outputs.
+TEST(CliBadInputControl, OutputOntoTheInputsLeavesThemIntact) {
+  testing::ScratchDir scratch;
+  MakeInputs(scratch.path());
+  const std::string d = scratch.path().string();
+  for (const std::string out : {"{d}/images --overwrite", "{d} --overwrite", "{d}/masks --overwrite"}) {
+    const auto r = testing::RunCli("-q " + Replace(Replace(kRun, "{d}/out", out), "{d}", d), scratch.path());
+    EXPECT_EQ(r.exit_code, 1) << out << ": " << r.stderr_text;
+    for (int i = 0; i < kViews; ++i) {
+      EXPECT_TRUE(fs::is_regular_file(scratch / "images" / ViewName(i))) << out;
+      EXPECT_TRUE(fs::is_regular_file(scratch / "masks" / ViewName(i))) << out;
+    }
+    EXPECT_TRUE(fs::is_regular_file(scratch / "rig.yml")) << out;
+    EXPECT_FALSE(fs::exists(scratch / "images" / "SRM.ply")) << out;
+  }
 }
 
 }  // namespace

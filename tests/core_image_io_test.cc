@@ -175,7 +175,7 @@ TEST_F(CoreImageIoTest, MaskWithWrongSizeNamesBothSizes) {
   const fs::path path = dir_ / "small.png";
   WriteMask(path, cv::Mat(400, 600, CV_8UC1, cv::Scalar(255)));
   ExpectInputError([&] { ReadMask(path, cv::Size(640, 480)); }, "small.png",
-                   "mask is 600x400 but its image is 640x480");
+                   "mask is 600x400 but 640x480 is expected");
 }
 
 TEST_F(CoreImageIoTest, MultiChannelOr16BitMaskIsRejected) {

@@ -281,6 +281,12 @@ TEST_F(CorePlyTest, AbsurdVertexCountIsInputErrorWithoutAllocating) {
                             "ply\nformat ascii 1.0\nelement vertex 1000000000000\nproperty float x\n"
                             "property float y\nproperty float z\nend_header\n1 2 3\n"),
                   "file ends after 1 of 1000000000000 vertices");
+  // One past 2^64 - 1: from_chars stops at the end but reports out-of-range and leaves 0,
+  // which once read as an empty cloud.
+  ExpectReadError(WriteText("overflow.ply",
+                            "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551616\n"
+                            "property float x\nproperty float y\nproperty float z\nend_header\n"),
+                  "is not 'element <name> <count>'");
 }
 
 TEST_F(CorePlyTest, NonFiniteCoordinateIsInputError) {

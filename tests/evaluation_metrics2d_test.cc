@@ -66,6 +66,15 @@ TEST(EvaluationMetrics2d, FoldersGiveMeanOfImagesAndJson) {
   const nlohmann::json json = ToJson(r);
   EXPECT_DOUBLE_EQ(json["mean"]["iou"].get<double>(), 0.75);
   EXPECT_EQ(json["images"][1]["name"], "b.png");
+  EXPECT_TRUE(r.truth_without_prediction.empty());
+
+  // Truth without a prediction is left out of the mean and listed (the CLI warns).
+  WriteMask(dir / "truth/z.png", truth);
+  const Evaluate2dResult partial = Evaluate2d({dir / "pred", dir / "truth"});
+  EXPECT_EQ(partial.images.size(), 2u);
+  EXPECT_DOUBLE_EQ(partial.mean.iou, 0.75);
+  EXPECT_EQ(partial.truth_without_prediction, std::vector<std::string>{"z.png"});
+  EXPECT_EQ(ToJson(partial)["truth_without_prediction"][0], "z.png");
 
   WriteMask(dir / "pred/c.png", truth);  // no truth for c
   try {

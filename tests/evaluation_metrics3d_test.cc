@@ -73,6 +73,25 @@ TEST(Metrics3d, EvaluatesPlyFilesAndRejectsAPmOutsideTheSrm) {
                InputError);
   EXPECT_THROW(EvaluatePanicleFiles(scratch / "srm.ply", scratch / "pm.ply", scratch / "srm.ply", grid), InputError)
       << "truth without labels";
+
+  // Clouds made on a 4 mm grid, evaluated on the default 1 mm one: their points are not
+  // 1 mm voxel centres, and the IoU would mean nothing.
+  VoxelGrid coarse;
+  coarse.voxel_mm = 4;
+  coarse.dims = {256, 256, 250};
+  PointCloud srm4, pm4;
+  srm4.points = {coarse.Centre(125, 125, 75).cast<float>(), coarse.Centre(126, 125, 75).cast<float>()};
+  pm4.points = {srm4.points[0]};
+  WritePly(scratch / "srm4.ply", srm4);
+  WritePly(scratch / "pm4.ply", pm4);
+  EXPECT_NO_THROW(EvaluatePanicleFiles(scratch / "srm4.ply", scratch / "pm4.ply", scratch / "truth.ply", coarse))
+      << "1 mm truth on a 4 mm grid is allowed";
+  try {
+    EvaluatePanicleFiles(scratch / "srm4.ply", scratch / "pm4.ply", scratch / "truth.ply", grid);
+    FAIL() << "4 mm clouds accepted on the 1 mm grid";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("srm4.ply"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

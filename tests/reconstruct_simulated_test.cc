@@ -245,12 +245,21 @@ TEST(ReconstructCli, BadInputIsReportedInOneLine) {
   EXPECT_EQ(empty.exit_code, 1);
   EXPECT_NE(empty.stderr_text.find("no view has a silhouette pixel"), std::string::npos) << empty.stderr_text;
 
-  // A grid far from the plant: everything carved.
-  const auto away = testing::RunCli(base + rig + " --grid-origin 0,0,2000 --grid-dims 64,64,64 --voxel-mm 4 "
-                                           "--outside-image-carves --out " + (scratch / "c").string(),
-                                    scratch.path());
-  EXPECT_EQ(away.exit_code, 1);
-  EXPECT_NE(away.stderr_text.find("carve away every voxel"), std::string::npos) << away.stderr_text;
+  // A grid far from the plant, out of every view: refused before carving (which would keep
+  // the whole grid, or with --outside-image-carves nothing).
+  for (const std::string mode : {"", " --outside-image-carves"}) {
+    const auto away = testing::RunCli(base + rig + " --grid-origin 0,0,2000 --grid-dims 64,64,64 --voxel-mm 4" + mode +
+                                          " --out " + (scratch / "c").string(),
+                                      scratch.path());
+    EXPECT_EQ(away.exit_code, 1) << mode;
+    EXPECT_NE(away.stderr_text.find("no view sees the voxel grid"), std::string::npos) << away.stderr_text;
+  }
+  // Silhouettes that carve everything while the grid is in view.
+  const auto carved = testing::RunCli(base + rig + " --grid-origin 300,300,0 --grid-dims 50,50,50 --voxel-mm 4 "
+                                               "--out " + (scratch / "c").string(),
+                                      scratch.path());
+  EXPECT_EQ(carved.exit_code, 1);
+  EXPECT_NE(carved.stderr_text.find("carve away every voxel"), std::string::npos) << carved.stderr_text;
 
   // A grid too big for memory, refused before allocating.
   const auto huge = testing::RunCli(base + rig + " --grid-dims 8192,8192,8000 --voxel-mm 0.125 --memory-gb 1 --out " +

@@ -33,6 +33,24 @@ std::string FailedList(const std::vector<CalibrationView>& views) {
   return list.empty() ? "none" : list;
 }
 
+// The largest angle between two boards' planes (their normals) over the views.
+double LargestAngleBetweenBoards(const std::vector<cv::Mat>& rvecs) {
+  std::vector<cv::Vec3d> normals;
+  for (const cv::Mat& rvec : rvecs) {
+    cv::Matx33d rotation;
+    cv::Rodrigues(rvec, rotation);
+    normals.emplace_back(rotation(0, 2), rotation(1, 2), rotation(2, 2));
+  }
+  double largest = 0;
+  for (std::size_t a = 0; a < normals.size(); ++a) {
+    for (std::size_t b = a + 1; b < normals.size(); ++b) {
+      const double cosine = std::clamp(normals[a].dot(normals[b]), -1.0, 1.0);
+      largest = std::max(largest, std::acos(cosine) * 180.0 / M_PI);
+    }
+  }
+  return largest;
+}
+
 }  // namespace
 
 void IntrinsicsOptions::Check() const {
@@ -41,6 +59,9 @@ void IntrinsicsOptions::Check() const {
   if (min_views < 3) ThrowInputError("min_views {}: Zhang's method needs at least 3 views", min_views);
   if (!(outlier_ratio > 1) || !(outlier_min_px >= 0) || max_rounds < 1) {
     ThrowInputError("outlier_ratio must exceed 1, outlier_min_px be non-negative and max_rounds positive");
+  }
+  if (!(min_tilt_spread_deg >= 0) || min_tilt_spread_deg > 90) {
+    ThrowInputError("min_tilt_spread_deg {}: use 0..90 degrees", min_tilt_spread_deg);
   }
 }
 
@@ -66,6 +87,7 @@ IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const Pro
   const cv::Size size = boards.front().image_size;
   const std::vector<cv::Point3f> object = options.pattern.ObjectPoints();
   cv::Mat K, dist;
+  double tilt_spread_deg = 0;
   for (int round = 1;; ++round) {
     std::vector<std::vector<cv::Point3f>> object_points;
     std::vector<std::vector<cv::Point2f>> image_points;
@@ -84,6 +106,7 @@ IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const Pro
                                         std_extrinsic, per_view, 0,
                                         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
     result.rounds = round;
+    tilt_spread_deg = LargestAngleBetweenBoards(rvecs);
     std::vector<double> errors;
     for (std::size_t j = 0; j < index.size(); ++j) {
       result.views[index[j]].rms_px = per_view.at<double>(int(j));
@@ -107,6 +130,12 @@ IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const Pro
   result.seconds_solve = SecondsSince(start);
   result.used_views = int(std::count_if(result.views.begin(), result.views.end(),
                                         [](const CalibrationView& v) { return v.used; }));
+  if (tilt_spread_deg < options.min_tilt_spread_deg) {
+    ThrowInputError("{}: the {} boards are all seen at nearly the same angle (planes within {:.1f} deg of each "
+                    "other), which leaves the focal length undetermined; add photos with the board tilted "
+                    "left/right and up/down by 20-45 deg",
+                    options.images_dir.string(), result.used_views, tilt_spread_deg);
+  }
 
   Camera& c = result.camera;
   c.width = size.width;

@@ -20,6 +20,10 @@ struct IntrinsicsOptions {
   double outlier_ratio = 3.0;         // a view is dropped when its RMS > ratio x the median view RMS ...
   double outlier_min_px = 0.5;        // ... and above this many pixels (no dropping of 0.2 px vs 0.07 px)
   int max_rounds = 5;                 // drop-and-resolve rounds at most
+  // Boards whose planes all lie within this angle of each other leave the focal length
+  // undetermined (Zhang's method needs the board tilted in different directions): an
+  // error rather than a plausible-looking camera. Copies of one photo give 0.
+  double min_tilt_spread_deg = 5.0;
 
   void Check() const;
 };
@@ -41,7 +45,8 @@ struct IntrinsicsResult {
 };
 
 // Throws InputError for fewer than min_views usable images (naming how many and which
-// failed), images of different sizes, or a missing/unreadable folder. Writes options.out
+// failed), boards that are never tilted apart (min_tilt_spread_deg), images of different
+// sizes, or a missing/unreadable folder. Writes options.out
 // atomically (camera.yml of DESIGN.md plus per-view errors) only on success.
 IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const ProgressCallback& progress = {});
 

@@ -50,7 +50,7 @@ CheckResult CheckCalibration(const CheckOptions& options, const ProgressCallback
     ThrowInputError("{}: no image shows a {} chessboard; check --pattern", options.images_dir.string(),
                     options.pattern.ToString());
   }
-  OutputFolder out(options.out_dir);
+  OutputFolder out(options.out_dir, {options.images_dir});
   const Eigen::Isometry3d plant_from_board = FitBoardOnTurntable(rig, options.pattern, corners, thetas);
   const ReprojectionStats stats = TurntableReprojection(rig, options.pattern, corners, thetas, plant_from_board);
 

@@ -119,7 +119,7 @@ cv::Mat ReadMask(const fs::path& path, cv::Size expected_size) {
                     source);
   }
   if (!expected_size.empty() && mask.size() != expected_size) {
-    ThrowInputError("{}: mask is {}x{} but its image is {}x{}; masks must have the image's size",
+    ThrowInputError("{}: mask is {}x{} but {}x{} is expected (its view's size); masks must have the views' size",
                     source, mask.cols, mask.rows, expected_size.width, expected_size.height);
   }
   for (int y = 0; y < mask.rows; ++y) {

@@ -339,8 +339,11 @@ Header ParseHeader(std::istream& in, const std::string& source) {
     if (keyword == "element") {
       std::uint64_t count = 0;
       const char* end = tokens.size() == 3 ? tokens[2].data() + tokens[2].size() : nullptr;
-      if (tokens.size() != 3 ||
-          std::from_chars(tokens[2].data(), end, count).ptr != end) {
+      // A count past 2^64 - 1 parses to the end with errc::result_out_of_range and leaves
+      // `count` at 0: that must not read as an empty cloud.
+      const auto parsed = tokens.size() == 3 ? std::from_chars(tokens[2].data(), end, count)
+                                             : std::from_chars_result{nullptr, std::errc::invalid_argument};
+      if (tokens.size() != 3 || parsed.ptr != end || parsed.ec != std::errc()) {
         ThrowInputError("{}: header line {} {} is not 'element <name> <count>'; the file is corrupt",
                         source, header.line_count, Quote(line));
       }

@@ -203,8 +203,9 @@ std::vector<ViewPose> ViewsEvenly(std::vector<std::string> file_names, int n) {
   std::sort(file_names.begin(), file_names.end());
   file_names.erase(std::unique(file_names.begin(), file_names.end()), file_names.end());
   if (n <= 0 || static_cast<std::size_t>(n) != file_names.size()) {
-    ThrowInputError("--views-evenly {}: the folder holds {} images; pass --views-evenly {} or "
-                    "remove the extra images", n, file_names.size(), file_names.size());
+    ThrowInputError("--views-evenly {}: the folder holds {} images; pass --views-evenly {} or {} images", n,
+                    file_names.size(), file_names.size(),
+                    n > 0 && static_cast<std::size_t>(n) > file_names.size() ? "add the missing" : "remove the extra");
   }
   std::vector<ViewPose> views;
   views.reserve(file_names.size());

@@ -78,6 +78,11 @@ Evaluate2dResult Evaluate2d(const Evaluate2dOptions& options) {
   if (result.images.empty()) {
     ThrowInputError("--pred {}: no .png mask to evaluate; run panicle3d segment first", options.pred_dir.string());
   }
+  for (const fs::path& truth : ListImages(options.truth_dir)) {
+    if (truth.extension() == ".png" && !fs::is_regular_file(options.pred_dir / truth.filename())) {
+      result.truth_without_prediction.push_back(truth.filename().string());
+    }
+  }
   MaskMetrics& mean = result.mean;
   for (const ImageMetrics& image : result.images) {
     mean.true_positive += image.metrics.true_positive;
@@ -104,7 +109,9 @@ nlohmann::json ToJson(const Evaluate2dResult& result) {
     entry["name"] = image.name;
     images.push_back(entry);
   }
-  return {{"images", images}, {"mean", MetricsJson(result.mean)}};
+  return {{"images", images},
+          {"mean", MetricsJson(result.mean)},
+          {"truth_without_prediction", result.truth_without_prediction}};
 }
 
 }  // namespace panicle3d::evaluation

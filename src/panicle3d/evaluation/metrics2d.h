@@ -38,6 +38,9 @@ struct Evaluate2dResult {
   // Means over images of the per-image precision, recall, IoU and F (the paper's averages);
   // the counts are sums.
   MaskMetrics mean;
+  // Truth masks with no prediction of the same name (e.g. only the voting views were
+  // segmented): not in the mean, which the caller should say.
+  std::vector<std::string> truth_without_prediction;
 };
 
 // Every PNG in pred_dir is compared with truth_dir/<same name>. Throws InputError when a

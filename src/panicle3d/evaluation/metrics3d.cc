@@ -10,8 +10,11 @@
 namespace panicle3d::evaluation {
 namespace {
 
+// With `centres_only` (SRM and PM, which panicle3d writes as voxel centres), a point off
+// every centre means the clouds were made on another grid: evaluating them on this one would
+// give a number with no meaning. Truth voxels may be finer than the grid.
 std::vector<std::uint64_t> VoxelIndicesOf(const PointCloud& cloud, const VoxelGrid& grid,
-                                          const std::filesystem::path& source) {
+                                          const std::filesystem::path& source, bool centres_only) {
   std::vector<std::uint64_t> indices;
   indices.reserve(cloud.points.size());
   for (const Eigen::Vector3f& p : cloud.points) {
@@ -19,6 +22,14 @@ std::vector<std::uint64_t> VoxelIndicesOf(const PointCloud& cloud, const VoxelGr
     if (!grid.Contains(v)) {
       ThrowInputError("{}: point ({:.1f}, {:.1f}, {:.1f}) mm is outside the voxel grid; pass the grid the cloud was "
                       "made on (--grid-origin, --grid-dims, --voxel-mm)", source.string(), p.x(), p.y(), p.z());
+    }
+    // Float coordinates below 2^17 mm are within 2^-7 mm of the centre they were written from.
+    if (centres_only && (p.cast<double>() - grid.Centre(v.x(), v.y(), v.z())).cwiseAbs().maxCoeff() >
+                            std::max(0.01 * grid.voxel_mm, 1e-5 * p.cast<double>().cwiseAbs().maxCoeff())) {
+      ThrowInputError("{}: point ({:.3f}, {:.3f}, {:.3f}) mm is not a centre of the {} mm voxels from ({}, {}, {}); "
+                      "pass the grid the cloud was made on (--grid-origin, --grid-dims, --voxel-mm)",
+                      source.string(), p.x(), p.y(), p.z(), grid.voxel_mm, grid.origin_mm.x(), grid.origin_mm.y(),
+                      grid.origin_mm.z());
     }
     indices.push_back(grid.Index(v.x(), v.y(), v.z()));
   }
@@ -90,32 +101,37 @@ Metrics3d ComparePanicleLabels(const std::vector<std::uint8_t>& predicted, const
   return m;
 }
 
-Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::filesystem::path& pm_ply,
-                               const std::filesystem::path& truth_ply, const VoxelGrid& grid) {
+TruthVoxels ReadTruthVoxels(const std::filesystem::path& truth_ply, const VoxelGrid& grid) {
   grid.Check();
-  std::vector<std::uint64_t> srm = VoxelIndicesOf(ReadPly(srm_ply), grid, srm_ply);
-  std::vector<std::uint64_t> pm = VoxelIndicesOf(ReadPly(pm_ply), grid, pm_ply);
   const PointCloud truth_cloud = ReadPly(truth_ply);
   const PlyScalarField* label = truth_cloud.FindScalar("label");
   if (!label) ThrowInputError("{}: has no 'label' property (0 plant, 1 panicle); use the simulator's truth/voxels.ply",
                               truth_ply.string());
-  const std::vector<std::uint64_t> truth_unsorted = VoxelIndicesOf(truth_cloud, grid, truth_ply);
+  const std::vector<std::uint64_t> truth_unsorted = VoxelIndicesOf(truth_cloud, grid, truth_ply, false);
   std::vector<std::size_t> order(truth_unsorted.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return truth_unsorted[a] < truth_unsorted[b]; });
   // On a coarser grid than the truth's, several truth voxels share one voxel: it is
   // panicle if any of them is.
-  std::vector<std::uint64_t> truth_indices;
-  std::vector<std::uint8_t> truth_labels;
+  TruthVoxels truth;
+  truth.grid = grid;
   for (std::size_t i : order) {
     const std::uint8_t panicle = label->values[i] != 0;
-    if (!truth_indices.empty() && truth_indices.back() == truth_unsorted[i]) {
-      truth_labels.back() |= panicle;
+    if (!truth.indices.empty() && truth.indices.back() == truth_unsorted[i]) {
+      truth.is_panicle.back() |= panicle;
     } else {
-      truth_indices.push_back(truth_unsorted[i]);
-      truth_labels.push_back(panicle);
+      truth.indices.push_back(truth_unsorted[i]);
+      truth.is_panicle.push_back(panicle);
     }
   }
+  return truth;
+}
+
+Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::filesystem::path& pm_ply,
+                               const TruthVoxels& truth_voxels) {
+  const VoxelGrid& grid = truth_voxels.grid;
+  std::vector<std::uint64_t> srm = VoxelIndicesOf(ReadPly(srm_ply), grid, srm_ply, true);
+  std::vector<std::uint64_t> pm = VoxelIndicesOf(ReadPly(pm_ply), grid, pm_ply, true);
   std::sort(srm.begin(), srm.end());
   srm.erase(std::unique(srm.begin(), srm.end()), srm.end());
   std::sort(pm.begin(), pm.end());
@@ -138,10 +154,16 @@ Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::
                     pm_ply.string(), srm_ply.string());
   }
   std::uint64_t transferred = 0;
-  const std::vector<std::uint8_t> truth = TransferTruthLabels(grid, srm, truth_indices, truth_labels, 32, &transferred);
+  const std::vector<std::uint8_t> truth =
+      TransferTruthLabels(grid, srm, truth_voxels.indices, truth_voxels.is_panicle, 32, &transferred);
   Metrics3d m = ComparePanicleLabels(predicted, truth);
   m.labels_transferred = transferred;
   return m;
+}
+
+Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::filesystem::path& pm_ply,
+                               const std::filesystem::path& truth_ply, const VoxelGrid& grid) {
+  return EvaluatePanicleFiles(srm_ply, pm_ply, ReadTruthVoxels(truth_ply, grid));
 }
 
 }  // namespace panicle3d::evaluation

@@ -30,6 +30,20 @@ std::vector<std::uint8_t> TransferTruthLabels(const VoxelGrid& grid, const std::
 // Counts over SRM voxels; both vectors aligned with the SRM.
 Metrics3d ComparePanicleLabels(const std::vector<std::uint8_t>& predicted, const std::vector<std::uint8_t>& truth);
 
+// A truth voxels.ply (uchar label) on `grid`: ascending indices, a voxel shared by several
+// truth points is panicle if any is. Throws InputError naming the file.
+struct TruthVoxels {
+  VoxelGrid grid;
+  std::vector<std::uint64_t> indices;
+  std::vector<std::uint8_t> is_panicle;
+};
+TruthVoxels ReadTruthVoxels(const std::filesystem::path& truth_ply, const VoxelGrid& grid);
+
+// SRM.ply and PM.ply against truth read before (`run --truth` reads it before the run, so a
+// bad truth file fails before the work rather than after).
+Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::filesystem::path& pm_ply,
+                               const TruthVoxels& truth);
+
 // `panicle3d evaluate 3d`: SRM.ply, PM.ply and truth voxels.ply (uchar label) are mapped
 // onto `grid` (a truth voxel shared by several truth points is panicle if any is); PM
 // must be a subset of the SRM.

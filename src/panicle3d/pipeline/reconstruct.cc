@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -16,6 +17,7 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/json_text.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/staging_directory.h"
@@ -50,6 +52,41 @@ double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const V
     }
   }
   return max_depth;
+}
+
+namespace {
+
+// Whether any part of the grid's box can project into the view's image. A box wholly
+// behind the camera cannot; one partly behind counts as seen (its projection is unbounded).
+bool SeesGrid(const carving::CarvingView& view, const VoxelGrid& grid) {
+  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
+  int behind = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d corner =
+        grid.origin_mm + Eigen::Vector3d((c & 1) ? grid.dims.x() : 0, (c & 2) ? grid.dims.y() : 0,
+                                         (c & 4) ? grid.dims.z() : 0) * grid.voxel_mm;
+    const Eigen::Vector3d q = view.ToCamera(corner);
+    if (!(q.z() > 0)) {
+      ++behind;
+      continue;
+    }
+    const Eigen::Vector2d p = view.camera().Project(q);
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) return true;
+    u0 = std::min(u0, p.x());
+    u1 = std::max(u1, p.x());
+    v0 = std::min(v0, p.y());
+    v1 = std::max(v1, p.y());
+  }
+  if (behind == 8) return false;
+  if (behind > 0) return true;
+  const Camera& cam = view.camera();
+  return u1 >= -0.5 && v1 >= -0.5 && u0 < cam.width - 0.5 && v0 < cam.height - 0.5;
+}
+
+}  // namespace
+
+std::vector<fs::path> ReconstructOptions::InputPaths() const {
+  return {images_dir, rig_path, views.timestamps, views.angles_file, silhouettes_dir, background};
 }
 
 void ReconstructOptions::Check() const {
@@ -187,10 +224,31 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
     ThrowInputError("{}: no view has a silhouette pixel; check the images, --method/--min-sum or --silhouettes",
                     options.images_dir.string());
   }
+  // A view that does not see the grid carves nothing (voxels outside an image survive it by
+  // default) or, with --outside-image-carves, everything: with none seeing it, SFS would
+  // return the whole grid as the plant, or nothing.
+  int blind_views = 0;
+  for (const carving::CarvingView& view : loaded.views) {
+    if (SeesGrid(view, sfs.grid)) continue;
+    ++blind_views;
+    result.warnings.push_back(fmt::format("{}: the grid is outside this view, which therefore carves {}; check the rig "
+                                          "and the grid",
+                                          view.name(), sfs.outside_image_carves ? "everything" : "nothing"));
+  }
+  if (blind_views == int(loaded.views.size())) {
+    ThrowInputError("{}: no view sees the voxel grid; check the camera pose in {} and --grid-origin/--grid-dims/"
+                    "--voxel-mm",
+                    options.images_dir.string(), options.rig_path.string());
+  }
 
   start = Clock::now();
   result.srm = carving::CarveHierarchical(loaded.views, sfs, progress);
   result.stages.push_back({"sfs", SecondsSince(start)});
+  if (result.srm.indices.size() == sfs.grid.VoxelCount()) {
+    ThrowInputError("{}: the silhouettes carve no voxel at all, so the grid does not frame the plant; check the rig ({}) "
+                    "and --grid-origin/--grid-dims/--voxel-mm",
+                    options.images_dir.string(), options.rig_path.string());
+  }
   if (result.srm.indices.empty()) {
     ThrowInputError("{}: the silhouettes carve away every voxel; check the masks (--min-sum, --method), the rig, and "
                     "that the grid (--grid-origin/--grid-dims/--voxel-mm) contains the plant",
@@ -214,8 +272,9 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
 }
 
 void WriteReconstruction(const fs::path& out_dir, bool overwrite, const ReconstructResult& result,
-                         const std::string& command, const nlohmann::json& parameters) {
-  StagingDirectory staging(out_dir, overwrite);
+                         const std::string& command, const nlohmann::json& parameters,
+                         const std::vector<fs::path>& inputs) {
+  StagingDirectory staging(out_dir, overwrite, inputs);
 
   const auto start = Clock::now();
   WritePly(staging.path() / "SRM.ply", VoxelCentresCloud(result.srm.grid, result.srm.indices));
@@ -237,7 +296,7 @@ void WriteReconstruction(const fs::path& out_dir, bool overwrite, const Reconstr
                       {"SRM", result.srm.indices.size()},
                       {"SSRM", result.ssrm.indices.size()}};
   report["warnings"] = result.warnings;
-  WriteBytesAtomically(staging.path() / "report.json", report.dump(2) + "\n");
+  WriteBytesAtomically(staging.path() / "report.json", JsonText(report));
   staging.Commit();
 }
 

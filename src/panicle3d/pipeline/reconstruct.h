@@ -42,6 +42,8 @@ struct ReconstructOptions {
   std::uint64_t memory_budget_bytes = 0;
 
   void Check() const;
+  // The files and folders the stage reads, which no output may replace.
+  std::vector<std::filesystem::path> InputPaths() const;
 };
 
 struct StageTime {
@@ -78,7 +80,9 @@ LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const s
 
 // Writes SRM.ply, SSRM.ply and report.json into a temporary sibling of out_dir, then
 // renames it to out_dir (replacing an existing folder only when overwrite is set).
+// `inputs` (ReconstructOptions::InputPaths) must not be out_dir or inside it.
 void WriteReconstruction(const std::filesystem::path& out_dir, bool overwrite, const ReconstructResult& result,
-                         const std::string& command, const nlohmann::json& parameters);
+                         const std::string& command, const nlohmann::json& parameters,
+                         const std::vector<std::filesystem::path>& inputs);
 
 }  // namespace panicle3d::pipeline

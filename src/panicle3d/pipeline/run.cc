@@ -16,6 +16,7 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/json_text.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/staging_directory.h"
@@ -81,6 +82,13 @@ std::vector<std::size_t> EvenlySpacedViews(std::size_t views, std::size_t n) {
 void RunOptions::Check() const {
   reconstruct.Check();
   segmentation.Check();
+  // Also checked by the supervoxel stage, but that runs after decode, SFS and SSRM.
+  const segmentation3d::SupervoxelOptions& vccs = segmentation.supervoxels;
+  const double vccs_voxel_mm = vccs.voxel_resolution_mm > 0 ? vccs.voxel_resolution_mm : reconstruct.sfs.grid.voxel_mm;
+  if (vccs.seed_resolution_mm < vccs_voxel_mm) {
+    ThrowInputError("--seed-mm {}: must be at least the voxel resolution ({} mm)", vccs.seed_resolution_mm,
+                    vccs_voxel_mm);
+  }
   segmentation2d::CheckPanicleThreshold(panicle_threshold);
   if (out_dir.empty()) ThrowInputError("--out: give an output folder");
   if (model_path.empty() == panicle_masks_dir.empty()) {
@@ -101,7 +109,10 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   const std::vector<std::size_t> voting = VotingViews(options, posed);
   result.views = posed.size();
   result.voting_views = voting.size();
-  StagingDirectory staging(options.out_dir, options.overwrite);
+  std::vector<fs::path> inputs = options.reconstruct.InputPaths();
+  inputs.push_back(options.model_path);
+  inputs.push_back(options.panicle_masks_dir);
+  StagingDirectory staging(options.out_dir, options.overwrite, inputs);
   ReconstructOptions reconstruct = options.reconstruct;
 
   // Silhouettes at full resolution are written as part of the output by the
@@ -114,13 +125,10 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   fs::path masks_dir = options.panicle_masks_dir;
   std::map<std::string, cv::Mat> segmented;  // stem -> mask just written by the segmentation
   if (masks_dir.empty()) {
-    const fs::path subset = staging.path() / ".voting-images";
-    fs::create_directories(subset);
-    for (std::size_t i : voting) fs::create_symlink(fs::absolute(posed[i].image_path), subset / posed[i].file_name);
     segmentation2d::SegmentOptions s;
     s.model_path = options.model_path;
     s.panicle_threshold = options.panicle_threshold;
-    s.images_dir = subset;
+    for (std::size_t i : voting) s.image_paths.push_back(posed[i].image_path);
     s.out_dir = staging.path() / "masks" / "panicle";
     s.silhouettes_dir = reconstruct.silhouettes_dir;
     if (s.silhouettes_dir.empty() && reconstruct.segmentation.method != silhouette::SilhouetteMethod::kBackground) {
@@ -129,7 +137,6 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
     s.keep_masks = true;
     segmentation2d::SegmentResult segment = segmentation2d::Segment(s, progress);
     for (auto& [stem, mask] : segment.masks) segmented[stem] = std::move(mask);
-    fs::remove_all(subset);
     masks_dir = s.out_dir;
   }
   result.stages.push_back({"segment2d", SecondsSince(t0)});
@@ -169,7 +176,14 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
     if (auto it = segmented.find(stem); it != segmented.end()) {
       std::swap(full, it->second);  // one copy of each mask at a time (2.2 GB for 90 x 24 MP)
     } else {
-      full = ReadMask(masks_dir / (stem + ".png"), camera_size);
+      const fs::path mask_path = masks_dir / (stem + ".png");
+      full = ReadMask(mask_path);
+      // The masks are read before the images are decoded: name the rig, not "the image".
+      if (full.size() != camera_size) {
+        ThrowInputError("{}: mask is {}x{} but the camera in {} is {}x{}; check the rig and the masks",
+                        mask_path.string(), full.cols, full.rows, options.reconstruct.rig_path.string(),
+                        camera_size.width, camera_size.height);
+      }
     }
     if (full.cols == reduced.width && full.rows == reduced.height) {
       voting_masks[i] = full;
@@ -252,7 +266,7 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
                    {"decode_reduction", model.decode_reduction},
                    {"voting_view_names", voting_names},
                    {"warnings", result.warnings}};
-  WriteBytesAtomically(staging.path() / "report.json", result.report.dump(2) + "\n");
+  WriteBytesAtomically(staging.path() / "report.json", JsonText(result.report));
   staging.Commit();
   return result;
 }

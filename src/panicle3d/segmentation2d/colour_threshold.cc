@@ -122,7 +122,7 @@ cv::Mat ApplyColourThreshold(const ColourThreshold& rule, const cv::Mat& bgr, co
 int SegmentByColourThreshold(const ColourThreshold& rule, const fs::path& images_dir, const fs::path& silhouettes_dir,
                              const fs::path& out_dir) {
   const std::vector<fs::path> images = ListImages(images_dir);
-  OutputFolder out(out_dir);
+  OutputFolder out(out_dir, {images_dir, silhouettes_dir});
   for (const fs::path& path : images) {
     const std::string stem = path.stem().string();
     const cv::Mat image = ReadImage(path);

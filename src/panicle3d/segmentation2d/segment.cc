@@ -27,7 +27,7 @@ double SecondsSince(Clock::time_point start) { return std::chrono::duration<doub
 
 void SegmentOptions::Check() const {
   if (model_path.empty()) ThrowInputError("--model: give the model file written by panicle3d train");
-  if (images_dir.empty()) ThrowInputError("--images: give the folder of views");
+  if (images_dir.empty() && image_paths.empty()) ThrowInputError("--images: give the folder of views");
   if (out_dir.empty()) ThrowInputError("--out: give the folder for the panicle masks");
   if (batch_size < 1 || batch_size > 1024) ThrowInputError("--batch {}: must be between 1 and 1024", batch_size);
   if (reduction != 0 && reduction != 1 && reduction != 2 && reduction != 4 && reduction != 8) {
@@ -70,8 +70,8 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   const auto start = Clock::now();
   SegNetModel::SetThreads(options.threads);
   const SegNetModel model = SegNetModel::Load(options.model_path);
-  const std::vector<fs::path> images = ListImages(options.images_dir);
-  OutputFolder out(options.out_dir);
+  const std::vector<fs::path> images = options.image_paths.empty() ? ListImages(options.images_dir) : options.image_paths;
+  OutputFolder out(options.out_dir, {options.images_dir, options.silhouettes_dir, options.model_path});
   SegmentResult result;
   // Views of a plant share one size (DESIGN.md): the first view gives the full size and,
   // when automatic, the reduction that matches the model's training scale.

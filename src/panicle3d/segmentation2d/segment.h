@@ -18,7 +18,10 @@ namespace panicle3d::segmentation2d {
 
 struct SegmentOptions {
   std::filesystem::path model_path;        // model written by panicle3d train (required)
-  std::filesystem::path images_dir;        // views (required)
+  std::filesystem::path images_dir;        // views (required unless image_paths is given)
+  // These views instead of every image in images_dir (`run` passes its voting views), so
+  // that errors name the user's files.
+  std::vector<std::filesystem::path> image_paths;
   std::filesystem::path out_dir;           // writes <out>/<stem>.png per view (created)
   std::filesystem::path silhouettes_dir;   // optional <stem>.png silhouettes: tiles outside are skipped
                                            // and the panicle mask is restricted to the silhouette

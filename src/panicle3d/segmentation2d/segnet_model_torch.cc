@@ -155,6 +155,9 @@ std::unique_ptr<SegNetModel::Impl> ReadModel(torch::serialize::InputArchive& arc
 
 torch::serialize::InputArchive OpenArchive(const std::filesystem::path& path) {
   std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    ThrowInputError("{}: is a folder, not a model file; give the .pt file panicle3d train wrote", path.string());
+  }
   if (!std::filesystem::is_regular_file(path, ec)) {
     ThrowInputError("{}: model file not found; check the path or run panicle3d train", path.string());
   }
@@ -196,10 +199,23 @@ SegNetModel SegNetModel::Load(const std::filesystem::path& path, std::optional<A
   return SegNetModel(std::move(impl));
 }
 
+void SaveArchive(torch::serialize::OutputArchive& archive, const std::filesystem::path& path) {
+  WriteFileAtomically(path, [&](const std::filesystem::path& temp) {
+    try {
+      archive.save_to(temp.string());
+    } catch (const c10::Error& e) {
+      // what() carries a multi-line C++ backtrace; the first line says what failed.
+      const std::string message = e.what_without_backtrace();
+      ThrowInternalError("{}: cannot write ({}); check the disk and the folder", path.string(),
+                         message.substr(0, message.find('\n')));
+    }
+  });
+}
+
 void SegNetModel::Save(const std::filesystem::path& path) const {
   torch::serialize::OutputArchive archive;
   WriteModel(*impl_, archive);
-  WriteFileAtomically(path, [&](const std::filesystem::path& temp) { archive.save_to(temp.string()); });
+  SaveArchive(archive, path);
 }
 
 Architecture SegNetModel::architecture() const { return impl_->architecture; }

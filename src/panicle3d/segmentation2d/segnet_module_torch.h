@@ -43,5 +43,7 @@ void WriteModel(const SegNetModel::Impl& model, torch::serialize::OutputArchive&
 std::unique_ptr<SegNetModel::Impl> ReadModel(torch::serialize::InputArchive& archive, const std::string& source);
 // Loads an archive file, turning torch's errors into InputError naming the file.
 torch::serialize::InputArchive OpenArchive(const std::filesystem::path& path);
+// Writes `archive` to `path` atomically; a failed write is a one-line error naming `path`.
+void SaveArchive(torch::serialize::OutputArchive& archive, const std::filesystem::path& path);
 
 }  // namespace panicle3d::segmentation2d

@@ -113,7 +113,7 @@ void WriteCheckpoint(const fs::path& path, const SegNetModel::Impl& model, torch
     table[i][3] = history[i].seconds;
   }
   archive.write("history", table, true);
-  WriteFileAtomically(path, [&](const fs::path& temp) { archive.save_to(temp.string()); });
+  SaveArchive(archive, path);
 }
 
 }  // namespace
@@ -158,6 +158,10 @@ TrainResult Train(const TrainOptions& options, const ProgressCallback& progress)
   const auto start = std::chrono::steady_clock::now();
   EnsureWritableDirectory(options.out_path.parent_path().empty() ? fs::path(".") : options.out_path.parent_path(),
                           "--out");
+  // Both files are written only after the first epoch: a name that cannot be written must
+  // fail now, not after hours of training.
+  CheckWritableFile(options.out_path);
+  CheckWritableFile(fs::path(options.out_path.string() + ".ckpt"));
   SegNetModel::SetThreads(options.threads);
   TrainingSetOptions data_options;
   data_options.images_dir = options.images_dir;

@@ -25,7 +25,7 @@ void SilhouettesOptions::Check() const {
 SilhouettesResult ComputeSilhouettes(const SilhouettesOptions& options, const ProgressCallback& progress) {
   options.Check();
   const std::vector<std::filesystem::path> images = ListImages(options.images_dir);
-  OutputFolder out(options.out_dir);
+  OutputFolder out(options.out_dir, {options.images_dir, options.background});
   cv::Mat background;
   if (options.segmentation.method == SilhouetteMethod::kBackground) background = ReadImage(options.background);
 
