@@ -36,6 +36,17 @@ int CopySamplePhotos(const fs::path& dir) {
   return copied;
 }
 
+// The samples' board: 9x6 inner corners of 25 mm squares.
+calibration::IntrinsicsOptions SampleBoardOptions(const fs::path& images, const fs::path& out) {
+  calibration::IntrinsicsOptions options;
+  options.images_dir = images;
+  options.pattern.inner_x = 9;
+  options.pattern.inner_y = 6;
+  options.pattern.square_mm = 25.0;
+  options.out = out;
+  return options;
+}
+
 TEST(CalibrationOpenCvDoc, SampleChessboardPhotosMatchReferenceIntrinsics) {
   ASSERT_TRUE(fs::exists(kDataDir / "left_intrinsics.yml"))
       << "install opencv-doc (scripts/install-deps.sh does) for " << kDataDir / "left_intrinsics.yml";
@@ -44,12 +55,7 @@ TEST(CalibrationOpenCvDoc, SampleChessboardPhotosMatchReferenceIntrinsics) {
   fs::create_directories(images);
   ASSERT_GE(CopySamplePhotos(images), 13);
 
-  calibration::IntrinsicsOptions options;
-  options.images_dir = images;
-  options.pattern.inner_x = 9;
-  options.pattern.inner_y = 6;
-  options.pattern.square_mm = 25.0;
-  options.out = scratch / "camera.yml";
+  const calibration::IntrinsicsOptions options = SampleBoardOptions(images, scratch / "camera.yml");
   const calibration::IntrinsicsResult r = calibration::CalibrateIntrinsics(options);
   const Camera reference = ReadCameraYaml(kDataDir / "left_intrinsics.yml");
   EXPECT_NEAR(r.camera.fx / reference.fx, 1.0, 0.01);
@@ -76,12 +82,7 @@ TEST(CalibrationOpenCvDoc, BoardsNeverTiltedApartAreRejected) {
   fs::create_directories(images);
   ASSERT_GE(CopySamplePhotos(samples), 13);
   for (int i = 0; i < 6; ++i) fs::copy_file(samples / "left01.jpg", images / ("copy" + std::to_string(i) + ".jpg"));
-  calibration::IntrinsicsOptions options;
-  options.images_dir = images;
-  options.pattern.inner_x = 9;
-  options.pattern.inner_y = 6;
-  options.pattern.square_mm = 25.0;
-  options.out = scratch / "camera.yml";
+  const calibration::IntrinsicsOptions options = SampleBoardOptions(images, scratch / "camera.yml");
   try {
     calibration::CalibrateIntrinsics(options);
     FAIL() << "six copies of one board accepted";
