@@ -106,6 +106,7 @@ TEST(CalibrationOpenCvDoc, CliRejectsAWrongPatternWithoutWritingOutput) {
                            scratch.path());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.stderr_text.find("only 0 of 13"), std::string::npos) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find(" and 8 more"), std::string::npos) << "5 of the 13 failed names: " << r.stderr_text;
   EXPECT_NE(r.stderr_text.find("--pattern"), std::string::npos) << r.stderr_text;
   EXPECT_EQ(std::count(r.stderr_text.begin(), r.stderr_text.end(), '\n'), 1) << r.stderr_text;
   EXPECT_FALSE(fs::exists(out));

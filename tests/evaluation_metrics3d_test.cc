@@ -73,6 +73,9 @@ TEST(Metrics3d, EvaluatesPlyFilesAndRejectsAPmOutsideTheSrm) {
                InputError);
   EXPECT_THROW(EvaluatePanicleFiles(scratch / "srm.ply", scratch / "pm.ply", scratch / "srm.ply", grid), InputError)
       << "truth without labels";
+  WritePly(scratch / "truth7.ply", cloud({{500, 500, 300}, {501, 500, 300}}, {0, 7}));
+  EXPECT_THROW(EvaluatePanicleFiles(scratch / "srm.ply", scratch / "pm.ply", scratch / "truth7.ply", grid), InputError)
+      << "a label other than 0 and 1";
 
   // Clouds made on a 4 mm grid, evaluated on the default 1 mm one: their points are not
   // 1 mm voxel centres, and the IoU would mean nothing.

@@ -247,16 +247,18 @@ TurntableResult CalibrateTurntable(const TurntableOptions& options, const Progre
 
   start = Clock::now();
   std::vector<BoardView> views;
-  std::string failed;
+  std::string failed;  // the first few names, so that 90 failed views stay a readable line
+  int failures = 0;
   for (std::size_t i = 0; i < boards.size(); ++i) {
     result.views.push_back({boards[i].file_name, boards[i].found, boards[i].reason, -1});
     if (!boards[i].found) {
-      failed += (failed.empty() ? "" : ", ") + boards[i].file_name;
+      if (failures++ < 5) failed += (failed.empty() ? "" : ", ") + boards[i].file_name;
       continue;
     }
     views.push_back({boards[i].file_name, posed[i].time_ms, boards[i].corners,
                      SolveBoardPose(camera, options.pattern, boards[i].corners)});
   }
+  if (failures > 5) failed += fmt::format(" and {} more", failures - 5);
   if (int(views.size()) < options.min_views) {
     ThrowInputError("{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check --pattern or the images",
                     options.images_dir.string(), views.size(), boards.size(), options.pattern.ToString(),

@@ -116,6 +116,10 @@ TruthVoxels ReadTruthVoxels(const std::filesystem::path& truth_ply, const VoxelG
   TruthVoxels truth;
   truth.grid = grid;
   for (std::size_t i : order) {
+    if (label->values[i] != 0 && label->values[i] != 1) {
+      ThrowInputError("{}: point {} has label {}; truth labels are 0 (plant) or 1 (panicle)", truth_ply.string(), i,
+                      label->values[i]);
+    }
     const std::uint8_t panicle = label->values[i] != 0;
     if (!truth.indices.empty() && truth.indices.back() == truth_unsorted[i]) {
       truth.is_panicle.back() |= panicle;
