@@ -2,6 +2,7 @@
 // the library; every failure ends here as a one-line message and an exit code
 // (DESIGN.md: 1 bad input or usage, 2 internal error).
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -99,7 +100,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "panicle3d: error: %s\n", e.what());
     return 1;
   } catch (const Interrupted& e) {
-    std::fprintf(stderr, "\npanicle3d: %s; the unfinished output was removed\n", e.what());
+    std::fprintf(stderr, "\npanicle3d: %s: stopped without leaving half-written output\n", e.what());
+    // Die by the signal (its handler is SIG_DFL again), so that a calling shell loop or
+    // batch sees a signal and stops too, rather than an exit code.
+    std::fflush(stderr);
+    ::raise(e.signal_number());
     return 128 + e.signal_number();
   } catch (const std::filesystem::filesystem_error& e) {
     // A path the library did not check (a name too long, a folder without permission):

@@ -59,7 +59,10 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
       parameters["internal_passes"] = options->segmentation.classify.internal_passes;
       StderrProgress progress(flags.quiet);
       evaluation::TruthVoxels truth_voxels;
-      if (!truth->empty()) truth_voxels = evaluation::ReadTruthVoxels(*truth, options->reconstruct.sfs.grid);
+      if (!truth->empty()) {
+        truth_voxels = evaluation::ReadTruthVoxels(*truth, options->reconstruct.sfs.grid);
+        options->other_inputs.push_back(*truth);
+      }
       const pipeline::RunResult r = pipeline::RunPipeline(*options, "run", parameters, progress.AsCallback());
       for (const auto& warning : r.warnings) spdlog::warn("{}", warning);
       const std::string out = options->out_dir.string();

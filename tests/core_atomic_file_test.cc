@@ -224,16 +224,17 @@ TEST_F(CoreAtomicFileTest, OutputMustNotBeOrHoldAnInput) {
 // Ctrl-C between two runs of the same --out left <out>.partial-<pid>: the next run removes
 // it once that process is gone, and leaves a live process's staging folder alone.
 TEST_F(CoreAtomicFileTest, StagingRemovesWhatDeadRunsLeftBeside) {
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) ::_exit(0);
-  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // `child` is now a pid no process has
-  const std::string dead = std::to_string(child), alive = std::to_string(::getppid());
+  // Above the kernel's largest pid no process can live (a reaped child's pid could be reused).
+  std::ifstream pid_max_file("/proc/sys/kernel/pid_max");
+  long pid_max = 0;
+  ASSERT_TRUE(pid_max_file >> pid_max);
+  const std::string dead = std::to_string(pid_max + 1), alive = std::to_string(::getppid());
   const std::vector<std::string> left = {"out.partial-" + dead, "out.old-" + dead, "out.partial-" + alive,
                                          "out.partial-x1", "outer.partial-" + dead};
   for (const std::string& name : left) {
     fs::create_directories(dir_ / name / "inner");
   }
+  fs::create_directories(dir_ / "out");  // empty: the .old- copy beside it is stale
   {
     StagingDirectory staging(dir_ / "out", false);
     staging.Commit();
@@ -241,6 +242,31 @@ TEST_F(CoreAtomicFileTest, StagingRemovesWhatDeadRunsLeftBeside) {
   std::vector<std::string> names = Leftovers();
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"out", "out.partial-" + alive, "out.partial-x1", "outer.partial-" + dead}));
+
+  // A process that died between Commit's two renames left only <out>.old-<pid>: the
+  // previous output is put back, not deleted.
+  fs::remove_all(dir_ / "out");
+  fs::create_directories(dir_ / ("out.old-" + dead));
+  WriteBytesAtomically(dir_ / ("out.old-" + dead) / "SRM.ply", "previous");
+  { StagingDirectory staging(dir_ / "out", false); }  // a run that fails before committing
+  EXPECT_EQ(Slurp(dir_ / "out" / "SRM.ply"), "previous");
+  EXPECT_FALSE(fs::exists(dir_ / ("out.old-" + dead)));
+}
+
+// A replaced folder is replaced where it is named: --out as a symlink to a folder holding
+// an input replaces the link, so it is allowed; `link/..` is where the kernel takes it.
+TEST_F(CoreAtomicFileTest, OutputThroughSymlinksResolvesLikeTheRename) {
+  fs::create_directories(dir_ / "plant" / "images");
+  fs::create_directories(dir_ / "elsewhere" / "deep");
+  fs::create_directory_symlink(dir_ / "plant", dir_ / "link_to_plant");
+  fs::create_directory_symlink(dir_ / "elsewhere" / "deep", dir_ / "plant" / "link");
+  const std::vector<fs::path> inputs = {dir_ / "plant" / "images"};
+  EXPECT_NO_THROW(CheckOutputSparesInputs(dir_ / "link_to_plant", inputs, true));
+  EXPECT_THROW(CheckOutputSparesInputs(dir_ / "link_to_plant" / "images", inputs, false), InputError)
+      << "files written into a folder follow the link to it";
+  // plant/link/../images is elsewhere/images for the kernel, not plant/images.
+  EXPECT_NO_THROW(CheckOutputSparesInputs(dir_ / "plant" / "link" / ".." / "images", inputs, true));
+  EXPECT_THROW(CheckOutputSparesInputs(dir_ / "link_to_plant" / "images", inputs, true), InputError);
 }
 
 }  // namespace

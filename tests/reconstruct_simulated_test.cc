@@ -252,8 +252,16 @@ TEST(ReconstructCli, BadInputIsReportedInOneLine) {
                                           " --out " + (scratch / "c").string(),
                                       scratch.path());
     EXPECT_EQ(away.exit_code, 1) << mode;
-    EXPECT_NE(away.stderr_text.find("no view sees the voxel grid"), std::string::npos) << away.stderr_text;
+    EXPECT_NE(away.stderr_text.find(mode.empty() ? "no view sees the voxel grid" : "the grid is outside this view"),
+              std::string::npos)
+        << away.stderr_text;
   }
+  // Far beside the turntable: in front of some cameras, behind others, in no image.
+  const auto beside = testing::RunCli(base + rig + " --grid-origin 5000,5000,5000 --grid-dims 64,64,64 --voxel-mm 4 "
+                                               "--out " + (scratch / "c").string(),
+                                      scratch.path());
+  EXPECT_EQ(beside.exit_code, 1);
+  EXPECT_NE(beside.stderr_text.find("no view sees the voxel grid"), std::string::npos) << beside.stderr_text;
   // Silhouettes that carve everything while the grid is in view.
   const auto carved = testing::RunCli(base + rig + " --grid-origin 300,300,0 --grid-dims 50,50,50 --voxel-mm 4 "
                                                "--out " + (scratch / "c").string(),

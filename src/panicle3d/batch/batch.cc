@@ -1,7 +1,9 @@
 #include "panicle3d/batch/batch.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -17,6 +19,7 @@
 #include "panicle3d/batch/manifest.h"
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/interrupt.h"
 #include "panicle3d/core/json_text.h"
 
 namespace panicle3d::batch {
@@ -141,7 +144,8 @@ void Publish(const BatchOptions& o, const nlohmann::json& manifest, PlantRow* ro
 // True (and the row filled as done) when OUT/<plant>/ holds the outputs of exactly these
 // inputs and parameters.
 bool FoundComplete(const BatchOptions& o, const std::string& plant, const nlohmann::json& manifest, PlantRow* row) {
-  if (ReadJsonOrNull(PlantOut(o, plant) / "manifest.json") != manifest) return false;
+  // As written: JsonText replaced bytes that are not UTF-8 (file names), so compare texts.
+  if (JsonText(ReadJsonOrNull(PlantOut(o, plant) / "manifest.json")) != JsonText(manifest)) return false;
   row->status = PlantStatus::kDone;
   row->report = ReadJsonOrNull(PlantOut(o, plant) / "report.json");
   return true;
@@ -231,6 +235,18 @@ BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant)
     if (on_plant) on_plant(row, result, plants.size());
   };
   while (!queue.empty() || !running.empty()) {
+    if (const int signal_number = InterruptSignal()) {
+      // Ctrl-C / SIGTERM: start nothing more, pass the signal on to the plants running
+      // (a terminal's Ctrl-C reached them already), wait for them and keep none of their
+      // work; completed plants stay published and a rerun resumes.
+      for (const auto& [pid, plant] : running) ::kill(pid, signal_number);
+      for (auto& [pid, plant] : running) {
+        ::waitpid(pid, nullptr, 0);
+        RemoveLeftovers(options, plants[plant.plant].name);
+      }
+      running.clear();
+      ThrowIfInterrupted();
+    }
     bool started_or_skipped = false;
     for (std::size_t n = queue.size(); n > 0 && int(running.size()) < options.jobs; --n) {
       const std::size_t i = queue.front();
@@ -266,8 +282,14 @@ BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant)
       continue;
     }
     const ChildExit exit = WaitForAnyChild();
+    if (exit.pid < 0) continue;  // interrupted: the loop's top stops the batch
     auto it = running.find(exit.pid);
     if (it == running.end()) continue;  // not one of ours
+    if (InterruptSignal() != 0) {  // stopped by the same Ctrl-C: not a failure of the plant
+      RemoveLeftovers(options, plants[it->second.plant].name);
+      running.erase(it);
+      continue;
+    }
     const std::size_t i = it->second.plant;
     PlantRow& row = result.rows[i];
     const std::string& name = plants[i].name;

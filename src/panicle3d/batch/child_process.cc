@@ -12,6 +12,7 @@
 #include <fstream>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/interrupt.h"
 
 namespace panicle3d::batch {
 
@@ -51,7 +52,8 @@ ChildExit WaitForAnyChild() {
   pid_t pid;
   do {
     pid = ::wait4(-1, &status, 0, &usage);
-  } while (pid < 0 && errno == EINTR);
+  } while (pid < 0 && errno == EINTR && InterruptSignal() == 0);
+  if (pid < 0 && errno == EINTR) return exit;  // pid -1: interrupted, the caller stops
   if (pid < 0) ThrowInternalError("wait4 failed: {}", std::strerror(errno));
   exit.pid = pid;
   if (WIFEXITED(status)) exit.exit_code = WEXITSTATUS(status);

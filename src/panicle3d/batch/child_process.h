@@ -22,7 +22,8 @@ struct ChildExit {
 // as long as the child. Throws InternalError if fork fails.
 pid_t StartChild(const std::vector<std::string>& argv, const std::filesystem::path& log_path, int inherit_fd = -1);
 
-// Blocks until one child of this process ends.
+// Blocks until one child of this process ends, or returns pid -1 when SIGINT / SIGTERM
+// arrived (core/interrupt.h).
 ChildExit WaitForAnyChild();
 
 // Last line of the log that carries panicle3d's "error:" prefix, without it; empty if none.

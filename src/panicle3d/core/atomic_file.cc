@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/interrupt.h"
 
 namespace panicle3d {
 namespace fs = std::filesystem;
@@ -95,6 +96,7 @@ void WriteFileAtomically(const fs::path& path,
       ThrowInternalError("{}: the writer did not create its temporary file {}", path.string(),
                          temp.string());
     }
+    ThrowIfInterrupted();  // commands without progress reports (evaluate) stop here
     fs::rename(temp, path, ec);
     if (ec) {
       ThrowInputError("{}: cannot replace it with the new file ({}); check the folder's permissions",

@@ -27,9 +27,14 @@ void InstallInterruptHandler() {
   action.sa_handler = RecordSignal;
   sigemptyset(&action.sa_mask);
   action.sa_flags = 0;  // no SA_RESTART: a blocking wait returns and the caller reports sooner
-  ::sigaction(SIGINT, &action, nullptr);
-  ::sigaction(SIGTERM, &action, nullptr);
+  for (const int signal_number : {SIGINT, SIGTERM}) {
+    struct sigaction previous {};
+    ::sigaction(signal_number, nullptr, &previous);
+    if (previous.sa_handler != SIG_IGN) ::sigaction(signal_number, &action, nullptr);
+  }
 }
+
+int InterruptSignal() { return g_signal.load(); }
 
 void ThrowIfInterrupted() {
   const int signal_number = g_signal.load();

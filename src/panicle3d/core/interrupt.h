@@ -17,8 +17,12 @@ class Interrupted : public std::runtime_error {
   int signal_number_;
 };
 
-// Installs the SIGINT / SIGTERM handlers (the CLI's main does, once).
+// Installs the SIGINT / SIGTERM handlers (the CLI's main does, once). A signal ignored at
+// start (a background job of a non-interactive shell) stays ignored.
 void InstallInterruptHandler();
+
+// The signal that arrived since InstallInterruptHandler, or 0.
+int InterruptSignal();
 
 // Throws Interrupted when a signal has arrived since InstallInterruptHandler.
 void ThrowIfInterrupted();

@@ -8,6 +8,7 @@
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/interrupt.h"
 
 namespace panicle3d {
 namespace fs = std::filesystem;
@@ -22,6 +23,17 @@ fs::path Resolved(const fs::path& path) {
   return resolved;
 }
 
+// Where a folder output that replaces `path` as a whole lands: its parent with symlinks
+// resolved and its own name as given, since a rename replaces a symlink there, not what
+// it points to. "." and ".." as the last name are resolved.
+fs::path ResolvedOutput(const fs::path& path) {
+  fs::path absolute = fs::absolute(path);
+  if (absolute.filename().empty()) absolute = absolute.parent_path();  // trailing slash
+  const fs::path name = absolute.filename();
+  if (name == "." || name == "..") return Resolved(absolute);
+  return Resolved(absolute.parent_path()) / name;
+}
+
 bool IsWithin(const fs::path& inner, const fs::path& outer) {
   auto a = inner.begin(), b = outer.begin();
   for (; b != outer.end(); ++a, ++b) {
@@ -30,7 +42,10 @@ bool IsWithin(const fs::path& inner, const fs::path& outer) {
   return true;
 }
 
-// `<name>.partial-<pid>` / `<name>.old-<pid>` beside `destination` whose process is gone.
+// `<name>.partial-<pid>` / `<name>.old-<pid>` beside `destination` whose process is gone
+// (on this host: a pid is only known to be dead in this pid namespace). An `.old-` copy
+// with no `destination` is the previous output of a process that died between Commit's
+// two renames: it is put back, not removed.
 void RemoveAbandonedSiblings(const fs::path& destination) {
   const std::string name = destination.filename().string();
   std::error_code ec;
@@ -44,7 +59,11 @@ void RemoveAbandonedSiblings(const fs::path& destination) {
       const pid_t pid = pid_t(std::stol(pid_text));
       if (pid <= 0 || pid == getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
       std::error_code ignored;
-      fs::remove_all(it->path(), ignored);
+      if (marker == ".old-" && !fs::exists(destination, ignored)) {
+        fs::rename(it->path(), destination, ignored);
+      } else {
+        fs::remove_all(it->path(), ignored);
+      }
     }
   }
 }
@@ -54,7 +73,8 @@ void RemoveAbandonedSiblings(const fs::path& destination) {
 void CheckOutputSparesInputs(const fs::path& out, const std::vector<fs::path>& inputs, bool whole_folder,
                              const std::string& option) {
   if (out.empty()) return;
-  const fs::path resolved_out = Resolved(out);
+  // Files written into a folder follow a symlink to it; a replaced folder does not.
+  const fs::path resolved_out = whole_folder ? ResolvedOutput(out) : Resolved(out);
   for (const fs::path& input : inputs) {
     if (input.empty()) continue;
     const fs::path resolved_input = Resolved(input);
@@ -72,8 +92,7 @@ void CheckOutputSparesInputs(const fs::path& out, const std::vector<fs::path>& i
 void StagingDirectory::CheckDestination(const fs::path& destination, bool overwrite, const std::vector<fs::path>& inputs,
                                         const std::string& option) {
   if (destination.empty()) ThrowInputError("{}: give an output folder", option);
-  fs::path resolved = fs::absolute(destination).lexically_normal();
-  if (resolved.filename().empty()) resolved = resolved.parent_path();
+  const fs::path resolved = ResolvedOutput(destination);
   CheckOutputSparesInputs(destination, inputs, true, option);
   EnsureWritableDirectory(resolved.parent_path(), option);
   const long name_max = ::pathconf(resolved.parent_path().c_str(), _PC_NAME_MAX);
@@ -93,9 +112,9 @@ void StagingDirectory::CheckDestination(const fs::path& destination, bool overwr
 
 StagingDirectory::StagingDirectory(const fs::path& destination, bool overwrite, const std::vector<fs::path>& inputs,
                                    const std::string& option)
-    : destination_(fs::absolute(destination).lexically_normal()), overwrite_(overwrite), option_(option) {
+    : overwrite_(overwrite), option_(option) {
   CheckDestination(destination, overwrite, inputs, option);
-  if (destination_.filename().empty()) destination_ = destination_.parent_path();
+  destination_ = ResolvedOutput(destination);  // the very path CheckDestination checked
   RemoveAbandonedSiblings(destination_);
   path_ = destination_.parent_path() / (destination_.filename().string() + ".partial-" + std::to_string(getpid()));
   std::error_code ignored;
@@ -111,6 +130,7 @@ StagingDirectory::~StagingDirectory() {
 }
 
 void StagingDirectory::Commit() {
+  ThrowIfInterrupted();  // a signal after the last progress report must not publish the output
   std::error_code error;
   fs::path old;
   if (fs::exists(destination_)) {
@@ -125,6 +145,8 @@ void StagingDirectory::Commit() {
   }
   fs::rename(path_, destination_, error);
   if (error) {
+    std::error_code ignored;
+    if (!old.empty()) fs::rename(old, destination_, ignored);  // put the previous output back
     ThrowInternalError("cannot move {} to {}: {}", path_.string(), destination_.string(), error.message());
   }
   committed_ = true;

@@ -28,8 +28,8 @@ class StagingDirectory {
   StagingDirectory(const StagingDirectory&) = delete;
   StagingDirectory& operator=(const StagingDirectory&) = delete;
 
-  // The constructor's checks alone, creating nothing: for commands that should refuse a bad
-  // --out before their work rather than when writing the result.
+  // The constructor's checks alone (creating at most --out's missing parent folders, as the
+  // constructor would): for commands that refuse a bad --out before their work.
   static void CheckDestination(const std::filesystem::path& destination, bool overwrite,
                                const std::vector<std::filesystem::path>& inputs = {},
                                const std::string& option = "--out");

@@ -202,10 +202,13 @@ std::vector<ViewPose> ViewsFromAngles(const std::vector<ImageAngle>& angles) {
 std::vector<ViewPose> ViewsEvenly(std::vector<std::string> file_names, int n) {
   std::sort(file_names.begin(), file_names.end());
   file_names.erase(std::unique(file_names.begin(), file_names.end()), file_names.end());
-  if (n <= 0 || static_cast<std::size_t>(n) != file_names.size()) {
+  if (n <= 0) {
+    ThrowInputError("--views-evenly {}: give the number of images, {} in this folder", n, file_names.size());
+  }
+  if (static_cast<std::size_t>(n) != file_names.size()) {
     ThrowInputError("--views-evenly {}: the folder holds {} images; pass --views-evenly {} or {} images", n,
                     file_names.size(), file_names.size(),
-                    n > 0 && static_cast<std::size_t>(n) > file_names.size() ? "add the missing" : "remove the extra");
+                    static_cast<std::size_t>(n) > file_names.size() ? "add the missing" : "remove the extra");
   }
   std::vector<ViewPose> views;
   views.reserve(file_names.size());

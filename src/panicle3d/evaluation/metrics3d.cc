@@ -23,9 +23,10 @@ std::vector<std::uint64_t> VoxelIndicesOf(const PointCloud& cloud, const VoxelGr
       ThrowInputError("{}: point ({:.1f}, {:.1f}, {:.1f}) mm is outside the voxel grid; pass the grid the cloud was "
                       "made on (--grid-origin, --grid-dims, --voxel-mm)", source.string(), p.x(), p.y(), p.z());
     }
-    // Float coordinates below 2^17 mm are within 2^-7 mm of the centre they were written from.
-    if (centres_only && (p.cast<double>() - grid.Centre(v.x(), v.y(), v.z())).cwiseAbs().maxCoeff() >
-                            std::max(0.01 * grid.voxel_mm, 1e-5 * p.cast<double>().cwiseAbs().maxCoeff())) {
+    // A fifth of a voxel: clouds of another grid (a half or a quarter voxel off) are caught,
+    // float coordinates and ASCII with a few decimals from other tools pass.
+    if (centres_only &&
+        (p.cast<double>() - grid.Centre(v.x(), v.y(), v.z())).cwiseAbs().maxCoeff() > 0.2 * grid.voxel_mm) {
       ThrowInputError("{}: point ({:.3f}, {:.3f}, {:.3f}) mm is not a centre of the {} mm voxels from ({}, {}, {}); "
                       "pass the grid the cloud was made on (--grid-origin, --grid-dims, --voxel-mm)",
                       source.string(), p.x(), p.y(), p.z(), grid.voxel_mm, grid.origin_mm.x(), grid.origin_mm.y(),

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -56,31 +57,40 @@ double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const V
 
 namespace {
 
-// Whether any part of the grid's box can project into the view's image. A box wholly
-// behind the camera cannot; one partly behind counts as seen (its projection is unbounded).
+// Whether any part of the grid's box can project into the view's image (padded by a tenth
+// on each side for the lens distortion this pinhole test leaves out). The box is clipped to
+// the space in front of the camera: its corners there and where its edges cross the near
+// plane bound what the camera can see of it.
 bool SeesGrid(const carving::CarvingView& view, const VoxelGrid& grid) {
-  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
-  int behind = 0;
+  constexpr double kNear = 1e-3;  // mm
+  std::array<Eigen::Vector3d, 8> q;
   for (int c = 0; c < 8; ++c) {
     const Eigen::Vector3d corner =
         grid.origin_mm + Eigen::Vector3d((c & 1) ? grid.dims.x() : 0, (c & 2) ? grid.dims.y() : 0,
                                          (c & 4) ? grid.dims.z() : 0) * grid.voxel_mm;
-    const Eigen::Vector3d q = view.ToCamera(corner);
-    if (!(q.z() > 0)) {
-      ++behind;
-      continue;
-    }
-    const Eigen::Vector2d p = view.camera().Project(q);
-    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) return true;
-    u0 = std::min(u0, p.x());
-    u1 = std::max(u1, p.x());
-    v0 = std::min(v0, p.y());
-    v1 = std::max(v1, p.y());
+    q[c] = view.ToCamera(corner);
   }
-  if (behind == 8) return false;
-  if (behind > 0) return true;
   const Camera& cam = view.camera();
-  return u1 >= -0.5 && v1 >= -0.5 && u0 < cam.width - 0.5 && v0 < cam.height - 0.5;
+  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
+  auto add = [&](const Eigen::Vector3d& p) {
+    const double u = cam.fx * p.x() / p.z() + cam.cx, v = cam.fy * p.y() / p.z() + cam.cy;
+    u0 = std::min(u0, u);
+    u1 = std::max(u1, u);
+    v0 = std::min(v0, v);
+    v1 = std::max(v1, v);
+  };
+  for (int c = 0; c < 8; ++c) {
+    if (q[c].z() >= kNear) add(q[c]);
+    for (int axis = 0; axis < 3; ++axis) {  // the edge to the corner differing in this axis
+      const int d = c ^ (1 << axis);
+      if (d < c || (q[c].z() >= kNear) == (q[d].z() >= kNear)) continue;
+      const double t = (kNear - q[c].z()) / (q[d].z() - q[c].z());
+      add(q[c] + t * (q[d] - q[c]));
+    }
+  }
+  if (!(u1 >= u0)) return false;  // wholly behind the camera
+  const double pad_u = 0.1 * cam.width, pad_v = 0.1 * cam.height;
+  return u1 >= -pad_u && v1 >= -pad_v && u0 <= cam.width + pad_u && v0 <= cam.height + pad_v;
 }
 
 }  // namespace
@@ -231,9 +241,14 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
   for (const carving::CarvingView& view : loaded.views) {
     if (SeesGrid(view, sfs.grid)) continue;
     ++blind_views;
-    result.warnings.push_back(fmt::format("{}: the grid is outside this view, which therefore carves {}; check the rig "
-                                          "and the grid",
-                                          view.name(), sfs.outside_image_carves ? "everything" : "nothing"));
+    if (sfs.outside_image_carves) {
+      ThrowInputError("{}: the grid is outside this view, which with --outside-image-carves carves every voxel; check "
+                      "the rig ({}) and --grid-origin/--grid-dims/--voxel-mm",
+                      view.name(), options.rig_path.string());
+    }
+    result.warnings.push_back(fmt::format("{}: the grid is outside this view, which therefore carves nothing; check "
+                                          "the rig and the grid",
+                                          view.name()));
   }
   if (blind_views == int(loaded.views.size())) {
     ThrowInputError("{}: no view sees the voxel grid; check the camera pose in {} and --grid-origin/--grid-dims/"
@@ -244,10 +259,13 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
   start = Clock::now();
   result.srm = carving::CarveHierarchical(loaded.views, sfs, progress);
   result.stages.push_back({"sfs", SecondsSince(start)});
+  // Legitimate for a region of interest inside the plant, but more often a rig or grid
+  // that does not frame the plant.
   if (result.srm.indices.size() == sfs.grid.VoxelCount()) {
-    ThrowInputError("{}: the silhouettes carve no voxel at all, so the grid does not frame the plant; check the rig ({}) "
-                    "and --grid-origin/--grid-dims/--voxel-mm",
-                    options.images_dir.string(), options.rig_path.string());
+    result.warnings.push_back(fmt::format("the silhouettes carve no voxel of the grid: either it lies inside the plant "
+                                          "or the rig ({}) and the grid do not frame the plant; check "
+                                          "--grid-origin/--grid-dims/--voxel-mm",
+                                          options.rig_path.string()));
   }
   if (result.srm.indices.empty()) {
     ThrowInputError("{}: the silhouettes carve away every voxel; check the masks (--min-sum, --method), the rig, and "

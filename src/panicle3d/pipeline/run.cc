@@ -112,6 +112,7 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   std::vector<fs::path> inputs = options.reconstruct.InputPaths();
   inputs.push_back(options.model_path);
   inputs.push_back(options.panicle_masks_dir);
+  inputs.insert(inputs.end(), options.other_inputs.begin(), options.other_inputs.end());
   StagingDirectory staging(options.out_dir, options.overwrite, inputs);
   ReconstructOptions reconstruct = options.reconstruct;
 

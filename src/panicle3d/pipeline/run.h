@@ -31,6 +31,9 @@ struct RunOptions {
   bool write_xyz = false;                    // also SRM.xyz ... SPM.xyz text coordinate lists
   std::filesystem::path out_dir;             // --out
   bool overwrite = false;                    // replace an existing --out
+  // Other files the caller reads around the run (the CLI's --truth): --out must not be or
+  // hold them, as for the inputs above.
+  std::vector<std::filesystem::path> other_inputs;
 
   void Check() const;
 };
