@@ -50,6 +50,11 @@ void RemoveQuietly(const fs::path& path) {
 
 }  // namespace
 
+std::size_t MaxNameLength(const fs::path& dir) {
+  const long name_max = ::pathconf(dir.c_str(), _PC_NAME_MAX);
+  return name_max > 0 ? std::size_t(name_max) : 255;
+}
+
 void CheckWritableFile(const fs::path& path) {
   if (path.empty() || !path.has_filename()) {
     ThrowInputError("'{}': not a file path; give a file name to write", path.string());
@@ -75,8 +80,7 @@ void CheckWritableFile(const fs::path& path) {
                     path.string());
   }
   // The temporary name adds ".tmp-<pid>-<counter>" (up to ~32 characters).
-  const long name_max = ::pathconf(dir.c_str(), _PC_NAME_MAX);
-  const std::size_t limit = name_max > 0 ? std::size_t(name_max) : 255;
+  const std::size_t limit = MaxNameLength(dir);
   if (path.filename().string().size() + 32 > limit) {
     ThrowInputError("{}: file name too long ({} characters, this folder allows {} with room for a temporary "
                     "suffix); choose a shorter name",

@@ -2,6 +2,7 @@
 // Every output of panicle3d is written to a temporary file next to its final name and
 // then renamed over it, so an interrupted run (Ctrl-C, crash, full disk) never leaves a
 // half-written PLY/YAML/PNG behind that a later stage or another tool would trust.
+#include <cstddef>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -21,6 +22,9 @@ void WriteFileAtomically(const std::filesystem::path& path,
 // or pipe, which a rename would replace) in an existing writable folder, and its name
 // leaves room for the temporary suffix. Throws InputError naming `path`.
 void CheckWritableFile(const std::filesystem::path& path);
+
+// The longest file name `dir`'s file system allows (255 when it does not say).
+std::size_t MaxNameLength(const std::filesystem::path& dir);
 
 // WriteFileAtomically with a callback that writes `bytes` verbatim.
 void WriteBytesAtomically(const std::filesystem::path& path, std::string_view bytes);

@@ -95,8 +95,7 @@ void StagingDirectory::CheckDestination(const fs::path& destination, bool overwr
   const fs::path resolved = ResolvedOutput(destination);
   CheckOutputSparesInputs(destination, inputs, true, option);
   EnsureWritableDirectory(resolved.parent_path(), option);
-  const long name_max = ::pathconf(resolved.parent_path().c_str(), _PC_NAME_MAX);
-  const std::size_t limit = name_max > 0 ? std::size_t(name_max) : 255;
+  const std::size_t limit = MaxNameLength(resolved.parent_path());
   if (resolved.filename().string().size() + 24 > limit) {  // room for ".partial-<pid>"
     ThrowInputError("{} {}: folder name too long ({} characters, at most {} here); choose a shorter name", option,
                     destination.string(), resolved.filename().string().size(), limit - 24);

@@ -82,13 +82,8 @@ std::vector<std::size_t> EvenlySpacedViews(std::size_t views, std::size_t n) {
 void RunOptions::Check() const {
   reconstruct.Check();
   segmentation.Check();
-  // Also checked by the supervoxel stage, but that runs after decode, SFS and SSRM.
-  const segmentation3d::SupervoxelOptions& vccs = segmentation.supervoxels;
-  const double vccs_voxel_mm = vccs.voxel_resolution_mm > 0 ? vccs.voxel_resolution_mm : reconstruct.sfs.grid.voxel_mm;
-  if (vccs.seed_resolution_mm < vccs_voxel_mm) {
-    ThrowInputError("--seed-mm {}: must be at least the voxel resolution ({} mm)", vccs.seed_resolution_mm,
-                    vccs_voxel_mm);
-  }
+  // Before decode, SFS and SSRM rather than when the supervoxel stage is reached.
+  segmentation.supervoxels.CheckForGrid(reconstruct.sfs.grid.voxel_mm);
   segmentation2d::CheckPanicleThreshold(panicle_threshold);
   if (out_dir.empty()) ThrowInputError("--out: give an output folder");
   if (model_path.empty() == panicle_masks_dir.empty()) {

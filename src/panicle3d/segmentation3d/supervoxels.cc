@@ -16,6 +16,21 @@ void SupervoxelOptions::Check() const {
   }
 }
 
+double SupervoxelOptions::CheckForGrid(double grid_voxel_mm) const {
+  Check();
+  const double voxel_resolution = voxel_resolution_mm > 0 ? voxel_resolution_mm : grid_voxel_mm;
+  if (seed_resolution_mm < voxel_resolution) {
+    ThrowInputError("--seed-mm {}: must be at least the voxel resolution ({} mm)", seed_resolution_mm,
+                    voxel_resolution);
+  }
+  if (backend == SupervoxelBackend::kGrid && voxel_resolution != grid_voxel_mm) {
+    ThrowInputError("--vccs-voxel-mm {}: the grid implementation clusters the SRM's own {} mm voxels; use --vccs pcl "
+                    "for another resolution",
+                    voxel_resolution, grid_voxel_mm);
+  }
+  return voxel_resolution;
+}
+
 SupervoxelBackend ParseSupervoxelBackend(const std::string& name) {
   if (name == "grid") return SupervoxelBackend::kGrid;
   if (name == "pcl") return SupervoxelBackend::kPcl;
@@ -24,18 +39,8 @@ SupervoxelBackend ParseSupervoxelBackend(const std::string& name) {
 
 Supervoxels ComputeSupervoxels(const carving::Occupancy& srm, const SupervoxelOptions& options,
                                const ProgressCallback& progress) {
-  options.Check();
+  const double voxel_resolution = options.CheckForGrid(srm.grid.voxel_mm);
   if (srm.indices.empty()) ThrowInputError("the shoot model (SRM) has no voxels: nothing to segment");
-  const double voxel_resolution = options.voxel_resolution_mm > 0 ? options.voxel_resolution_mm : srm.grid.voxel_mm;
-  if (options.seed_resolution_mm < voxel_resolution) {
-    ThrowInputError("--seed-mm {}: must be at least the voxel resolution ({} mm)", options.seed_resolution_mm,
-                    voxel_resolution);
-  }
-  if (options.backend == SupervoxelBackend::kGrid && voxel_resolution != srm.grid.voxel_mm) {
-    ThrowInputError("--vccs-voxel-mm {}: the grid implementation clusters the SRM's own {} mm voxels; use --vccs pcl "
-                    "for another resolution",
-                    voxel_resolution, srm.grid.voxel_mm);
-  }
   ReportProgress(progress, "supervoxels", 0, 1);
   const VoxelNeighbours neighbours = Neighbours26(srm);
   const std::vector<std::uint32_t> raw =

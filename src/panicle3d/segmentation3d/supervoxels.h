@@ -41,6 +41,10 @@ struct SupervoxelOptions {
   // the precision of the smaller seeds at the recall of the larger ones.
   double seed_resolution_mm = 6.0;
   void Check() const;
+  // Check() plus what depends on the SRM's grid (seed spacing >= voxel resolution, the grid
+  // backend only at the grid's own voxel size); returns the voxel resolution used. `run`
+  // calls it before its stages, ComputeSupervoxels again.
+  double CheckForGrid(double grid_voxel_mm) const;
 };
 
 struct Supervoxels {
