@@ -146,4 +146,13 @@ void RequireSameImageSize(const std::vector<DetectedBoard>& boards) {
   }
 }
 
+std::string FirstFewViews(const std::vector<std::string>& views) {
+  constexpr std::size_t kListed = 5;
+  if (views.empty()) return "none";
+  std::string list;
+  for (std::size_t i = 0; i < std::min(views.size(), kListed); ++i) list += (i ? ", " : "") + views[i];
+  if (views.size() > kListed) list += " and " + std::to_string(views.size() - kListed) + " more";
+  return list;
+}
+
 }  // namespace panicle3d::calibration

@@ -53,4 +53,8 @@ std::vector<DetectedBoard> DetectChessboards(const std::vector<std::filesystem::
 // Throws InputError naming both files unless every image has the size of the first.
 void RequireSameImageSize(const std::vector<DetectedBoard>& boards);
 
+// "a, b, c, d, e and N more" (or "none"): views without a usable board in an error message,
+// one readable line even when 90 views failed.
+std::string FirstFewViews(const std::vector<std::string>& views);
+
 }  // namespace panicle3d::calibration

@@ -25,17 +25,12 @@ double Median(std::vector<double> values) {
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
-// The first few, so that 90 failed views stay a readable line.
 std::string FailedList(const std::vector<CalibrationView>& views) {
-  constexpr int kListed = 5;
-  std::string list;
-  int failed = 0;
+  std::vector<std::string> failed;
   for (const auto& v : views) {
-    if (v.used) continue;
-    if (failed++ < kListed) list += (list.empty() ? "" : ", ") + v.file_name + " (" + v.reason + ")";
+    if (!v.used) failed.push_back(v.file_name + " (" + v.reason + ")");
   }
-  if (failed > kListed) list += fmt::format(" and {} more", failed - kListed);
-  return list.empty() ? "none" : list;
+  return FirstFewViews(failed);
 }
 
 // The largest angle between two boards' planes (their normals) over the views.

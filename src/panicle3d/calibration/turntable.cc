@@ -247,22 +247,20 @@ TurntableResult CalibrateTurntable(const TurntableOptions& options, const Progre
 
   start = Clock::now();
   std::vector<BoardView> views;
-  std::string failed;  // the first few names, so that 90 failed views stay a readable line
-  int failures = 0;
+  std::vector<std::string> failed;
   for (std::size_t i = 0; i < boards.size(); ++i) {
     result.views.push_back({boards[i].file_name, boards[i].found, boards[i].reason, -1});
     if (!boards[i].found) {
-      if (failures++ < 5) failed += (failed.empty() ? "" : ", ") + boards[i].file_name;
+      failed.push_back(boards[i].file_name);
       continue;
     }
     views.push_back({boards[i].file_name, posed[i].time_ms, boards[i].corners,
                      SolveBoardPose(camera, options.pattern, boards[i].corners)});
   }
-  if (failures > 5) failed += fmt::format(" and {} more", failures - 5);
   if (int(views.size()) < options.min_views) {
     ThrowInputError("{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check --pattern or the images",
                     options.images_dir.string(), views.size(), boards.size(), options.pattern.ToString(),
-                    options.min_views, failed.empty() ? "none" : failed);
+                    options.min_views, FirstFewViews(failed));
   }
   for (const auto& v : views) {
     result.used_files.push_back(v.file_name);
