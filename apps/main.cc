@@ -1,7 +1,6 @@
 // panicle3d: one subcommand per pipeline stage. Commands only parse arguments and call
 // the library; every failure ends here as a one-line message and an exit code
 // (DESIGN.md: 1 bad input or usage, 2 internal error).
-#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -109,8 +108,7 @@ int main(int argc, char** argv) {
   } catch (const std::filesystem::filesystem_error& e) {
     // A path the library did not check (a name too long, a folder without permission):
     // the user's to fix, unless the disk is full or failing.
-    const int code = e.code().value();
-    if (code == ENOSPC || code == EDQUOT || code == EIO) {
+    if (IsDiskFailure(e.code().value())) {
       std::fprintf(stderr, "panicle3d: error: %s; free disk space or choose another folder\n", e.what());
       return 2;
     }

@@ -36,7 +36,7 @@ fs::path DirectoryOf(const fs::path& path) {
 // something the user fixes by choosing another place, hence InputError.
 [[noreturn]] void ThrowWriteError(const fs::path& path, int error_number) {
   const std::string reason = std::strerror(error_number);
-  if (error_number == ENOSPC || error_number == EDQUOT || error_number == EIO) {
+  if (IsDiskFailure(error_number)) {
     ThrowInternalError("{}: cannot write ({}); free disk space or choose another folder",
                        path.string(), reason);
   }

@@ -71,7 +71,7 @@ class BlockWriter {
  private:
   [[noreturn]] void Fail(int error_number) {
     const std::string reason = std::strerror(error_number);
-    if (error_number == ENOSPC || error_number == EDQUOT || error_number == EIO) {
+    if (IsDiskFailure(error_number)) {
       ThrowInternalError("{}: cannot write ({}); free disk space or choose another folder",
                          destination_.string(), reason);
     }
