@@ -4,17 +4,21 @@
 // reduction, dense brute-force SFS (on the whole grid, or timed on slices spread evenly
 // over z and extrapolated), hierarchical SFS, SSRM, and peak RSS. Prints one table.
 //   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices auto|all|N] [--voxel-mm LIST] [--decode-sweep 0|1]
+//                                         [--sfs-runs N]
 // --voxel-mm 1 (comma-separated) restricts the rows; --dense-slices N times the dense
 // reference on N slices spread evenly over z (0 skips it); the default is the whole grid
 // up to 2^30 voxels (1 and 2 mm), 64 slices beyond. A block of slices through the middle
 // of the plant is no sample of the grid: at 1 mm its slices cost ~1.3x the mean slice.
-// --decode-sweep 0 skips the pure-decode timings.
+// --decode-sweep 0 skips the pure-decode timings; --sfs-runs N (default 3) carves N times and
+// reports the median.
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -91,6 +95,7 @@ int main(int argc, char** argv) {
   fs::path cache = DefaultCache(argv[0]);
   std::string dense_slices_arg = "auto";
   bool decode_sweep = true;
+  int sfs_runs = 3;
   std::vector<double> voxel_sizes{1.0, 2.0, 0.5};
   CLI::App app{"SFS (dense vs hierarchical), SSRM and image decode on the paper-scale simulated plant"};
   app.add_option("--cache", cache, "the rendered plant (rendered there first if missing: 10-40 min)");
@@ -105,6 +110,8 @@ int main(int argc, char** argv) {
             return value == "auto" || value == "all" || count ? "" : "'" + value + "' is not auto, all or a count >= 0";
           },
           "auto|all|N"));
+  app.add_option("--sfs-runs", sfs_runs, "hierarchical SFS runs per row; the table shows their median")
+      ->check(CLI::Range(1, 99));
   app.add_option("--decode-sweep", decode_sweep, "time a decode of all views at 1/1, 1/2, 1/4, 1/8");
   CLI11_PARSE(app, argc, argv);
   // -1: whole grid up to 2^30 voxels, else 64; -2: whole grid; else that many slices.
@@ -149,13 +156,22 @@ int main(int argc, char** argv) {
       row.decode_s = Since(t);
       std::fprintf(stderr, "%.1f mm: views loaded at 1/%d in %.1f s\n", voxel_mm, row.reduction, row.decode_s);
 
-      t = Clock::now();
-      const double sfs_cpu = CpuSeconds();
-      const carving::Occupancy srm = carving::CarveHierarchical(loaded.views, sfs);
-      row.sfs_s = Since(t);
-      const double sfs_cpu_s = CpuSeconds() - sfs_cpu;
+      // The median of sfs_runs carvings: on a shared VM one run can be 30 % off.
+      std::vector<double> sfs_times;
+      carving::Occupancy srm;
+      for (int run = 0; run < sfs_runs; ++run) {
+        t = Clock::now();
+        const double sfs_cpu = CpuSeconds();
+        carving::Occupancy carved = carving::CarveHierarchical(loaded.views, sfs);
+        sfs_times.push_back(Since(t));
+        std::fprintf(stderr, "  hierarchical SFS %.2f s (%.1f CPU s), %zu voxels\n", sfs_times.back(),
+                     CpuSeconds() - sfs_cpu, carved.indices.size());
+        if (run > 0 && carved.indices != srm.indices) throw std::runtime_error("hierarchical SFS is not deterministic");
+        srm = std::move(carved);
+      }
+      std::sort(sfs_times.begin(), sfs_times.end());
+      row.sfs_s = sfs_times[sfs_times.size() / 2];
       row.srm = srm.indices.size();
-      std::fprintf(stderr, "  hierarchical SFS %.2f s (%.1f CPU s), %zu voxels\n", row.sfs_s, sfs_cpu_s, row.srm);
       {
         // The same carver with the scalar voxel test: what the algorithm gains without SIMD.
         carving::SfsOptions scalar = sfs;
@@ -248,9 +264,10 @@ int main(int argc, char** argv) {
                  r.scalar_matches ? "" : " (DIFFERENT)", r.dense_s / r.scalar_sfs_s, r.srm, r.ssrm_s, r.ssrm_voxels,
                  r.rss / 1e9);
     }
-    fmt::print("\npeak RSS is cumulative over the rows (VmHWM); dense SFS on the whole grid, or on single slices "
-               "spread evenly over z and scaled by nz / slices; it and 'hier. scalar' use the scalar voxel test, 'hier. "
-               "SFS' the default (AVX2: {}).\n", carving::SimdVoxelTestAvailable() ? "yes" : "no on this CPU");
+    fmt::print("\npeak RSS is cumulative over the rows (VmHWM); hier. SFS is the median of {} runs; dense SFS on the "
+               "whole grid, or on single slices spread evenly over z and scaled by nz / slices; it and 'hier. scalar' "
+               "use the scalar voxel test, 'hier. SFS' the default (AVX2+FMA: {}).\n",
+               sfs_runs, carving::SimdVoxelTestAvailable() ? "yes" : "no on this CPU");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_reconstruct: %s\n", e.what());
     return 1;

@@ -247,13 +247,14 @@ TEST(CarvingSfs, IsForegroundIsTheMaskAtEveryPixel) {
   }
 }
 
-// The hierarchical carver's leaves use the four-wide voxel test; the dense reference and
+// The hierarchical carver's leaves use the eight-wide voxel test; the dense reference and
 // the random-scene equality use it only through the carver. Here every lane is checked
 // against Survives itself: noise masks (a one-pixel error flips half the answers), a fine
 // grid of voxels a fraction of a pixel apart (projections on pixel borders), a grid
 // reaching behind the cameras and beyond the images, strong distortion, an empty view,
-// and counts that are not a multiple of four.
-TEST(CarvingSfs, FourWideVoxelTestIsTheScalarTest) {
+// and counts that are not a multiple of eight. Voxels anywhere in the grid: most lanes are
+// far from the anchor and take the exact test (the next test covers leaf-sized sets).
+TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
   if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar test runs";
   std::mt19937 rng(5);
   for (const double distortion : {1.0, 10.0}) {
@@ -286,10 +287,10 @@ TEST(CarvingSfs, FourWideVoxelTestIsTheScalarTest) {
         const GridInView in_view(view, grid);
         for (const bool outside_carves : {false, true}) {
           for (const int n : {1, 2, 3, 4, 5, 7, 64, 509}) {
-            // Past n, up to the multiple of 4, coordinates as stale as a leaf's: lanes the
+            // Past n, up to the multiple of 8, coordinates as stale as a leaf's: lanes the
             // kernel must ignore.
-            std::vector<std::int32_t> i(n + 3), j(n + 3), k(n + 3);
-            for (int a = 0; a < n + 3; ++a) {
+            std::vector<std::int32_t> i(n + 7), j(n + 7), k(n + 7);
+            for (int a = 0; a < n + 7; ++a) {
               i[a] = coordinate(rng);
               j[a] = coordinate(rng);
               k[a] = coordinate(rng);
@@ -314,6 +315,61 @@ TEST(CarvingSfs, FourWideVoxelTestIsTheScalarTest) {
     EXPECT_GT(survivors, lanes_checked / 10);
     EXPECT_GT(carved, lanes_checked / 10);
   }
+}
+
+// Leaf-sized voxel sets (within the filter's offset limit of the first voxel) on a
+// paper-resolution camera, where the single-precision shortcut decides most lanes: every
+// answer is Survives'. Without its margins the shortcut disagrees on voxels projecting
+// next to pixel borders, so this test would notice margins that are too small.
+TEST(CarvingSfs, SinglePrecisionShortcutNeedsItsMargins) {
+  if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2/FMA on this CPU: only the scalar test runs";
+  std::mt19937 rng(11);
+  Rig rig = SmallRig(6000, 3.0);  // three times the simulated lens' distortion
+  rig.camera.k3 = -0.05;
+  VoxelGrid grid;
+  grid.origin_mm = {-80, -80, 250};
+  grid.dims = {512, 512, 512};
+  grid.voxel_mm = 0.3125;  // about a pixel at the plant
+  std::vector<CarvingView> views;
+  std::vector<GridInView> exact, unguarded;
+  for (int v = 0; v < 3; ++v) {
+    const Eigen::Isometry3d pose = rig.CameraFromPlant(120.0 * v + 5);
+    // Noise: a pixel off flips half the answers.
+    cv::Mat mask(rig.camera.height, rig.camera.width, CV_8UC1);
+    cv::randu(mask, 0, 2);
+    views.emplace_back("v", rig.camera, pose, mask * 255);
+    exact.emplace_back(views.back(), grid);
+    unguarded.emplace_back(views.back(), grid, 0.0);
+    ASSERT_TRUE(exact.back().filter.usable);
+    EXPECT_LT(exact.back().filter.margin_u, 0.05f);
+  }
+  std::uniform_int_distribution<int> anchor(0, grid.dims.x() - 9), offset(0, 7);
+  std::int64_t lanes = 0, differ_without_margins = 0, survivors = 0;
+  std::vector<std::int32_t> i(512), j(512), k(512);
+  for (int leaf = 0; leaf < 6000; ++leaf) {
+    const int v = leaf % 3;
+    const int i0 = anchor(rng), j0 = anchor(rng), k0 = anchor(rng);
+    const int n = 1 + leaf % 509;
+    for (int a = 0; a < 512; ++a) {
+      i[a] = i0 + offset(rng);
+      j[a] = j0 + offset(rng);
+      k[a] = k0 + offset(rng);
+    }
+    std::vector<std::int32_t> si = i, sj = j, sk = k, ui = i, uj = j, uk = k;
+    const int fast = KeepSurvivors(views[v], exact[v], false, true, i.data(), j.data(), k.data(), n);
+    const int reference = KeepSurvivors(views[v], exact[v], false, false, si.data(), sj.data(), sk.data(), n);
+    ASSERT_EQ(fast, reference) << "leaf " << leaf;
+    for (int a = 0; a < fast; ++a) ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a]));
+    const int bare = KeepSurvivors(views[v], unguarded[v], false, true, ui.data(), uj.data(), uk.data(), n);
+    bool same = bare == reference;
+    for (int a = 0; same && a < bare; ++a) same = std::tie(ui[a], uj[a], uk[a]) == std::tie(si[a], sj[a], sk[a]);
+    differ_without_margins += !same;
+    lanes += n;
+    survivors += reference;
+  }
+  EXPECT_GT(survivors, lanes / 4);
+  EXPECT_LT(survivors, lanes * 3 / 4);
+  EXPECT_GT(differ_without_margins, 0) << "no lane lands within float rounding of a pixel border: the test is blind";
 }
 
 TEST(CarvingReducedCamera, ProjectionsScaleWithThePixelGrid) {

@@ -69,11 +69,11 @@ struct Cell {
   Eigen::Vector3i lo, hi;  // voxel range [lo, hi)
 };
 
-// A leaf's live voxels as coordinate arrays, readable up to a multiple of 4 past the end.
+// A leaf's live voxels as coordinate arrays, readable up to a multiple of 8 past the end.
 struct LeafVoxels {
   std::vector<std::int32_t> i, j, k;
   void Resize(std::size_t count) {
-    const std::size_t padded = (count + 3) / 4 * 4;
+    const std::size_t padded = (count + 7) / 8 * 8;
     if (i.size() < padded) {
       i.resize(padded);
       j.resize(padded);

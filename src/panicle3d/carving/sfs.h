@@ -7,7 +7,8 @@
 // decided whole by an integral image when the rectangle is all background (carved) or
 // all silhouette (that view is done for the cell); only straddling cells recurse, taking
 // their straddling views emptiest first. Leaf cells test their live voxels view by view
-// (testing the leaf as a whole only while many voxels live), four at a time with AVX2.
+// (testing the leaf as a whole only while many voxels live), eight at a time with AVX2:
+// in single precision where that provably gives the double-precision pixel, else exactly.
 #include <cstdint>
 #include <vector>
 
@@ -30,8 +31,10 @@ struct SfsOptions {
   // is conservative with 10x the simulated rig's distortion).
   double pad_px = 0.5;
   double pad_fraction = 0.02;
-  // Leaf voxels tested four at a time with AVX2 where the CPU has it (same answer bit for
-  // bit; paper scale, 1 mm: SFS 1.18 s instead of 2.15 s); false runs the scalar test.
+  // Leaf voxels tested eight at a time with AVX2 and FMA where the CPU has them (same answer
+  // bit for bit as the scalar test; paper scale, 1 mm: SFS 1.17 s against 1.60 s with the
+  // earlier four-wide double-precision kernel, best of 5, interleaved); false runs the
+  // scalar test.
   bool simd = true;
   // Stop with InputError when more voxels than this survive (0 = no limit); callers
   // derive it from the memory they may use.
@@ -40,7 +43,7 @@ struct SfsOptions {
   void Check() const;
 };
 
-// True when SfsOptions::simd runs the AVX2 voxel test on this CPU.
+// True when SfsOptions::simd runs the AVX2/FMA voxel test on this CPU.
 bool SimdVoxelTestAvailable();
 
 // Order views so that each next view is as far as possible (in viewing direction) from

@@ -1,6 +1,7 @@
 #include "panicle3d/carving/voxel_test.h"
 
 #include <algorithm>
+#include <cmath>
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -9,6 +10,67 @@
 
 namespace panicle3d::carving {
 namespace {
+
+// A-priori bound on how far the eight-wide kernel's float value of x + 0.5 (and y + 0.5)
+// can be from the exact one, for lanes it is sure of, doubled. u = 2^-24 is the float
+// unit roundoff, rho^2 = max_r2, Z = min_depth_mm, W = 3 M s the largest camera-frame
+// offset from the anchor (M = max_offset, s the largest step component). The kernel
+// evaluates x = X0 + (ox - X0 oz) / (Z0 + oz), with (X0, Y0, Z0) the anchor's normalised
+// coordinates and depth (double, rounded once) and o the offset (three float FMAs of
+// rounded steps, |error| <= 12uMs), so the large anchor coordinates are rounded once
+// instead of in every operation:
+//  - the correction X0 - x = (x oz - ox) / Z0 is at most C = W(1 + rho)/Z (the kernel
+//    takes the exact path when the anchor's depth Z0 < Z), so |X0| <= rho' = rho + C;
+//  - numerator within 18uMs(1 + rho'), denominator within 2u + 15uMs/Z relative, the
+//    correction within 18uMs(1 + rho')/Z + C(3u + 15uMs/Z);
+//  - x within e = u rho' (X0) + that + u(rho + C) (the fma's rounding);
+//  - the distortion polynomial moves e by at most its Lipschitz constant L on
+//    r^2 <= rho^2, and its own FMAs add at most 8u(A + rho K') (A its absolute-value
+//    evaluation, K' the radial derivative terms);
+//  - the pixel fma with the rounded focal length and centre adds 2u(f A + |c| + 1).
+// The double reference rounds ~2^-29 times less and is covered by the final 1e-9 px.
+SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const GridInView& g, const VoxelGrid& grid,
+                                                double margin_scale) {
+  SinglePrecisionFilter f;
+  const Camera& c = view.camera();
+  const double z_centre = view.ToCamera(grid.origin_mm + grid.dims.cast<double>() * (0.5 * grid.voxel_mm)).z();
+  if (!(z_centre > 0) || !(c.fx > 0) || !(c.fy > 0)) return f;  // the plant is not in front: no shortcut
+  const double u = std::ldexp(1.0, -24);
+  f.max_offset = 16;
+  f.min_depth_mm = float(0.25 * z_centre);
+  // 1.25 x the image's half-diagonal in normalised pinhole coordinates: voxels projecting
+  // beyond it (outside the image) take the exact test.
+  const double hx = (std::max(c.cx, c.width - c.cx) + 1.0) / c.fx, hy = (std::max(c.cy, c.height - c.cy) + 1.0) / c.fy;
+  const double rho = 1.25 * std::sqrt(hx * hx + hy * hy), r2 = rho * rho;
+  f.max_r2 = float(r2 * (1 - 1e-4));  // the float r^2 of a sure lane is below this, the exact one below r2
+  const double step = std::max({g.step_i.lpNorm<Eigen::Infinity>(), g.step_j.lpNorm<Eigen::Infinity>(),
+                                g.step_k.lpNorm<Eigen::Infinity>()});
+  const double ms = f.max_offset * step, z = f.min_depth_mm;
+  // A sure lane has |x| <= rho, so its anchor |X0| <= rho + c_max.
+  const double c_max = 3 * ms * (1 + rho) / z, anchor_rho = rho + c_max;
+  const double correction = 18 * u * ms * (1 + anchor_rho) / z + c_max * (3 * u + 15 * u * ms / z);
+  const double e = (u * anchor_rho + correction + u * (rho + c_max)) * (1 + 1e-3);
+  const double k_abs = std::abs(c.k1) * r2 + std::abs(c.k2) * r2 * r2 + std::abs(c.k3) * r2 * r2 * r2;
+  const double k_derivative = std::abs(c.k1) * r2 + 2 * std::abs(c.k2) * r2 * r2 + 3 * std::abs(c.k3) * r2 * r2 * r2;
+  const double tangential = std::abs(c.p1) + std::abs(c.p2);
+  const double evaluation = rho * (1 + k_abs) + 3 * tangential * r2;
+  const double lipschitz = 1 + k_abs + 4 * k_derivative + 8 * tangential * rho;
+  const double rounding = 8 * u * (evaluation + rho * k_derivative);
+  const auto margin = [&](double focal, double centre) {
+    const double bound =
+        focal * (lipschitz * e + rounding) + 2 * u * (focal * evaluation + std::abs(centre) + 1) + 1e-9;
+    return 2 * bound;
+  };
+  const double mu = margin(c.fx, c.cx), mv = margin(c.fy, c.cy);
+  // Beyond these the float pixel grid is too coarse for the shortcut to decide anything.
+  const double largest_pixel = std::max(c.fx, c.fy) * evaluation + std::max(std::abs(c.cx), std::abs(c.cy));
+  if (!(mu < 0.05 && mv < 0.05) || !(largest_pixel < std::ldexp(1.0, 22)) || !std::isfinite(e)) return f;
+  f.margin_u = float(std::max(mu * margin_scale, 0.0));
+  f.margin_v = float(std::max(mv * margin_scale, 0.0));
+  f.usable = true;
+  return f;
+}
+
 
 int KeepSurvivorsScalar(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
                         std::int32_t* i, std::int32_t* j, std::int32_t* k, int n) {
@@ -31,123 +93,134 @@ int KeepSurvivorsScalar(const CarvingView& view, const GridInView& in_view, bool
 }
 
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
-// For each 4-bit survivor mask, the byte shuffle moving the surviving 32-bit lanes to the
-// front in order.
+// For each 8-bit survivor mask, the lane indices moving the surviving 32-bit lanes to the
+// front in order (vpermd), as bytes.
 struct CompactTable {
-  alignas(16) std::uint8_t rows[16][16];
+  alignas(8) std::uint8_t rows[256][8];
   CompactTable() {
-    for (int mask = 0; mask < 16; ++mask) {
+    for (int mask = 0; mask < 256; ++mask) {
       int out = 0;
-      for (int lane = 0; lane < 4; ++lane) {
-        if (!((mask >> lane) & 1)) continue;
-        for (int b = 0; b < 4; ++b) rows[mask][4 * out + b] = std::uint8_t(4 * lane + b);
-        ++out;
-      }
-      for (; out < 4; ++out)
-        for (int b = 0; b < 4; ++b) rows[mask][4 * out + b] = 0x80;  // zero
+      for (int lane = 0; lane < 8; ++lane)
+        if ((mask >> lane) & 1) rows[mask][out++] = std::uint8_t(lane);
+      for (; out < 8; ++out) rows[mask][out] = 0;
     }
   }
 };
 const CompactTable kCompactTable;
-const auto& kCompact = kCompactTable.rows;
 
-// Survives for four voxels: every line below is one step of GridInView, Camera::Project,
-// Camera::Distort, PixelOfCameraPoint, InImage or IsForeground, as mul and add (never FMA)
-// in their order, so each lane rounds exactly as the scalar code does.
-__attribute__((target("avx2"))) int KeepSurvivorsAvx2(const CarvingView& view, const GridInView& g,
-                                                      bool outside_image_carves, std::int32_t* i, std::int32_t* j,
-                                                      std::int32_t* k, int n) {
+// Survives for eight voxels in single precision (FMA allowed: only the margins matter),
+// relative to the anchor voxel (i[0], j[0], k[0]) whose camera-frame centre and normalised
+// coordinates are computed in double. Lanes the filter is unsure of run Survives; the rest
+// are decided from the float pixel, which is then the double one (see
+// MakeSinglePrecisionFilter).
+__attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView& view, const GridInView& g,
+                                                              bool outside_image_carves, std::int32_t* i,
+                                                              std::int32_t* j, std::int32_t* k, int n) {
+  const SinglePrecisionFilter& f = g.filter;
   const Camera& cam = view.camera();
-  const __m256d fx = _mm256_set1_pd(cam.fx), fy = _mm256_set1_pd(cam.fy), cx = _mm256_set1_pd(cam.cx),
-                cy = _mm256_set1_pd(cam.cy);
-  const __m256d k1 = _mm256_set1_pd(cam.k1), k2 = _mm256_set1_pd(cam.k2), k3 = _mm256_set1_pd(cam.k3);
-  const __m256d p1 = _mm256_set1_pd(cam.p1), p2 = _mm256_set1_pd(cam.p2);
-  const __m256d two_p1 = _mm256_set1_pd(2 * cam.p1), two_p2 = _mm256_set1_pd(2 * cam.p2);
-  const __m256d one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0), half = _mm256_set1_pd(0.5),
-                zero = _mm256_setzero_pd();
-  const __m256d clamp_lo = _mm256_set1_pd(-1e9), clamp_hi = _mm256_set1_pd(1e9);
-  const __m256d first_x = _mm256_set1_pd(g.first.x()), first_y = _mm256_set1_pd(g.first.y()),
-                first_z = _mm256_set1_pd(g.first.z());
-  const __m256d sk_x = _mm256_set1_pd(g.step_k.x()), sk_y = _mm256_set1_pd(g.step_k.y()),
-                sk_z = _mm256_set1_pd(g.step_k.z());
-  const __m256d sj_x = _mm256_set1_pd(g.step_j.x()), sj_y = _mm256_set1_pd(g.step_j.y()),
-                sj_z = _mm256_set1_pd(g.step_j.z());
-  const __m256d si_x = _mm256_set1_pd(g.step_i.x()), si_y = _mm256_set1_pd(g.step_i.y()),
-                si_z = _mm256_set1_pd(g.step_i.z());
+  const Eigen::Vector3d anchor = g.At(g.RowStart(j[0], k[0]), i[0]);
+  // The bound assumes the anchor is as far in front as a sure lane (|X0 - x| <= C).
+  if (!(anchor.z() >= f.min_depth_mm)) return KeepSurvivorsScalar(view, g, outside_image_carves, i, j, k, n);
+  const __m256 x0 = _mm256_set1_ps(float(anchor.x() / anchor.z())), y0 = _mm256_set1_ps(float(anchor.y() / anchor.z())),
+               z0 = _mm256_set1_ps(float(anchor.z()));
+  const __m256 si_x = _mm256_set1_ps(float(g.step_i.x())), si_y = _mm256_set1_ps(float(g.step_i.y())),
+               si_z = _mm256_set1_ps(float(g.step_i.z()));
+  const __m256 sj_x = _mm256_set1_ps(float(g.step_j.x())), sj_y = _mm256_set1_ps(float(g.step_j.y())),
+               sj_z = _mm256_set1_ps(float(g.step_j.z()));
+  const __m256 sk_x = _mm256_set1_ps(float(g.step_k.x())), sk_y = _mm256_set1_ps(float(g.step_k.y())),
+               sk_z = _mm256_set1_ps(float(g.step_k.z()));
+  const __m256 fx = _mm256_set1_ps(float(cam.fx)), fy = _mm256_set1_ps(float(cam.fy)),
+               cx_half = _mm256_set1_ps(float(cam.cx + 0.5)), cy_half = _mm256_set1_ps(float(cam.cy + 0.5));
+  const __m256 k1 = _mm256_set1_ps(float(cam.k1)), k2 = _mm256_set1_ps(float(cam.k2)),
+               k3 = _mm256_set1_ps(float(cam.k3)), p1 = _mm256_set1_ps(float(cam.p1)),
+               p2 = _mm256_set1_ps(float(cam.p2)), two_p1 = _mm256_set1_ps(float(2 * cam.p1)),
+               two_p2 = _mm256_set1_ps(float(2 * cam.p2));
+  const __m256 one = _mm256_set1_ps(1.0f), min_depth = _mm256_set1_ps(f.min_depth_mm),
+               max_r2 = _mm256_set1_ps(f.max_r2), margin_u = _mm256_set1_ps(f.margin_u),
+               margin_v = _mm256_set1_ps(f.margin_v), far_u = _mm256_set1_ps(1.0f - f.margin_u),
+               far_v = _mm256_set1_ps(1.0f - f.margin_v);
+  const __m256i i0 = _mm256_set1_epi32(i[0]), j0 = _mm256_set1_epi32(j[0]), k0 = _mm256_set1_epi32(k[0]),
+                max_offset = _mm256_set1_epi32(f.max_offset);
   const cv::Rect& box = view.box();
-  const __m128i box_x = _mm_set1_epi32(box.x), box_y = _mm_set1_epi32(box.y), box_w = _mm_set1_epi32(box.width),
-                box_h = _mm_set1_epi32(box.height);
-  const __m128i width = _mm_set1_epi32(cam.width), height = _mm_set1_epi32(cam.height),
-                minus_one = _mm_set1_epi32(-1), seven = _mm_set1_epi32(7),
-                tiles_per_row = _mm_set1_epi32(view.tiles_per_row());
+  const __m256i box_x = _mm256_set1_epi32(box.x), box_y = _mm256_set1_epi32(box.y),
+                box_w = _mm256_set1_epi32(box.width), box_h = _mm256_set1_epi32(box.height);
+  const __m256i width = _mm256_set1_epi32(cam.width), height = _mm256_set1_epi32(cam.height),
+                minus_one = _mm256_set1_epi32(-1), one_i = _mm256_set1_epi32(1), three = _mm256_set1_epi32(3),
+                seven = _mm256_set1_epi32(7), tiles_per_row = _mm256_set1_epi32(view.tiles_per_row());
+  // The 64-bit tiles read as pairs of 32-bit words (little endian: bits 0-31 first); an
+  // empty view reads a zero pair.
   static const std::uint64_t kNoTiles = 0;
-  const std::uint64_t* tiles = view.box().empty() ? &kNoTiles : view.tiles();
-  const int unseen_lanes = outside_image_carves ? 0 : 0xF;
+  const int* words = reinterpret_cast<const int*>(box.empty() ? &kNoTiles : view.tiles());
+  const int unseen_lanes = outside_image_carves ? 0 : 0xFF;
   int kept = 0;
-  for (int a = 0; a < n; a += 4) {
-    const __m128i i4 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(i + a));
-    const __m128i j4 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(j + a));
-    const __m128i k4 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(k + a));
-    const __m256d id = _mm256_cvtepi32_pd(i4), jd = _mm256_cvtepi32_pd(j4), kd = _mm256_cvtepi32_pd(k4);
-    __m256d qx = _mm256_add_pd(first_x, _mm256_mul_pd(sk_x, kd));
-    __m256d qy = _mm256_add_pd(first_y, _mm256_mul_pd(sk_y, kd));
-    __m256d qz = _mm256_add_pd(first_z, _mm256_mul_pd(sk_z, kd));
-    qx = _mm256_add_pd(qx, _mm256_mul_pd(sj_x, jd));
-    qy = _mm256_add_pd(qy, _mm256_mul_pd(sj_y, jd));
-    qz = _mm256_add_pd(qz, _mm256_mul_pd(sj_z, jd));
-    qx = _mm256_add_pd(qx, _mm256_mul_pd(si_x, id));
-    qy = _mm256_add_pd(qy, _mm256_mul_pd(si_y, id));
-    qz = _mm256_add_pd(qz, _mm256_mul_pd(si_z, id));
-    const __m256d in_front = _mm256_cmp_pd(qz, zero, _CMP_GT_OQ);
-    const __m256d z = _mm256_blendv_pd(one, qz, in_front);  // lanes behind are ignored; keep them finite
-    const __m256d x = _mm256_div_pd(qx, z), y = _mm256_div_pd(qy, z);
-    const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(x, x), _mm256_mul_pd(y, y));
-    const __m256d radial = _mm256_add_pd(
-        one, _mm256_mul_pd(r2, _mm256_add_pd(k1, _mm256_mul_pd(r2, _mm256_add_pd(k2, _mm256_mul_pd(r2, k3))))));
-    // x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)
-    const __m256d dx =
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, radial), _mm256_mul_pd(_mm256_mul_pd(two_p1, x), y)),
-                      _mm256_mul_pd(p2, _mm256_add_pd(r2, _mm256_mul_pd(_mm256_mul_pd(two, x), x))));
-    // y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y
-    const __m256d dy = _mm256_add_pd(
-        _mm256_add_pd(_mm256_mul_pd(y, radial),
-                      _mm256_mul_pd(p1, _mm256_add_pd(r2, _mm256_mul_pd(_mm256_mul_pd(two, y), y)))),
-        _mm256_mul_pd(_mm256_mul_pd(two_p2, x), y));
-    __m256d pu = _mm256_add_pd(_mm256_mul_pd(fx, dx), cx), pv = _mm256_add_pd(_mm256_mul_pd(fy, dy), cy);
-    pu = _mm256_min_pd(_mm256_max_pd(_mm256_floor_pd(_mm256_add_pd(pu, half)), clamp_lo), clamp_hi);
-    pv = _mm256_min_pd(_mm256_max_pd(_mm256_floor_pd(_mm256_add_pd(pv, half)), clamp_lo), clamp_hi);
-    const __m128i u = _mm256_cvttpd_epi32(pu), v = _mm256_cvttpd_epi32(pv);
-    const __m128i in_image =
-        _mm_and_si128(_mm_and_si128(_mm_cmpgt_epi32(u, minus_one), _mm_cmpgt_epi32(v, minus_one)),
-                      _mm_and_si128(_mm_cmplt_epi32(u, width), _mm_cmplt_epi32(v, height)));
-    // 64-bit all-ones lanes of in_front, packed to 32 bits.
-    const __m128i front32 = _mm256_cvtpd_epi32(_mm256_and_pd(in_front, one));
-    const __m128i seen = _mm_and_si128(in_image, _mm_cmpeq_epi32(front32, _mm_set1_epi32(1)));
-    const __m128i bx = _mm_sub_epi32(u, box_x), by = _mm_sub_epi32(v, box_y);
-    const __m128i in_box = _mm_and_si128(_mm_and_si128(_mm_cmpgt_epi32(bx, minus_one), _mm_cmpgt_epi32(by, minus_one)),
-                                         _mm_and_si128(_mm_cmplt_epi32(bx, box_w), _mm_cmplt_epi32(by, box_h)));
-    const __m128i readable = _mm_and_si128(in_box, seen);
-    const __m128i tile = _mm_and_si128(
-        readable, _mm_add_epi32(_mm_mullo_epi32(_mm_srli_epi32(by, 3), tiles_per_row), _mm_srli_epi32(bx, 3)));
-    const __m128i bit = _mm_or_si128(_mm_slli_epi32(_mm_and_si128(by, seven), 3), _mm_and_si128(bx, seven));
-    const int seen_lanes = _mm_movemask_ps(_mm_castsi128_ps(seen));
-    const int readable_lanes = _mm_movemask_ps(_mm_castsi128_ps(readable));
-    // Scalar tile reads (measured faster here than an AVX2 gather); unreadable lanes read
-    // word 0 of a non-empty view or the zero word of an empty one, and are masked off.
-    const std::uint64_t w0 = tiles[_mm_extract_epi32(tile, 0)], w1 = tiles[_mm_extract_epi32(tile, 1)],
-                        w2 = tiles[_mm_extract_epi32(tile, 2)], w3 = tiles[_mm_extract_epi32(tile, 3)];
-    const int foreground_lanes = int((w0 >> _mm_extract_epi32(bit, 0)) & 1u) |
-                                 int((w1 >> _mm_extract_epi32(bit, 1)) & 1u) << 1 |
-                                 int((w2 >> _mm_extract_epi32(bit, 2)) & 1u) << 2 |
-                                 int((w3 >> _mm_extract_epi32(bit, 3)) & 1u) << 3;
-    const int live_lanes = n - a >= 4 ? 0xF : (1 << (n - a)) - 1;
-    const int survivors = ((foreground_lanes & readable_lanes) | (~seen_lanes & unseen_lanes)) & live_lanes;
-    // Compact the survivors' coordinates in registers; the 16-byte stores end at most at
-    // lane a + 3, inside what this step has read.
-    const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompact[survivors]));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(i + kept), _mm_shuffle_epi8(i4, order));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(j + kept), _mm_shuffle_epi8(j4, order));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(k + kept), _mm_shuffle_epi8(k4, order));
+  for (int a = 0; a < n; a += 8) {
+    const __m256i i8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(i + a));
+    const __m256i j8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(j + a));
+    const __m256i k8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(k + a));
+    const __m256i di = _mm256_sub_epi32(i8, i0), dj = _mm256_sub_epi32(j8, j0), dk = _mm256_sub_epi32(k8, k0);
+    const __m256i far_from_anchor =
+        _mm256_or_si256(_mm256_or_si256(_mm256_cmpgt_epi32(_mm256_abs_epi32(di), max_offset),
+                                        _mm256_cmpgt_epi32(_mm256_abs_epi32(dj), max_offset)),
+                        _mm256_cmpgt_epi32(_mm256_abs_epi32(dk), max_offset));
+    const __m256 fi = _mm256_cvtepi32_ps(di), fj = _mm256_cvtepi32_ps(dj), fk = _mm256_cvtepi32_ps(dk);
+    const __m256 ox = _mm256_fmadd_ps(fi, si_x, _mm256_fmadd_ps(fj, sj_x, _mm256_mul_ps(fk, sk_x)));
+    const __m256 oy = _mm256_fmadd_ps(fi, si_y, _mm256_fmadd_ps(fj, sj_y, _mm256_mul_ps(fk, sk_y)));
+    const __m256 oz = _mm256_fmadd_ps(fi, si_z, _mm256_fmadd_ps(fj, sj_z, _mm256_mul_ps(fk, sk_z)));
+    const __m256 qz = _mm256_add_ps(z0, oz);
+    const __m256 inv_z = _mm256_div_ps(one, qz);
+    const __m256 x = _mm256_fmadd_ps(_mm256_fnmadd_ps(x0, oz, ox), inv_z, x0);
+    const __m256 y = _mm256_fmadd_ps(_mm256_fnmadd_ps(y0, oz, oy), inv_z, y0);
+    const __m256 r2 = _mm256_fmadd_ps(x, x, _mm256_mul_ps(y, y));
+    const __m256 radial = _mm256_fmadd_ps(r2, _mm256_fmadd_ps(r2, _mm256_fmadd_ps(r2, k3, k2), k1), one);
+    const __m256 xy = _mm256_mul_ps(x, y);
+    const __m256 dx = _mm256_fmadd_ps(
+        x, radial, _mm256_fmadd_ps(two_p1, xy, _mm256_mul_ps(p2, _mm256_fmadd_ps(_mm256_add_ps(x, x), x, r2))));
+    const __m256 dy = _mm256_fmadd_ps(
+        y, radial, _mm256_fmadd_ps(p1, _mm256_fmadd_ps(_mm256_add_ps(y, y), y, r2), _mm256_mul_ps(two_p2, xy)));
+    const __m256 tu = _mm256_fmadd_ps(fx, dx, cx_half), tv = _mm256_fmadd_ps(fy, dy, cy_half);
+    const __m256 pu = _mm256_floor_ps(tu), pv = _mm256_floor_ps(tv);
+    const __m256 frac_u = _mm256_sub_ps(tu, pu), frac_v = _mm256_sub_ps(tv, pv);
+    // Unordered compares: a NaN anywhere makes the lane unsure.
+    const __m256 unsure_ps = _mm256_or_ps(
+        _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(qz, min_depth, _CMP_NGE_UQ), _mm256_cmp_ps(r2, max_r2, _CMP_NLE_UQ)),
+                     _mm256_or_ps(_mm256_cmp_ps(frac_u, margin_u, _CMP_NGE_UQ),
+                                  _mm256_cmp_ps(frac_u, far_u, _CMP_NLE_UQ))),
+        _mm256_or_ps(_mm256_cmp_ps(frac_v, margin_v, _CMP_NGE_UQ), _mm256_cmp_ps(frac_v, far_v, _CMP_NLE_UQ)));
+    const __m256i unsure = _mm256_or_si256(_mm256_castps_si256(unsure_ps), far_from_anchor);
+    // Sure lanes have |pixel| well below 2^24 (r2 <= max_r2), so the conversion is exact.
+    const __m256i u = _mm256_cvttps_epi32(pu), v = _mm256_cvttps_epi32(pv);
+    const __m256i in_image =
+        _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(u, minus_one), _mm256_cmpgt_epi32(v, minus_one)),
+                         _mm256_and_si256(_mm256_cmpgt_epi32(width, u), _mm256_cmpgt_epi32(height, v)));
+    const __m256i bx = _mm256_sub_epi32(u, box_x), by = _mm256_sub_epi32(v, box_y);
+    const __m256i in_box =
+        _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(bx, minus_one), _mm256_cmpgt_epi32(by, minus_one)),
+                         _mm256_and_si256(_mm256_cmpgt_epi32(box_w, bx), _mm256_cmpgt_epi32(box_h, by)));
+    const __m256i readable = _mm256_andnot_si256(unsure, _mm256_and_si256(in_box, in_image));
+    // Bit 8 * (by & 7) + (bx & 7) of tile (by >> 3, bx >> 3): 32-bit word 2 * tile + bit / 32.
+    const __m256i tile = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(by, 3), tiles_per_row),
+                                          _mm256_srli_epi32(bx, 3));
+    const __m256i word = _mm256_and_si256(
+        readable, _mm256_add_epi32(_mm256_slli_epi32(tile, 1), _mm256_and_si256(_mm256_srli_epi32(by, 2), one_i)));
+    const __m256i shift =
+        _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(by, three), 3), _mm256_and_si256(bx, seven));
+    const __m256i bits = _mm256_srlv_epi32(_mm256_i32gather_epi32(words, word, 4), shift);
+    const __m256i foreground = _mm256_and_si256(readable, _mm256_slli_epi32(bits, 31));
+    const int live_lanes = n - a >= 8 ? 0xFF : (1 << (n - a)) - 1;
+    const int unsure_lanes = _mm256_movemask_ps(_mm256_castsi256_ps(unsure)) & live_lanes;
+    const int unseen = ~_mm256_movemask_ps(_mm256_castsi256_ps(in_image)) & unseen_lanes;
+    int survivors = (_mm256_movemask_ps(_mm256_castsi256_ps(foreground)) | unseen) & live_lanes & ~unsure_lanes;
+    for (int lanes = unsure_lanes; lanes != 0; lanes &= lanes - 1) {
+      const int lane = __builtin_ctz(unsigned(lanes)), b = a + lane;
+      if (Survives(view, g.At(g.RowStart(j[b], k[b]), i[b]), outside_image_carves)) survivors |= 1 << lane;
+    }
+    // Compact the survivors' coordinates in registers; the 32-byte stores end at most at
+    // lane a + 7, inside what this step has read.
+    const __m256i order = _mm256_cvtepu8_epi32(
+        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(kCompactTable.rows[survivors])));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(i + kept), _mm256_permutevar8x32_epi32(i8, order));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(j + kept), _mm256_permutevar8x32_epi32(j8, order));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(k + kept), _mm256_permutevar8x32_epi32(k8, order));
     kept += __builtin_popcount(unsigned(survivors));
   }
   return kept;
@@ -156,9 +229,17 @@ __attribute__((target("avx2"))) int KeepSurvivorsAvx2(const CarvingView& view, c
 
 }  // namespace
 
+GridInView::GridInView(const CarvingView& view, const VoxelGrid& grid, double margin_scale)
+    : first(view.ToCamera(grid.Centre(0, 0, 0))),
+      step_i(view.rotation().col(0) * grid.voxel_mm),
+      step_j(view.rotation().col(1) * grid.voxel_mm),
+      step_k(view.rotation().col(2) * grid.voxel_mm) {
+  filter = MakeSinglePrecisionFilter(view, *this, grid, margin_scale);
+}
+
 bool SimdVoxelTestAvailable() {
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
-  static const bool has = __builtin_cpu_supports("avx2");
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   return has;
 #else
   return false;
@@ -168,7 +249,9 @@ bool SimdVoxelTestAvailable() {
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
                   std::int32_t* i, std::int32_t* j, std::int32_t* k, int n) {
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
-  if (simd && SimdVoxelTestAvailable()) return KeepSurvivorsAvx2(view, in_view, outside_image_carves, i, j, k, n);
+  if (simd && n > 0 && in_view.filter.usable && SimdVoxelTestAvailable()) {
+    return KeepSurvivorsFiltered(view, in_view, outside_image_carves, i, j, k, n);
+  }
 #endif
   (void)simd;
   return KeepSurvivorsScalar(view, in_view, outside_image_carves, i, j, k, n);

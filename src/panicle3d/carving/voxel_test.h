@@ -11,15 +11,29 @@
 
 namespace panicle3d::carving {
 
+// Single-precision shortcut of the voxel test, per view. The eight-wide kernel projects
+// a voxel in float relative to a nearby anchor voxel; where the float pixel coordinates
+// are more than `margin_u` / `margin_v` from a pixel border (and the voxel is in front,
+// near the optical axis and near the anchor, the conditions the bound assumes), the
+// pixel is provably the one the double-precision Survives finds, so the answer is the
+// same bit for bit. Other lanes run Survives. The margins are an a-priori rounding-error
+// bound (see MakeSinglePrecisionFilter) times a safety factor of two.
+struct SinglePrecisionFilter {
+  bool usable = false;   // false: every lane runs the double-precision test
+  float min_depth_mm = 0;  // lanes nearer the camera plane than this are unsure
+  float max_r2 = 0;        // ... and lanes whose normalised radius^2 exceeds this
+  int max_offset = 0;      // ... and lanes more voxels than this from the anchor on an axis
+  float margin_u = 0, margin_v = 0;  // px
+};
+
 // Camera-frame voxel centres of one view, computed the same way by both carvers so they
 // agree voxel for voxel: (first + k step_k + j step_j) + i step_i.
 struct GridInView {
   Eigen::Vector3d first, step_i, step_j, step_k;
-  GridInView(const CarvingView& view, const VoxelGrid& grid)
-      : first(view.ToCamera(grid.Centre(0, 0, 0))),
-        step_i(view.rotation().col(0) * grid.voxel_mm),
-        step_j(view.rotation().col(1) * grid.voxel_mm),
-        step_k(view.rotation().col(2) * grid.voxel_mm) {}
+  SinglePrecisionFilter filter;
+  // margin_scale multiplies the filter's margins; tests pass 0 to show that without them
+  // the shortcut would disagree with Survives.
+  GridInView(const CarvingView& view, const VoxelGrid& grid, double margin_scale = 1.0);
   Eigen::Vector3d RowStart(int j, int k) const {
     Eigen::Vector3d start = first + step_k * double(k);
     start += step_j * double(j);
@@ -36,11 +50,11 @@ inline bool Survives(const CarvingView& view, const Eigen::Vector3d& q, bool out
 }
 
 // Keeps, in order, the voxels (i[a], j[a], k[a]), a < n, whose centres survive `view`
-// and returns how many; i, j and k must be readable up to n rounded up to a multiple of 4.
-// With `simd` where SimdVoxelTestAvailable() (sfs.h), four voxels at a time with the same
-// IEEE operations in the same order as Survives (no FMA), so the answer is the same bit
-// for bit: the leaves' voxel tests are most of the hierarchical carver's time, and the
-// dense reference keeps the scalar test.
+// and returns how many; i, j and k must be readable up to n rounded up to a multiple of 8.
+// With `simd` where SimdVoxelTestAvailable() (sfs.h), eight voxels at a time through
+// in_view.filter (the same answer as Survives bit for bit): the leaves' voxel tests are
+// most of the hierarchical carver's time, and the dense reference keeps the scalar test.
+// The shortcut is for leaves: voxels within filter.max_offset of the first one.
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
                   std::int32_t* i, std::int32_t* j, std::int32_t* k, int n);
 
