@@ -85,6 +85,21 @@ class CarvingView {
     const std::int64_t sum = std::int64_t(bottom[x1 + 1]) - top[x1 + 1] - bottom[x0] + top[x0];
     return std::uint64_t(sum);
   }
+  // Asks the cache for the integral-image entries CountInBlocks(rect) will read.
+  void PrefetchBlocks(const PixelRect& rect) const {
+    if (integral_.empty()) return;
+    const int s = block_shift_;
+    const int x0 = std::max((rect.u0 >> s) - block_x0_, 0), y0 = std::max((rect.v0 >> s) - block_y0_, 0);
+    const int x1 = std::min((rect.u1 >> s) - block_x0_, integral_.cols - 2),
+              y1 = std::min((rect.v1 >> s) - block_y0_, integral_.rows - 2);
+    if (x1 < x0 || y1 < y0) return;
+    const std::int32_t* top = integral_.ptr<std::int32_t>(y0);
+    const std::int32_t* bottom = integral_.ptr<std::int32_t>(y1 + 1);
+    __builtin_prefetch(top + x0);
+    __builtin_prefetch(top + x1 + 1);
+    __builtin_prefetch(bottom + x0);
+    __builtin_prefetch(bottom + x1 + 1);
+  }
 
  private:
   std::string name_;

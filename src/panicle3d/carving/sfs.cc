@@ -87,9 +87,19 @@ class HierarchicalCarver {
   HierarchicalCarver(const std::vector<CarvingView>& views, const SfsOptions& options)
       : views_(views), options_(options), grid_in_views_(GridInViews(views, options.grid)) {}
 
-  // *fill receives the silhouette fraction of the cell's (block-enclosed) rectangle when
-  // the verdict is kStraddle: views where little of the cell is silhouette carve most.
-  Verdict Classify(const CarvingView& view, const Cell& cell, float* fill) const {
+  // A cell's padded pixel rectangle in one view, or the verdict when the projection alone
+  // decides (behind the camera, outside the image).
+  struct Footprint {
+    bool decided = false;
+    Verdict verdict = Verdict::kStraddle;
+    bool fully_inside = false;
+    PixelRect clipped;
+  };
+
+  Footprint Project(const CarvingView& view, const Cell& cell) const {
+    Footprint f;
+    f.decided = true;
+    const Verdict unseen = options_.outside_image_carves ? Verdict::kCarved : Verdict::kPass;
     const VoxelGrid& g = options_.grid;
     const Eigen::Vector3d lo = g.Centre(cell.lo.x(), cell.lo.y(), cell.lo.z());
     const Eigen::Vector3d hi = g.Centre(cell.hi.x() - 1, cell.hi.y() - 1, cell.hi.z() - 1);
@@ -116,14 +126,20 @@ class HierarchicalCarver {
       y0 = std::min(y0, px.y());
       y1 = std::max(y1, px.y());
     }
-    *fill = 1.0f;
-    if (behind == 8) return options_.outside_image_carves ? Verdict::kCarved : Verdict::kPass;
-    if (behind > 0 || !std::isfinite(x0 + x1 + y0 + y1)) return Verdict::kStraddle;
+    if (behind == 8) {
+      f.verdict = unseen;
+      return f;
+    }
+    if (behind > 0 || !std::isfinite(x0 + x1 + y0 + y1)) {
+      f.verdict = Verdict::kStraddle;
+      return f;
+    }
     const double pad = options_.pad_px + options_.pad_fraction * std::max(x1 - x0, y1 - y0);
     const Camera& cam = view.camera();
     // Far outside the image: everything is outside (guards the int conversions).
     if (x1 + pad < -1.0 || y1 + pad < -1.0 || x0 - pad > cam.width + 1.0 || y0 - pad > cam.height + 1.0) {
-      return options_.outside_image_carves ? Verdict::kCarved : Verdict::kPass;
+      f.verdict = unseen;
+      return f;
     }
     const double limit = 4.0 * (cam.width + cam.height) + 16.0;
     PixelRect rect;
@@ -131,20 +147,35 @@ class HierarchicalCarver {
     rect.u1 = int(std::floor(std::min(x1 + pad, limit) + 0.5));
     rect.v0 = int(std::floor(std::max(y0 - pad, -limit) + 0.5));
     rect.v1 = int(std::floor(std::min(y1 + pad, limit) + 0.5));
-    const bool fully_inside =
-        rect.u0 >= 0 && rect.v0 >= 0 && rect.u1 < cam.width && rect.v1 < cam.height;
-    PixelRect clipped{std::max(rect.u0, 0), std::max(rect.v0, 0), std::min(rect.u1, cam.width - 1),
-                      std::min(rect.v1, cam.height - 1)};
-    if (clipped.Empty()) return options_.outside_image_carves ? Verdict::kCarved : Verdict::kPass;
+    f.fully_inside = rect.u0 >= 0 && rect.v0 >= 0 && rect.u1 < cam.width && rect.v1 < cam.height;
+    f.clipped = PixelRect{std::max(rect.u0, 0), std::max(rect.v0, 0), std::min(rect.u1, cam.width - 1),
+                          std::min(rect.v1, cam.height - 1)};
+    if (f.clipped.Empty()) {
+      f.verdict = unseen;
+      return f;
+    }
+    f.decided = false;
+    return f;
+  }
+
+  // *fill receives the silhouette fraction of the cell's (block-enclosed) rectangle when
+  // the verdict is kStraddle: views where little of the cell is silhouette carve most.
+  Verdict Decide(const CarvingView& view, const Footprint& f, float* fill) const {
+    *fill = 1.0f;
+    if (f.decided) return f.verdict;
     std::uint64_t area = 0;
-    const std::uint64_t count = view.CountInBlocks(clipped, &area);
-    if (count == 0 && (fully_inside || options_.outside_image_carves)) return Verdict::kCarved;
-    if (count == area && (fully_inside || !options_.outside_image_carves)) {
+    const std::uint64_t count = view.CountInBlocks(f.clipped, &area);
+    if (count == 0 && (f.fully_inside || options_.outside_image_carves)) return Verdict::kCarved;
+    if (count == area && (f.fully_inside || !options_.outside_image_carves)) {
       // The enclosing block rectangle is all silhouette; it contains `clipped`.
       return Verdict::kPass;
     }
     *fill = float(double(count) / double(area));
     return Verdict::kStraddle;
+  }
+
+  Verdict Classify(const CarvingView& view, const Cell& cell, float* fill) const {
+    return Decide(view, Project(view, cell), fill);
   }
 
   // A leaf cell, view by view (in its parent's order) over its live voxels: consecutive
@@ -194,11 +225,22 @@ class HierarchicalCarver {
     if (int(scratch->size()) <= depth) scratch->resize(depth + 1);
     Scratch& level = (*scratch)[depth];
     level.by_fill.clear();
-    for (const int v : active) {
-      float fill = 1.0f;
-      const Verdict verdict = Classify(views_[v], cell, &fill);
-      if (verdict == Verdict::kCarved) return;
-      if (verdict == Verdict::kStraddle) level.by_fill.emplace_back(fill, v);
+    // Views in batches: all footprints of a batch first, prefetching their integral-image
+    // entries, then the counts, so that the cache misses of a batch overlap.
+    constexpr std::size_t kBatch = 8;
+    Footprint footprints[kBatch];
+    for (std::size_t b = 0; b < active.size(); b += kBatch) {
+      const std::size_t e = std::min(active.size(), b + kBatch);
+      for (std::size_t a = b; a < e; ++a) {
+        footprints[a - b] = Project(views_[active[a]], cell);
+        if (!footprints[a - b].decided) views_[active[a]].PrefetchBlocks(footprints[a - b].clipped);
+      }
+      for (std::size_t a = b; a < e; ++a) {
+        float fill = 1.0f;
+        const Verdict verdict = Decide(views_[active[a]], footprints[a - b], &fill);
+        if (verdict == Verdict::kCarved) return;
+        if (verdict == Verdict::kStraddle) level.by_fill.emplace_back(fill, active[a]);
+      }
     }
     // Emptiest views first, here and in the children: a voxel or child cell is then
     // usually carved by the first view that looks at it (measured at paper scale, 1 mm,
