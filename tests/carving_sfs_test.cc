@@ -253,7 +253,8 @@ TEST(CarvingSfs, IsForegroundIsTheMaskAtEveryPixel) {
 // grid of voxels a fraction of a pixel apart (projections on pixel borders), a grid
 // reaching behind the cameras and beyond the images, strong distortion, an empty view,
 // and counts that are not a multiple of eight. Voxels anywhere in the grid: most lanes are
-// far from the anchor and take the exact test (the next test covers leaf-sized sets).
+// far from the anchor and take the exact test, and the filter is off for the wide grid's
+// huge voxels (the next test covers leaf-sized sets).
 TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
   if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar test runs";
   std::mt19937 rng(5);
@@ -317,59 +318,82 @@ TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
   }
 }
 
-// Leaf-sized voxel sets (within the filter's offset limit of the first voxel) on a
-// paper-resolution camera, where the single-precision shortcut decides most lanes: every
-// answer is Survives'. Without its margins the shortcut disagrees on voxels projecting
-// next to pixel borders, so this test would notice margins that are too small.
+// Leaf-sized voxel sets (within the filter's offset limit of the first voxel): every
+// answer is Survives'. On a paper-resolution camera, where the single-precision shortcut
+// decides most lanes and without its margins disagrees on voxels projecting next to pixel
+// borders (so this test notices a missing margin); and with a raised depth limit, where
+// lanes nearer than it and whole sets whose first voxel is nearer take the exact test.
 TEST(CarvingSfs, SinglePrecisionShortcutNeedsItsMargins) {
   if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2/FMA on this CPU: only the scalar test runs";
   std::mt19937 rng(11);
   Rig rig = SmallRig(6000, 3.0);  // three times the simulated lens' distortion
   rig.camera.k3 = -0.05;
-  VoxelGrid grid;
-  grid.origin_mm = {-80, -80, 250};
-  grid.dims = {512, 512, 512};
-  grid.voxel_mm = 0.3125;  // about a pixel at the plant
-  std::vector<CarvingView> views;
-  std::vector<GridInView> exact, unguarded;
-  for (int v = 0; v < 3; ++v) {
-    const Eigen::Isometry3d pose = rig.CameraFromPlant(120.0 * v + 5);
-    // Noise: a pixel off flips half the answers.
-    cv::Mat mask(rig.camera.height, rig.camera.width, CV_8UC1);
-    cv::randu(mask, 0, 2);
-    views.emplace_back("v", rig.camera, pose, mask * 255);
-    exact.emplace_back(views.back(), grid);
-    unguarded.emplace_back(views.back(), grid, 0.0);
-    ASSERT_TRUE(exact.back().filter.usable);
-    EXPECT_LT(exact.back().filter.margin_u, 0.05f);
-  }
-  std::uniform_int_distribution<int> anchor(0, grid.dims.x() - 9), offset(0, 7);
-  std::int64_t lanes = 0, differ_without_margins = 0, survivors = 0;
-  std::vector<std::int32_t> i(512), j(512), k(512);
-  for (int leaf = 0; leaf < 6000; ++leaf) {
-    const int v = leaf % 3;
-    const int i0 = anchor(rng), j0 = anchor(rng), k0 = anchor(rng);
-    const int n = 1 + leaf % 509;
-    for (int a = 0; a < 512; ++a) {
-      i[a] = i0 + offset(rng);
-      j[a] = j0 + offset(rng);
-      k[a] = k0 + offset(rng);
+  VoxelGrid plant;
+  plant.origin_mm = {-80, -80, 250};
+  plant.dims = {512, 512, 512};
+  plant.voxel_mm = 0.3125;  // about a pixel at the plant
+  // Pass 0 as the carver runs; pass 1 with the depth limit raised to the grid centre's
+  // depth, so that half the lanes, and the sets whose first voxel is nearer, take the
+  // exact paths (a larger limit only makes the margins more conservative).
+  for (const bool raised_depth_limit : {false, true}) {
+    const VoxelGrid& grid = plant;
+    std::vector<CarvingView> views;
+    std::vector<GridInView> exact, unguarded;
+    for (int v = 0; v < 3; ++v) {
+      const Eigen::Isometry3d pose = rig.CameraFromPlant(120.0 * v + 5);
+      // Noise: a pixel off flips half the answers.
+      cv::Mat mask(rig.camera.height, rig.camera.width, CV_8UC1);
+      cv::randu(mask, 0, 2);
+      views.emplace_back("v", rig.camera, pose, mask * 255);
+      exact.emplace_back(views.back(), grid);
+      unguarded.emplace_back(views.back(), grid, 0.0);
+      if (raised_depth_limit) {
+        const Eigen::Vector3d centre = grid.origin_mm + grid.dims.cast<double>() * (0.5 * grid.voxel_mm);
+        const float centre_depth = float(views.back().ToCamera(centre).z());
+        exact.back().filter.min_depth_mm = centre_depth;
+        unguarded.back().filter.min_depth_mm = centre_depth;
+      }
+      ASSERT_TRUE(exact.back().filter.usable);
+      EXPECT_GT(exact.back().filter.margin_u, 0.0f);
+      EXPECT_GT(exact.back().filter.margin_v, 0.0f);
     }
-    std::vector<std::int32_t> si = i, sj = j, sk = k, ui = i, uj = j, uk = k;
-    const int fast = KeepSurvivors(views[v], exact[v], false, true, i.data(), j.data(), k.data(), n);
-    const int reference = KeepSurvivors(views[v], exact[v], false, false, si.data(), sj.data(), sk.data(), n);
-    ASSERT_EQ(fast, reference) << "leaf " << leaf;
-    for (int a = 0; a < fast; ++a) ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a]));
-    const int bare = KeepSurvivors(views[v], unguarded[v], false, true, ui.data(), uj.data(), uk.data(), n);
-    bool same = bare == reference;
-    for (int a = 0; same && a < bare; ++a) same = std::tie(ui[a], uj[a], uk[a]) == std::tie(si[a], sj[a], sk[a]);
-    differ_without_margins += !same;
-    lanes += n;
-    survivors += reference;
+    std::uniform_int_distribution<int> anchor(0, grid.dims.x() - 9), offset(0, 7);
+    std::int64_t differ_without_margins = 0, survivors = 0;
+    VoxelTestStats stats;
+    std::vector<std::int32_t> i(512), j(512), k(512);
+    for (int leaf = 0; leaf < 6000; ++leaf) {
+      const int v = leaf % 3;
+      const int i0 = anchor(rng), j0 = anchor(rng), k0 = anchor(rng);
+      const int n = 1 + leaf % 509;
+      for (int a = 0; a < 512; ++a) {
+        i[a] = i0 + offset(rng);
+        j[a] = j0 + offset(rng);
+        k[a] = k0 + offset(rng);
+      }
+      std::vector<std::int32_t> si = i, sj = j, sk = k, ui = i, uj = j, uk = k;
+      const int fast = KeepSurvivors(views[v], exact[v], false, true, i.data(), j.data(), k.data(), n, &stats);
+      const int reference = KeepSurvivors(views[v], exact[v], false, false, si.data(), sj.data(), sk.data(), n);
+      ASSERT_EQ(fast, reference) << "leaf " << leaf;
+      for (int a = 0; a < fast; ++a) ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a]));
+      const int bare = KeepSurvivors(views[v], unguarded[v], false, true, ui.data(), uj.data(), uk.data(), n);
+      bool same = bare == reference;
+      for (int a = 0; same && a < bare; ++a) same = std::tie(ui[a], uj[a], uk[a]) == std::tie(si[a], sj[a], sk[a]);
+      differ_without_margins += !same;
+      survivors += reference;
+    }
+    EXPECT_GT(stats.exact_lanes, 0);
+    if (!raised_depth_limit) {
+      // The plant projects into the images: half the voxels survive the noise, and the
+      // shortcut decides most lanes (exact ones: ~4 margins per pixel, 2 axes).
+      EXPECT_GT(survivors, stats.lanes / 4);
+      EXPECT_LT(survivors, stats.lanes * 3 / 4);
+      EXPECT_LT(stats.exact_lanes, stats.lanes / 10);
+      EXPECT_GT(differ_without_margins, 0) << "no lane lands within float rounding of a pixel border: blind test";
+    } else {
+      EXPECT_GT(stats.exact_lanes, stats.lanes / 3);
+      EXPECT_LT(stats.exact_lanes, stats.lanes * 2 / 3);
+    }
   }
-  EXPECT_GT(survivors, lanes / 4);
-  EXPECT_LT(survivors, lanes * 3 / 4);
-  EXPECT_GT(differ_without_margins, 0) << "no lane lands within float rounding of a pixel border: the test is blind";
 }
 
 TEST(CarvingReducedCamera, ProjectionsScaleWithThePixelGrid) {

@@ -184,7 +184,7 @@ class HierarchicalCarver {
   // and rarely decides anything once the voxels left lie on the surface. Measured at paper
   // scale, 1 mm, against testing every view's cell first: 2.8 M cell tests instead of
   // 10.4 M, 211 M voxel tests instead of 147 M, SFS 12 % faster (best of 12 interleaved).
-  // The live voxels are kept as coordinate arrays for KeepSurvivors' four-wide test.
+  // The live voxels are kept as coordinate arrays for KeepSurvivors' eight-wide test.
   void CarveLeaf(const Cell& cell, const std::vector<int>& active, std::vector<std::uint64_t>* out) const {
     const VoxelGrid& g = options_.grid;
     thread_local LeafVoxels alive;  // leaves do not recurse: one per thread suffices

@@ -16,8 +16,8 @@ namespace {
 // unit roundoff, rho^2 = max_r2, Z = min_depth_mm, W = 3 M s the largest camera-frame
 // offset from the anchor (M = max_offset, s the largest step component). The kernel
 // evaluates x = X0 + (ox - X0 oz) / (Z0 + oz), with (X0, Y0, Z0) the anchor's normalised
-// coordinates and depth (double, rounded once) and o the offset (three float FMAs of
-// rounded steps, |error| <= 12uMs), so the large anchor coordinates are rounded once
+// coordinates and depth (double, rounded once) and o the offset (two float FMAs and a
+// product of rounded steps, |error| <= 12uMs), so the large anchor coordinates are rounded once
 // instead of in every operation:
 //  - the correction X0 - x = (x oz - ox) / Z0 is at most C = W(1 + rho)/Z (the kernel
 //    takes the exact path when the anchor's depth Z0 < Z), so |X0| <= rho' = rho + C;
@@ -27,8 +27,13 @@ namespace {
 //  - the distortion polynomial moves e by at most its Lipschitz constant L on
 //    r^2 <= rho^2, and its own FMAs add at most 8u(A + rho K') (A its absolute-value
 //    evaluation, K' the radial derivative terms);
-//  - the pixel fma with the rounded focal length and centre adds 2u(f A + |c| + 1).
-// The double reference rounds ~2^-29 times less and is covered by the final 1e-9 px.
+//  - the pixel fma with the rounded focal length and centre adds 2u(f A + |c| + 1);
+//  - the double reference and the double anchor are each within 4d G of the exact point
+//    (d = 2^-53, G = |first| + 3 D s over the whole grid of largest dimension D), which
+//    moves the pixel by f L 16 d G (1 + rho) / Z, and the reference's projection rounds
+//    by at most 10d(f A + |c| + 1).
+// The sure lanes' exact r^2 <= rho^2 holds because max_r2 leaves 8 rho e + 8 e^2 (and
+// the float r^2's own rounding) below rho^2. The margins are twice the bound.
 SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const GridInView& g, const VoxelGrid& grid,
                                                 double margin_scale) {
   SinglePrecisionFilter f;
@@ -42,7 +47,6 @@ SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const G
   // beyond it (outside the image) take the exact test.
   const double hx = (std::max(c.cx, c.width - c.cx) + 1.0) / c.fx, hy = (std::max(c.cy, c.height - c.cy) + 1.0) / c.fy;
   const double rho = 1.25 * std::sqrt(hx * hx + hy * hy), r2 = rho * rho;
-  f.max_r2 = float(r2 * (1 - 1e-4));  // the float r^2 of a sure lane is below this, the exact one below r2
   const double step = std::max({g.step_i.lpNorm<Eigen::Infinity>(), g.step_j.lpNorm<Eigen::Infinity>(),
                                 g.step_k.lpNorm<Eigen::Infinity>()});
   const double ms = f.max_offset * step, z = f.min_depth_mm;
@@ -50,6 +54,10 @@ SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const G
   const double c_max = 3 * ms * (1 + rho) / z, anchor_rho = rho + c_max;
   const double correction = 18 * u * ms * (1 + anchor_rho) / z + c_max * (3 * u + 15 * u * ms / z);
   const double e = (u * anchor_rho + correction + u * (rho + c_max)) * (1 + 1e-3);
+  // A float r^2 below this is an exact r^2 below r2 (see above).
+  f.max_r2 = float((r2 - 8 * rho * e - 8 * e * e) / (1 + 8 * u));
+  const double d = std::ldexp(1.0, -53);
+  const double extent = g.first.lpNorm<Eigen::Infinity>() + 3.0 * grid.dims.maxCoeff() * step;
   const double k_abs = std::abs(c.k1) * r2 + std::abs(c.k2) * r2 * r2 + std::abs(c.k3) * r2 * r2 * r2;
   const double k_derivative = std::abs(c.k1) * r2 + 2 * std::abs(c.k2) * r2 * r2 + 3 * std::abs(c.k3) * r2 * r2 * r2;
   const double tangential = std::abs(c.p1) + std::abs(c.p2);
@@ -57,20 +65,23 @@ SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const G
   const double lipschitz = 1 + k_abs + 4 * k_derivative + 8 * tangential * rho;
   const double rounding = 8 * u * (evaluation + rho * k_derivative);
   const auto margin = [&](double focal, double centre) {
+    const double reference = focal * lipschitz * 16 * d * extent * (1 + rho) / z +
+                             10 * d * (focal * evaluation + std::abs(centre) + 1);
     const double bound =
-        focal * (lipschitz * e + rounding) + 2 * u * (focal * evaluation + std::abs(centre) + 1) + 1e-9;
+        focal * (lipschitz * e + rounding) + 2 * u * (focal * evaluation + std::abs(centre) + 1) + reference;
     return 2 * bound;
   };
   const double mu = margin(c.fx, c.cx), mv = margin(c.fy, c.cy);
   // Beyond these the float pixel grid is too coarse for the shortcut to decide anything.
   const double largest_pixel = std::max(c.fx, c.fy) * evaluation + std::max(std::abs(c.cx), std::abs(c.cy));
-  if (!(mu < 0.05 && mv < 0.05) || !(largest_pixel < std::ldexp(1.0, 22)) || !std::isfinite(e)) return f;
+  if (!(mu < 0.05 && mv < 0.05) || !(largest_pixel < std::ldexp(1.0, 22)) || !std::isfinite(e) || !(f.max_r2 > 0)) {
+    return f;
+  }
   f.margin_u = float(std::max(mu * margin_scale, 0.0));
   f.margin_v = float(std::max(mv * margin_scale, 0.0));
   f.usable = true;
   return f;
 }
-
 
 int KeepSurvivorsScalar(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
                         std::int32_t* i, std::int32_t* j, std::int32_t* k, int n) {
@@ -113,14 +124,21 @@ const CompactTable kCompactTable;
 // coordinates are computed in double. Lanes the filter is unsure of run Survives; the rest
 // are decided from the float pixel, which is then the double one (see
 // MakeSinglePrecisionFilter).
+// Survives (the scalar path's FMA-free double operations, -ffp-contract=off) is inlined
+// here for the unsure lanes and must round as KeepSurvivorsScalar does.
 __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView& view, const GridInView& g,
                                                               bool outside_image_carves, std::int32_t* i,
-                                                              std::int32_t* j, std::int32_t* k, int n) {
+                                                              std::int32_t* j, std::int32_t* k, int n,
+                                                              std::int64_t* exact_lanes) {
   const SinglePrecisionFilter& f = g.filter;
   const Camera& cam = view.camera();
   const Eigen::Vector3d anchor = g.At(g.RowStart(j[0], k[0]), i[0]);
   // The bound assumes the anchor is as far in front as a sure lane (|X0 - x| <= C).
-  if (!(anchor.z() >= f.min_depth_mm)) return KeepSurvivorsScalar(view, g, outside_image_carves, i, j, k, n);
+  if (!(anchor.z() >= f.min_depth_mm)) {
+    *exact_lanes += n;
+    return KeepSurvivorsScalar(view, g, outside_image_carves, i, j, k, n);
+  }
+  std::int64_t unsure_count = 0;
   const __m256 x0 = _mm256_set1_ps(float(anchor.x() / anchor.z())), y0 = _mm256_set1_ps(float(anchor.y() / anchor.z())),
                z0 = _mm256_set1_ps(float(anchor.z()));
   const __m256 si_x = _mm256_set1_ps(float(g.step_i.x())), si_y = _mm256_set1_ps(float(g.step_i.y())),
@@ -210,6 +228,7 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     const int unsure_lanes = _mm256_movemask_ps(_mm256_castsi256_ps(unsure)) & live_lanes;
     const int unseen = ~_mm256_movemask_ps(_mm256_castsi256_ps(in_image)) & unseen_lanes;
     int survivors = (_mm256_movemask_ps(_mm256_castsi256_ps(foreground)) | unseen) & live_lanes & ~unsure_lanes;
+    unsure_count += __builtin_popcount(unsigned(unsure_lanes));
     for (int lanes = unsure_lanes; lanes != 0; lanes &= lanes - 1) {
       const int lane = __builtin_ctz(unsigned(lanes)), b = a + lane;
       if (Survives(view, g.At(g.RowStart(j[b], k[b]), i[b]), outside_image_carves)) survivors |= 1 << lane;
@@ -223,6 +242,7 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(k + kept), _mm256_permutevar8x32_epi32(k8, order));
     kept += __builtin_popcount(unsigned(survivors));
   }
+  *exact_lanes += unsure_count;
   return kept;
 }
 #endif
@@ -247,14 +267,24 @@ bool SimdVoxelTestAvailable() {
 }
 
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
-                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n) {
+                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats) {
+  std::int64_t exact_lanes = 0;
+  int kept = -1;
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
   if (simd && n > 0 && in_view.filter.usable && SimdVoxelTestAvailable()) {
-    return KeepSurvivorsFiltered(view, in_view, outside_image_carves, i, j, k, n);
+    kept = KeepSurvivorsFiltered(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes);
   }
 #endif
   (void)simd;
-  return KeepSurvivorsScalar(view, in_view, outside_image_carves, i, j, k, n);
+  if (kept < 0) {
+    kept = KeepSurvivorsScalar(view, in_view, outside_image_carves, i, j, k, n);
+    exact_lanes = n;
+  }
+  if (stats) {
+    stats->lanes += n;
+    stats->exact_lanes += exact_lanes;
+  }
+  return kept;
 }
 
 }  // namespace panicle3d::carving

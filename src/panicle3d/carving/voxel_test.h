@@ -14,10 +14,10 @@ namespace panicle3d::carving {
 // Single-precision shortcut of the voxel test, per view. The eight-wide kernel projects
 // a voxel in float relative to a nearby anchor voxel; where the float pixel coordinates
 // are more than `margin_u` / `margin_v` from a pixel border (and the voxel is in front,
-// near the optical axis and near the anchor, the conditions the bound assumes), the
-// pixel is provably the one the double-precision Survives finds, so the answer is the
-// same bit for bit. Other lanes run Survives. The margins are an a-priori rounding-error
-// bound (see MakeSinglePrecisionFilter) times a safety factor of two.
+// within 1.25 image half-diagonals of the optical axis and near the anchor, the conditions
+// the bound assumes), the pixel is provably the one the double-precision Survives finds,
+// so the answer is the same bit for bit. Other lanes run Survives. The margins are twice
+// an a-priori rounding-error bound (see MakeSinglePrecisionFilter).
 struct SinglePrecisionFilter {
   bool usable = false;   // false: every lane runs the double-precision test
   float min_depth_mm = 0;  // lanes nearer the camera plane than this are unsure
@@ -49,13 +49,21 @@ inline bool Survives(const CarvingView& view, const Eigen::Vector3d& q, bool out
   return view.IsForeground(u, v);
 }
 
+// How many lanes a KeepSurvivors call tested, and how many of them by the exact
+// double-precision test (the single-precision shortcut decides the rest).
+struct VoxelTestStats {
+  std::int64_t lanes = 0, exact_lanes = 0;
+};
+
 // Keeps, in order, the voxels (i[a], j[a], k[a]), a < n, whose centres survive `view`
-// and returns how many; i, j and k must be readable up to n rounded up to a multiple of 8.
-// With `simd` where SimdVoxelTestAvailable() (sfs.h), eight voxels at a time through
-// in_view.filter (the same answer as Survives bit for bit): the leaves' voxel tests are
-// most of the hierarchical carver's time, and the dense reference keeps the scalar test.
-// The shortcut is for leaves: voxels within filter.max_offset of the first one.
+// and returns how many. Coordinates are grid indices (>= 0, < 2^30). i, j and k must be
+// readable and writable up to n rounded up to a multiple of 8; entries past the result
+// are clobbered. With `simd` where SimdVoxelTestAvailable() (sfs.h), eight voxels at a
+// time through in_view.filter (the same answer as Survives bit for bit): the leaves' voxel
+// tests are most of the hierarchical carver's time, and the dense reference keeps the
+// scalar test. The shortcut is for leaves: voxels within filter.max_offset of the first
+// one; the others take the exact test.
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
-                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n);
+                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats = nullptr);
 
 }  // namespace panicle3d::carving
