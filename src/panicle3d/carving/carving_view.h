@@ -76,32 +76,44 @@ class CarvingView {
     const int bx0 = rect.u0 >> s, bx1 = rect.u1 >> s, by0 = rect.v0 >> s, by1 = rect.v1 >> s;
     const int eu1 = std::min(bx1 * b + b - 1, camera_.width - 1), ev1 = std::min(by1 * b + b - 1, camera_.height - 1);
     *enclosing_area = std::uint64_t(eu1 - bx0 * b + 1) * std::uint64_t(ev1 - by0 * b + 1);
-    if (integral_.empty()) return 0;
-    const int x0 = std::max(bx0 - block_x0_, 0), y0 = std::max(by0 - block_y0_, 0);
-    const int x1 = std::min(bx1 - block_x0_, integral_.cols - 2), y1 = std::min(by1 - block_y0_, integral_.rows - 2);
-    if (x1 < x0 || y1 < y0) return 0;
-    const std::int32_t* top = integral_.ptr<std::int32_t>(y0);
-    const std::int32_t* bottom = integral_.ptr<std::int32_t>(y1 + 1);
-    const std::int64_t sum = std::int64_t(bottom[x1 + 1]) - top[x1 + 1] - bottom[x0] + top[x0];
+    const IntegralCorners c = CornersOf(rect);
+    if (!c.top) return 0;
+    const std::int64_t sum = std::int64_t(c.bottom[c.x1]) - c.top[c.x1] - c.bottom[c.x0] + c.top[c.x0];
     return std::uint64_t(sum);
   }
   // Asks the cache for the integral-image entries CountInBlocks(rect) will read.
   void PrefetchBlocks(const PixelRect& rect) const {
-    if (integral_.empty()) return;
+    const IntegralCorners c = CornersOf(rect);
+    if (!c.top) return;
+    __builtin_prefetch(c.top + c.x0);
+    __builtin_prefetch(c.top + c.x1);
+    __builtin_prefetch(c.bottom + c.x0);
+    __builtin_prefetch(c.bottom + c.x1);
+  }
+
+ private:
+  // The integral rows and columns whose four entries sum the blocks of `rect` that
+  // integral_ covers; top == nullptr when none.
+  struct IntegralCorners {
+    const std::int32_t* top = nullptr;
+    const std::int32_t* bottom = nullptr;
+    int x0 = 0, x1 = 0;
+  };
+  IntegralCorners CornersOf(const PixelRect& rect) const {
+    IntegralCorners c;
+    if (integral_.empty()) return c;
     const int s = block_shift_;
     const int x0 = std::max((rect.u0 >> s) - block_x0_, 0), y0 = std::max((rect.v0 >> s) - block_y0_, 0);
     const int x1 = std::min((rect.u1 >> s) - block_x0_, integral_.cols - 2),
               y1 = std::min((rect.v1 >> s) - block_y0_, integral_.rows - 2);
-    if (x1 < x0 || y1 < y0) return;
-    const std::int32_t* top = integral_.ptr<std::int32_t>(y0);
-    const std::int32_t* bottom = integral_.ptr<std::int32_t>(y1 + 1);
-    __builtin_prefetch(top + x0);
-    __builtin_prefetch(top + x1 + 1);
-    __builtin_prefetch(bottom + x0);
-    __builtin_prefetch(bottom + x1 + 1);
+    if (x1 < x0 || y1 < y0) return c;
+    c.top = integral_.ptr<std::int32_t>(y0);
+    c.bottom = integral_.ptr<std::int32_t>(y1 + 1);
+    c.x0 = x0;
+    c.x1 = x1 + 1;
+    return c;
   }
 
- private:
   std::string name_;
   Camera camera_;
   Eigen::Matrix3d rotation_ = Eigen::Matrix3d::Identity();
