@@ -131,13 +131,18 @@ int main(int argc, char** argv) {
         masks_dir = root / "masks" /
                     fmt::format("segnet-{}-t{}", batch::Sha256OfFile(model).substr(0, 16), panicle_threshold);
         if (!fs::exists(masks_dir)) {
+          // Segmented into a scratch folder renamed when complete: an interrupted run must
+          // not leave a cache that looks whole to the next one.
+          const fs::path partial = masks_dir.string() + ".partial";
+          fs::remove_all(partial);
           segmentation2d::SegmentOptions s;
           s.model_path = model;
           s.images_dir = root / "images";
-          s.out_dir = masks_dir;
+          s.out_dir = partial;
           s.silhouettes_dir = root / "masks" / "silhouette";
           s.panicle_threshold = panicle_threshold;
           segmentation2d::Segment(s);
+          fs::rename(partial, masks_dir);
         }
       }
       std::vector<cv::Mat> masks(static_cast<std::size_t>(views));
