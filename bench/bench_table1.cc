@@ -19,6 +19,7 @@
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/core/process_memory.h"
+#include "panicle3d/core/staging_directory.h"
 #include "panicle3d/evaluation/metrics3d.h"
 #include "panicle3d/pipeline/reconstruct.h"
 #include "panicle3d/pipeline/run.h"
@@ -131,18 +132,17 @@ int main(int argc, char** argv) {
         masks_dir = root / "masks" /
                     fmt::format("segnet-{}-t{}", batch::Sha256OfFile(model).substr(0, 16), panicle_threshold);
         if (!fs::exists(masks_dir)) {
-          // Segmented into a scratch folder renamed when complete: an interrupted run must
-          // not leave a cache that looks whole to the next one.
-          const fs::path partial = masks_dir.string() + ".partial";
-          fs::remove_all(partial);
+          // Staged and renamed when complete: an interrupted run must not leave a cache
+          // that looks whole to the next one.
+          StagingDirectory staging(masks_dir, false);
           segmentation2d::SegmentOptions s;
           s.model_path = model;
           s.images_dir = root / "images";
-          s.out_dir = partial;
+          s.out_dir = staging.path();
           s.silhouettes_dir = root / "masks" / "silhouette";
           s.panicle_threshold = panicle_threshold;
           segmentation2d::Segment(s);
-          fs::rename(partial, masks_dir);
+          staging.Commit();
         }
       }
       std::vector<cv::Mat> masks(static_cast<std::size_t>(views));
