@@ -396,6 +396,56 @@ TEST(CarvingSfs, SinglePrecisionShortcutNeedsItsMargins) {
   }
 }
 
+// The single-precision corner projection the hierarchical carver's cell tests use must
+// hold the double-precision box (so a cell it calls all background or all silhouette is),
+// and be barely larger (so it decides as often).
+TEST(CarvingSfs, SinglePrecisionCornerBoundsHoldTheDoubleBox) {
+  if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2/FMA on this CPU";
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int compared = 0;
+  for (const double distortion : {0.0, 1.0, 10.0}) {
+    for (const int width : {600, 6000}) {
+      const Rig rig = SmallRig(width, distortion);
+      for (int trial = 0; trial < 400; ++trial) {
+        const Eigen::Isometry3d pose = rig.CameraFromPlant(180.0 * (unit(random) + 1.0));
+        const Eigen::Vector3d lo(400 * unit(random), 400 * unit(random), 500 + 500 * unit(random));
+        const double side = std::pow(2.0, 1 + trial % 6);  // 2 .. 64 mm cells
+        const Eigen::Vector3d q0 = pose * lo;
+        const Eigen::Matrix3d& r = pose.linear();
+        const Eigen::Vector3d ex = r.col(0) * side, ey = r.col(1) * side, ez = r.col(2) * side;
+        double x0, y0, x1, y1;
+        if (!ProjectedCornerBounds(rig.camera, q0, ex, ey, ez, &x0, &y0, &x1, &y1)) continue;
+        double dx0 = 1e300, dy0 = 1e300, dx1 = -1e300, dy1 = -1e300;
+        for (int c = 0; c < 8; ++c) {
+          const Eigen::Vector3d q = q0 + ((c & 1) ? ex : Eigen::Vector3d::Zero()) +
+                                    ((c & 2) ? ey : Eigen::Vector3d::Zero()) + ((c & 4) ? ez : Eigen::Vector3d::Zero());
+          ASSERT_GT(q.z(), 0.0);
+          const Eigen::Vector2d p = rig.camera.Project(q);
+          dx0 = std::min(dx0, p.x());
+          dx1 = std::max(dx1, p.x());
+          dy0 = std::min(dy0, p.y());
+          dy1 = std::max(dy1, p.y());
+        }
+        ASSERT_LE(x0, dx0) << "trial " << trial;
+        ASSERT_LE(y0, dy0) << "trial " << trial;
+        ASSERT_GE(x1, dx1) << "trial " << trial;
+        ASSERT_GE(y1, dy1) << "trial " << trial;
+        EXPECT_LT(dx0 - x0, 0.1);
+        EXPECT_LT(x1 - dx1, 0.1);
+        EXPECT_LT(dy0 - y0, 0.1);
+        EXPECT_LT(y1 - dy1, 0.1);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 2000);
+  // A corner behind the camera: the caller must project in double.
+  const Rig rig = SmallRig(600);
+  double x0, y0, x1, y1;
+  EXPECT_FALSE(ProjectedCornerBounds(rig.camera, {0, 0, -5}, {1, 0, 0}, {0, 1, 0}, {0, 0, 10}, &x0, &y0, &x1, &y1));
+}
+
 TEST(CarvingReducedCamera, ProjectionsScaleWithThePixelGrid) {
   const Rig rig = SmallRig(6000);
   for (const int r : {1, 2, 4, 8}) {

@@ -111,7 +111,12 @@ class HierarchicalCarver {
     const Eigen::Matrix3d& r = view.rotation();
     const Eigen::Vector3d ex = r.col(0) * (hi.x() - lo.x()), ey = r.col(1) * (hi.y() - lo.y()),
                           ez = r.col(2) * (hi.z() - lo.z());
-    for (int c = 0; c < 8; ++c) {
+    // Eight corners in one AVX2 pass where available (paper scale, 1 mm: SFS ~6 % faster,
+    // interleaved carvings); its box is widened by its rounding bound, so it holds the
+    // double-precision box the loop below computes otherwise.
+    const bool single = options_.simd &&
+                        ProjectedCornerBounds(view.camera(), q0, ex, ey, ez, &x0, &y0, &x1, &y1);
+    for (int c = 0; c < 8 && !single; ++c) {
       Eigen::Vector3d q = q0;
       if (c & 1) q += ex;
       if (c & 2) q += ey;
@@ -198,7 +203,8 @@ class HierarchicalCarver {
           alive.j[n] = j;
           alive.k[n] = k;
         }
-    for (const int v : active) {
+    for (std::size_t a = 0; a < active.size(); ++a) {
+      const int v = active[a];
       const CarvingView& view = views_[v];
       if (std::size_t(n) > kCellTestAboveVoxels) {
         float fill = 1.0f;
@@ -206,6 +212,9 @@ class HierarchicalCarver {
         if (verdict == Verdict::kCarved) return;
         if (verdict == Verdict::kPass) continue;
       }
+      // The next view's tiles load while this view is tested: measured at paper scale, 1 mm,
+      // SFS 3-6 % faster (best and mean of 5-8 carvings, interleaved in one process).
+      if (a + 1 < active.size()) PrefetchLeafTiles(active[a + 1], cell);
       n = KeepSurvivors(view, grid_in_views_[v], options_.outside_image_carves, options_.simd, alive.i.data(),
                         alive.j.data(), alive.k.data(), n);
       if (n == 0) return;
@@ -213,8 +222,33 @@ class HierarchicalCarver {
     for (int a = 0; a < n; ++a) out->push_back(g.Index(alive.i[a], alive.j[a], alive.k[a]));
   }
 
+  // Asks the cache for the bit tiles around the projection of a leaf's centre in view v.
+  void PrefetchLeafTiles(int v, const Cell& cell) const {
+    const CarvingView& view = views_[v];
+    const GridInView& g = grid_in_views_[v];
+    const Eigen::Vector3d q = g.first + g.step_i * (0.5 * (cell.lo.x() + cell.hi.x() - 1)) +
+                              g.step_j * (0.5 * (cell.lo.y() + cell.hi.y() - 1)) +
+                              g.step_k * (0.5 * (cell.lo.z() + cell.hi.z() - 1));
+    if (!(q.z() > 0)) return;
+    const Camera& cam = view.camera();
+    const cv::Rect& box = view.box();
+    const Eigen::Vector2d pixel = cam.Project(q);
+    const double u = pixel.x() - box.x, w = pixel.y() - box.y;
+    if (!(u > -1e6 && u < 1e6 && w > -1e6 && w < 1e6)) return;
+    const int r = 2;  // tiles each side: a leaf of 8 mm spans ~5 tiles at 6000x4000
+    const int tx = int(std::floor(u)) >> 3, ty = int(std::floor(w)) >> 3;
+    const int rows = (box.height + 7) / 8, cols = view.tiles_per_row();
+    const int x0 = std::max(tx - r, 0), x1 = std::min(tx + r, cols - 1);
+    if (x1 < x0) return;
+    for (int y = std::max(ty - r, 0); y <= std::min(ty + r, rows - 1); ++y) {
+      const std::uint64_t* row = view.tiles() + std::size_t(y) * std::size_t(cols);
+      __builtin_prefetch(row + x0);
+      __builtin_prefetch(row + x1);
+    }
+  }
+
   struct Scratch {  // per recursion depth, reused across cells
-    std::vector<std::pair<float, int>> by_fill;
+    std::vector<std::pair<float, int>> by_fill;  // (fill, position in the parent's view list)
     std::vector<int> views;
   };
 
@@ -239,7 +273,7 @@ class HierarchicalCarver {
         float fill = 1.0f;
         const Verdict verdict = Decide(views_[active[a]], footprints[a - b], &fill);
         if (verdict == Verdict::kCarved) return;
-        if (verdict == Verdict::kStraddle) level.by_fill.emplace_back(fill, active[a]);
+        if (verdict == Verdict::kStraddle) level.by_fill.emplace_back(fill, int(a));
       }
     }
     // Emptiest views first, here and in the children: a voxel or child cell is then
@@ -247,11 +281,11 @@ class HierarchicalCarver {
     // with every leaf tested whole against each view: 147 M voxel tests instead of 265 M
     // with the global order, 10.4 M cell tests instead of 11.7 M). The set carved does not
     // depend on the order; ties keep the parent's order, so the work is deterministic.
-    std::stable_sort(level.by_fill.begin(), level.by_fill.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    // (std::sort on (fill, position) is that order without stable_sort's buffer allocation.)
+    std::sort(level.by_fill.begin(), level.by_fill.end());
     std::vector<int>& remaining = level.views;
     remaining.clear();
-    for (const auto& fv : level.by_fill) remaining.push_back(fv.second);
+    for (const auto& fv : level.by_fill) remaining.push_back(active[std::size_t(fv.second)]);
     const VoxelGrid& g = options_.grid;
     const Eigen::Vector3i size = cell.hi - cell.lo;
     if (remaining.empty()) {

@@ -3,7 +3,8 @@
 // into the silhouette in every view where it is inside the image (or, with
 // outside_image_carves, in every view). CarveHierarchical gets the same answer as the
 // brute-force CarveDense while touching mostly the cells near the visual hull's surface:
-// a cell's voxel-centre box is projected (8 corners -> padded pixel rectangle) and
+// a cell's voxel-centre box is projected (8 corners -> padded pixel rectangle; with AVX2
+// in single precision, widened by its rounding bound) and
 // decided whole by an integral image when the rectangle is all background (carved) or
 // all silhouette (that view is done for the cell); only straddling cells recurse, taking
 // their straddling views emptiest first. Leaf cells test their live voxels view by view

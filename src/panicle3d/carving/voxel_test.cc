@@ -119,11 +119,27 @@ struct CompactTable {
 };
 const CompactTable kCompactTable;
 
+// All-ones in the lanes of `valid` whose pixel (bx, by) (box coordinates, inside the box
+// there) is silhouette, else zero; other lanes read word 0.
+// Bit 8 * (by & 7) + (bx & 7) of tile (by >> 3, bx >> 3): 32-bit word 2 * tile + bit / 32.
+__attribute__((target("avx2,fma"))) inline __m256i MaskBits(const int* words, __m256i bx, __m256i by, __m256i valid,
+                                                            __m256i tiles_per_row) {
+  const __m256i one = _mm256_set1_epi32(1), three = _mm256_set1_epi32(3), seven = _mm256_set1_epi32(7);
+  const __m256i tile =
+      _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(by, 3), tiles_per_row), _mm256_srli_epi32(bx, 3));
+  const __m256i word = _mm256_and_si256(
+      valid, _mm256_add_epi32(_mm256_slli_epi32(tile, 1), _mm256_and_si256(_mm256_srli_epi32(by, 2), one)));
+  const __m256i shift = _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(by, three), 3), _mm256_and_si256(bx, seven));
+  const __m256i bits = _mm256_srlv_epi32(_mm256_i32gather_epi32(words, word, 4), shift);
+  return _mm256_srai_epi32(_mm256_slli_epi32(bits, 31), 31);
+}
+
 // Survives for eight voxels in single precision (FMA allowed: only the margins matter),
 // relative to the anchor voxel (i[0], j[0], k[0]) whose camera-frame centre and normalised
-// coordinates are computed in double. Lanes the filter is unsure of run Survives; the rest
-// are decided from the float pixel, which is then the double one (see
-// MakeSinglePrecisionFilter).
+// coordinates are computed in double. Lanes the filter is sure of are decided from the
+// float pixel, which is then the double one (see MakeSinglePrecisionFilter); lanes unsure
+// of one pixel coordinate only, by the two pixels it may be when they agree (paper scale,
+// 1 mm: ~3 % faster SFS); the rest run Survives.
 // Survives (the scalar path's FMA-free double operations, -ffp-contract=off) is inlined
 // here for the unsure lanes and must round as KeepSurvivorsScalar does.
 __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView& view, const GridInView& g,
@@ -163,8 +179,7 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
   const __m256i box_x = _mm256_set1_epi32(box.x), box_y = _mm256_set1_epi32(box.y),
                 box_w = _mm256_set1_epi32(box.width), box_h = _mm256_set1_epi32(box.height);
   const __m256i width = _mm256_set1_epi32(cam.width), height = _mm256_set1_epi32(cam.height),
-                minus_one = _mm256_set1_epi32(-1), one_i = _mm256_set1_epi32(1), three = _mm256_set1_epi32(3),
-                seven = _mm256_set1_epi32(7), tiles_per_row = _mm256_set1_epi32(view.tiles_per_row());
+                minus_one = _mm256_set1_epi32(-1), tiles_per_row = _mm256_set1_epi32(view.tiles_per_row());
   // The 64-bit tiles read as pairs of 32-bit words (little endian: bits 0-31 first); an
   // empty view reads a zero pair.
   static const std::uint64_t kNoTiles = 0;
@@ -198,13 +213,20 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     const __m256 tu = _mm256_fmadd_ps(fx, dx, cx_half), tv = _mm256_fmadd_ps(fy, dy, cy_half);
     const __m256 pu = _mm256_floor_ps(tu), pv = _mm256_floor_ps(tv);
     const __m256 frac_u = _mm256_sub_ps(tu, pu), frac_v = _mm256_sub_ps(tv, pv);
-    // Unordered compares: a NaN anywhere makes the lane unsure.
-    const __m256 unsure_ps = _mm256_or_ps(
-        _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(qz, min_depth, _CMP_NGE_UQ), _mm256_cmp_ps(r2, max_r2, _CMP_NLE_UQ)),
-                     _mm256_or_ps(_mm256_cmp_ps(frac_u, margin_u, _CMP_NGE_UQ),
-                                  _mm256_cmp_ps(frac_u, far_u, _CMP_NLE_UQ))),
-        _mm256_or_ps(_mm256_cmp_ps(frac_v, margin_v, _CMP_NGE_UQ), _mm256_cmp_ps(frac_v, far_v, _CMP_NLE_UQ)));
-    const __m256i unsure = _mm256_or_si256(_mm256_castps_si256(unsure_ps), far_from_anchor);
+    // Unordered compares: a NaN anywhere makes the lane unsure. Lanes outside the bound's
+    // conditions are unsure of everything; the others only of a pixel coordinate whose
+    // fraction is within its margin of a border, and then only between that pixel and
+    // its neighbour across the border.
+    const __m256i unbounded = _mm256_or_si256(
+        _mm256_castps_si256(
+            _mm256_or_ps(_mm256_cmp_ps(qz, min_depth, _CMP_NGE_UQ), _mm256_cmp_ps(r2, max_r2, _CMP_NLE_UQ))),
+        far_from_anchor);
+    const __m256i low_u = _mm256_castps_si256(_mm256_cmp_ps(frac_u, margin_u, _CMP_NGE_UQ)),
+                  high_u = _mm256_castps_si256(_mm256_cmp_ps(frac_u, far_u, _CMP_NLE_UQ)),
+                  low_v = _mm256_castps_si256(_mm256_cmp_ps(frac_v, margin_v, _CMP_NGE_UQ)),
+                  high_v = _mm256_castps_si256(_mm256_cmp_ps(frac_v, far_v, _CMP_NLE_UQ));
+    const __m256i unsure =
+        _mm256_or_si256(unbounded, _mm256_or_si256(_mm256_or_si256(low_u, high_u), _mm256_or_si256(low_v, high_v)));
     // Sure lanes have |pixel| well below 2^24 (r2 <= max_r2), so the conversion is exact.
     const __m256i u = _mm256_cvttps_epi32(pu), v = _mm256_cvttps_epi32(pv);
     const __m256i in_image =
@@ -214,20 +236,33 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     const __m256i in_box =
         _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(bx, minus_one), _mm256_cmpgt_epi32(by, minus_one)),
                          _mm256_and_si256(_mm256_cmpgt_epi32(box_w, bx), _mm256_cmpgt_epi32(box_h, by)));
-    const __m256i readable = _mm256_andnot_si256(unsure, _mm256_and_si256(in_box, in_image));
-    // Bit 8 * (by & 7) + (bx & 7) of tile (by >> 3, bx >> 3): 32-bit word 2 * tile + bit / 32.
-    const __m256i tile = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(by, 3), tiles_per_row),
-                                          _mm256_srli_epi32(bx, 3));
-    const __m256i word = _mm256_and_si256(
-        readable, _mm256_add_epi32(_mm256_slli_epi32(tile, 1), _mm256_and_si256(_mm256_srli_epi32(by, 2), one_i)));
-    const __m256i shift =
-        _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(by, three), 3), _mm256_and_si256(bx, seven));
-    const __m256i bits = _mm256_srlv_epi32(_mm256_i32gather_epi32(words, word, 4), shift);
-    const __m256i foreground = _mm256_and_si256(readable, _mm256_slli_epi32(bits, 31));
+    const __m256i in_box_image = _mm256_and_si256(in_box, in_image);
+    const __m256i readable = _mm256_andnot_si256(unsure, in_box_image);
+    const __m256i foreground = _mm256_and_si256(in_box_image, MaskBits(words, bx, by, in_box_image, tiles_per_row));
     const int live_lanes = n - a >= 8 ? 0xFF : (1 << (n - a)) - 1;
-    const int unsure_lanes = _mm256_movemask_ps(_mm256_castsi256_ps(unsure)) & live_lanes;
+    int unsure_lanes = _mm256_movemask_ps(_mm256_castsi256_ps(unsure)) & live_lanes;
     const int unseen = ~_mm256_movemask_ps(_mm256_castsi256_ps(in_image)) & unseen_lanes;
-    int survivors = (_mm256_movemask_ps(_mm256_castsi256_ps(foreground)) | unseen) & live_lanes & ~unsure_lanes;
+    int survivors = (_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(readable, foreground))) | unseen) &
+                    live_lanes & ~unsure_lanes;
+    if (unsure_lanes != 0) {
+      // A lane unsure of one coordinate only, with both candidate pixels in the box
+      // (inside the image), is decided when the two pixels agree: the double-precision
+      // pixel is one of them.
+      const __m256i du = _mm256_sub_epi32(low_u, high_u), dv = _mm256_sub_epi32(low_v, high_v);  // -1, 0, +1
+      const __m256i unsure_u = _mm256_or_si256(low_u, high_u), unsure_v = _mm256_or_si256(low_v, high_v);
+      const __m256i bx2 = _mm256_add_epi32(bx, du), by2 = _mm256_add_epi32(by, dv);
+      const __m256i in_box2 =
+          _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(bx2, minus_one), _mm256_cmpgt_epi32(by2, minus_one)),
+                           _mm256_and_si256(_mm256_cmpgt_epi32(box_w, bx2), _mm256_cmpgt_epi32(box_h, by2)));
+      const __m256i one_coordinate = _mm256_xor_si256(unsure_u, unsure_v);
+      const __m256i candidates = _mm256_andnot_si256(
+          unbounded, _mm256_and_si256(one_coordinate, _mm256_and_si256(in_box_image, in_box2)));
+      const __m256i foreground2 = _mm256_and_si256(candidates, MaskBits(words, bx2, by2, candidates, tiles_per_row));
+      const __m256i agree = _mm256_andnot_si256(_mm256_xor_si256(foreground, foreground2), candidates);
+      const int decided = _mm256_movemask_ps(_mm256_castsi256_ps(agree)) & unsure_lanes;
+      survivors |= _mm256_movemask_ps(_mm256_castsi256_ps(foreground)) & decided;
+      unsure_lanes &= ~decided;
+    }
     unsure_count += __builtin_popcount(unsigned(unsure_lanes));
     for (int lanes = unsure_lanes; lanes != 0; lanes &= lanes - 1) {
       const int lane = __builtin_ctz(unsigned(lanes)), b = a + lane;
@@ -245,9 +280,92 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
   *exact_lanes += unsure_count;
   return kept;
 }
+
+__attribute__((target("avx2,fma"))) float HorizontalMin(__m256 a) {
+  a = _mm256_min_ps(a, _mm256_permute2f128_ps(a, a, 1));
+  a = _mm256_min_ps(a, _mm256_shuffle_ps(a, a, 0x4E));
+  a = _mm256_min_ps(a, _mm256_shuffle_ps(a, a, 0xB1));
+  return _mm256_cvtss_f32(a);
+}
+
+__attribute__((target("avx2,fma"))) bool ProjectedCornerBoundsAvx2(const Camera& cam, const Eigen::Vector3d& q0,
+                                                                   const Eigen::Vector3d& ex, const Eigen::Vector3d& ey,
+                                                                   const Eigen::Vector3d& ez, double* x0, double* y0,
+                                                                   double* x1, double* y1) {
+  // Lane c is the corner with ex if bit 0 of c is set, ey if bit 1, ez if bit 2.
+  const __m256 m1 = _mm256_setr_ps(0, 1, 0, 1, 0, 1, 0, 1), m2 = _mm256_setr_ps(0, 0, 1, 1, 0, 0, 1, 1),
+               m4 = _mm256_setr_ps(0, 0, 0, 0, 1, 1, 1, 1);
+  __m256 q[3];
+  for (int axis = 0; axis < 3; ++axis) {
+    q[axis] = _mm256_fmadd_ps(m1, _mm256_set1_ps(float(ex[axis])),
+                              _mm256_fmadd_ps(m2, _mm256_set1_ps(float(ey[axis])),
+                                              _mm256_fmadd_ps(m4, _mm256_set1_ps(float(ez[axis])),
+                                                              _mm256_set1_ps(float(q0[axis])))));
+  }
+  const __m256 qx = q[0], qy = q[1], qz = q[2];
+  // In front with room for the rounding of qz (a few ulps of |q0| + |e|).
+  const float min_z = float(1e-6 + 1e-6 * (q0.norm() + ex.norm() + ey.norm() + ez.norm()));
+  if (_mm256_movemask_ps(_mm256_cmp_ps(qz, _mm256_set1_ps(min_z), _CMP_GT_OQ)) != 0xFF) return false;
+  const __m256 inv_z = _mm256_div_ps(_mm256_set1_ps(1.0f), qz);
+  const __m256 x = _mm256_mul_ps(qx, inv_z), y = _mm256_mul_ps(qy, inv_z);
+  const __m256 one = _mm256_set1_ps(1.0f);
+  const __m256 r2 = _mm256_fmadd_ps(x, x, _mm256_mul_ps(y, y));
+  const __m256 radial = _mm256_fmadd_ps(
+      r2, _mm256_fmadd_ps(r2, _mm256_fmadd_ps(r2, _mm256_set1_ps(float(cam.k3)), _mm256_set1_ps(float(cam.k2))),
+                          _mm256_set1_ps(float(cam.k1))),
+      one);
+  const __m256 xy = _mm256_mul_ps(x, y);
+  const __m256 p1 = _mm256_set1_ps(float(cam.p1)), p2 = _mm256_set1_ps(float(cam.p2));
+  const __m256 two_p1 = _mm256_add_ps(p1, p1), two_p2 = _mm256_add_ps(p2, p2);
+  const __m256 dx = _mm256_fmadd_ps(
+      x, radial, _mm256_fmadd_ps(two_p1, xy, _mm256_mul_ps(p2, _mm256_fmadd_ps(_mm256_add_ps(x, x), x, r2))));
+  const __m256 dy = _mm256_fmadd_ps(
+      y, radial, _mm256_fmadd_ps(p1, _mm256_fmadd_ps(_mm256_add_ps(y, y), y, r2), _mm256_mul_ps(two_p2, xy)));
+  const __m256 u = _mm256_fmadd_ps(_mm256_set1_ps(float(cam.fx)), dx, _mm256_set1_ps(float(cam.cx)));
+  const __m256 v = _mm256_fmadd_ps(_mm256_set1_ps(float(cam.fy)), dy, _mm256_set1_ps(float(cam.cy)));
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  const __m256 largest = _mm256_max_ps(_mm256_andnot_ps(sign, u), _mm256_andnot_ps(sign, v));
+  // Not finite, or so large that float spacing is no longer small against a pixel.
+  if (_mm256_movemask_ps(_mm256_cmp_ps(largest, _mm256_set1_ps(1e7f), _CMP_LT_OQ)) != 0xFF) return false;
+  // Twice an a-priori bound on the float pixel's error, u = 2^-24: each coordinate of q
+  // within 3u of the summed magnitudes; x = qx / qz within that (1 + r) / z plus 2u r; the
+  // distortion moves this by at most its Lipschitz constant and adds its own roundings;
+  // the pixel fma adds 2u of its magnitude. 0.01 px covers the double reference's rounding.
+  const double ulp = std::ldexp(1.0, -24);
+  const double magnitude = q0.lpNorm<Eigen::Infinity>() + ex.lpNorm<Eigen::Infinity>() +
+                           ey.lpNorm<Eigen::Infinity>() + ez.lpNorm<Eigen::Infinity>();
+  const double z_min = HorizontalMin(qz), r2_max = -HorizontalMin(_mm256_xor_ps(r2, sign)), r_max = std::sqrt(r2_max);
+  const double ak1 = std::abs(cam.k1), ak2 = std::abs(cam.k2), ak3 = std::abs(cam.k3),
+               tangential = std::abs(cam.p1) + std::abs(cam.p2);
+  const double normalised = 3 * ulp * magnitude * (1 + r_max) / z_min + 2 * ulp * r_max;
+  const double lipschitz = 1 + 3 * ak1 * r2_max + 5 * ak2 * r2_max * r2_max + 7 * ak3 * r2_max * r2_max * r2_max +
+                           6 * tangential * r_max;
+  const double evaluation =
+      16 * ulp * (r_max * (1 + ak1 * r2_max + ak2 * r2_max * r2_max + ak3 * r2_max * r2_max * r2_max) +
+                  3 * tangential * r2_max);
+  const double largest_px = -HorizontalMin(_mm256_xor_ps(largest, sign));
+  const double slack =
+      2 * (std::max(cam.fx, cam.fy) * (lipschitz * normalised + evaluation) + 2 * ulp * largest_px) + 0.01;
+  if (!std::isfinite(slack)) return false;
+  *x0 = double(HorizontalMin(u)) - slack;
+  *x1 = double(-HorizontalMin(_mm256_xor_ps(u, sign))) + slack;
+  *y0 = double(HorizontalMin(v)) - slack;
+  *y1 = double(-HorizontalMin(_mm256_xor_ps(v, sign))) + slack;
+  return true;
+}
 #endif
 
 }  // namespace
+
+bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, const Eigen::Vector3d& ex,
+                           const Eigen::Vector3d& ey, const Eigen::Vector3d& ez, double* x0, double* y0, double* x1,
+                           double* y1) {
+#ifdef PANICLE3D_HAVE_AVX2_KERNEL
+  if (SimdVoxelTestAvailable()) return ProjectedCornerBoundsAvx2(camera, q0, ex, ey, ez, x0, y0, x1, y1);
+#endif
+  (void)camera, (void)q0, (void)ex, (void)ey, (void)ez, (void)x0, (void)y0, (void)x1, (void)y1;
+  return false;
+}
 
 GridInView::GridInView(const CarvingView& view, const VoxelGrid& grid, double margin_scale)
     : first(view.ToCamera(grid.Centre(0, 0, 0))),

@@ -49,6 +49,16 @@ inline bool Survives(const CarvingView& view, const Eigen::Vector3d& q, bool out
   return view.IsForeground(u, v);
 }
 
+// Pixel bounding box [*x0, *x1] x [*y0, *y1] of the eight points q0 + {0, ex} + {0, ey} +
+// {0, ez} (camera frame), projected in single precision eight at a time with AVX2 where
+// SimdVoxelTestAvailable(). The box's edges are moved out by a bound on the float
+// rounding (1e-5 of the largest coordinate + 0.01 px), so it contains the double-precision
+// one. False (nothing written) without AVX2, or when a point is not in front of the
+// camera or a coordinate is not finite: the caller then projects in double.
+bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, const Eigen::Vector3d& ex,
+                           const Eigen::Vector3d& ey, const Eigen::Vector3d& ez, double* x0, double* y0, double* x1,
+                           double* y1);
+
 // How many lanes a KeepSurvivors call tested, and how many of them by the exact
 // double-precision test (the single-precision shortcut decides the rest).
 struct VoxelTestStats {
