@@ -389,6 +389,9 @@ TEST(CarvingSfs, SinglePrecisionShortcutNeedsItsMargins) {
       EXPECT_LT(survivors, stats.lanes * 3 / 4);
       EXPECT_LT(stats.exact_lanes, stats.lanes / 10);
       EXPECT_GT(differ_without_margins, 0) << "no lane lands within float rounding of a pixel border: blind test";
+      // Border lanes whose two possible pixels agree are decided without the exact test
+      // (noise: about half of them); a wrong neighbour would show in ASSERT_EQ above.
+      EXPECT_GT(stats.two_pixel_lanes, stats.exact_lanes / 4);
     } else {
       EXPECT_GT(stats.exact_lanes, stats.lanes / 3);
       EXPECT_LT(stats.exact_lanes, stats.lanes * 2 / 3);
@@ -440,6 +443,39 @@ TEST(CarvingSfs, SinglePrecisionCornerBoundsHoldTheDoubleBox) {
     }
   }
   EXPECT_GT(compared, 2000);
+  // Cells near the camera plane and far off the image: pixels up to ~1e6, where the float
+  // error (~0.1 px) exceeds the 0.01 px floor and the bound's relative terms must hold.
+  int far_compared = 0;
+  for (const double distortion : {0.0, 10.0}) {
+    const Rig rig = SmallRig(6000, distortion);
+    for (int trial = 0; trial < 2000; ++trial) {
+      const Eigen::Matrix3d r =
+          Eigen::AngleAxisd(M_PI * unit(random), Eigen::Vector3d(unit(random), unit(random), unit(random)).normalized())
+              .toRotationMatrix();
+      const double side = 0.5 + 4 * (unit(random) + 1);
+      const Eigen::Vector3d q0(400 * unit(random), 400 * unit(random), 2 + 30 * (unit(random) + 1));
+      const Eigen::Vector3d ex = r.col(0) * side, ey = r.col(1) * side, ez = r.col(2) * side;
+      double x0, y0, x1, y1;
+      if (!ProjectedCornerBounds(rig.camera, q0, ex, ey, ez, &x0, &y0, &x1, &y1)) continue;
+      double dx0 = 1e300, dy0 = 1e300, dx1 = -1e300, dy1 = -1e300;
+      for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d q = q0 + ((c & 1) ? ex : Eigen::Vector3d::Zero()) +
+                                  ((c & 2) ? ey : Eigen::Vector3d::Zero()) + ((c & 4) ? ez : Eigen::Vector3d::Zero());
+        ASSERT_GT(q.z(), 0.0);
+        const Eigen::Vector2d p = rig.camera.Project(q);
+        dx0 = std::min(dx0, p.x());
+        dx1 = std::max(dx1, p.x());
+        dy0 = std::min(dy0, p.y());
+        dy1 = std::max(dy1, p.y());
+      }
+      ASSERT_LE(x0, dx0) << "far trial " << trial;
+      ASSERT_LE(y0, dy0) << "far trial " << trial;
+      ASSERT_GE(x1, dx1) << "far trial " << trial;
+      ASSERT_GE(y1, dy1) << "far trial " << trial;
+      ++far_compared;
+    }
+  }
+  EXPECT_GT(far_compared, 1000);
   // A corner behind the camera: the caller must project in double.
   const Rig rig = SmallRig(600);
   double x0, y0, x1, y1;

@@ -145,7 +145,8 @@ __attribute__((target("avx2,fma"))) inline __m256i MaskBits(const int* words, __
 __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView& view, const GridInView& g,
                                                               bool outside_image_carves, std::int32_t* i,
                                                               std::int32_t* j, std::int32_t* k, int n,
-                                                              std::int64_t* exact_lanes) {
+                                                              std::int64_t* exact_lanes,
+                                                              std::int64_t* two_pixel_lanes) {
   const SinglePrecisionFilter& f = g.filter;
   const Camera& cam = view.camera();
   const Eigen::Vector3d anchor = g.At(g.RowStart(j[0], k[0]), i[0]);
@@ -154,7 +155,7 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     *exact_lanes += n;
     return KeepSurvivorsScalar(view, g, outside_image_carves, i, j, k, n);
   }
-  std::int64_t unsure_count = 0;
+  std::int64_t unsure_count = 0, two_pixel_count = 0;
   const __m256 x0 = _mm256_set1_ps(float(anchor.x() / anchor.z())), y0 = _mm256_set1_ps(float(anchor.y() / anchor.z())),
                z0 = _mm256_set1_ps(float(anchor.z()));
   const __m256 si_x = _mm256_set1_ps(float(g.step_i.x())), si_y = _mm256_set1_ps(float(g.step_i.y())),
@@ -227,7 +228,8 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
                   high_v = _mm256_castps_si256(_mm256_cmp_ps(frac_v, far_v, _CMP_NLE_UQ));
     const __m256i unsure =
         _mm256_or_si256(unbounded, _mm256_or_si256(_mm256_or_si256(low_u, high_u), _mm256_or_si256(low_v, high_v)));
-    // Sure lanes have |pixel| well below 2^24 (r2 <= max_r2), so the conversion is exact.
+    // Lanes within the bound's conditions (all lanes read below, sure or two-pixel) have
+    // |pixel| well below 2^24 (r2 <= max_r2), so the conversion is exact.
     const __m256i u = _mm256_cvttps_epi32(pu), v = _mm256_cvttps_epi32(pv);
     const __m256i in_image =
         _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(u, minus_one), _mm256_cmpgt_epi32(v, minus_one)),
@@ -254,7 +256,10 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
       const __m256i in_box2 =
           _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(bx2, minus_one), _mm256_cmpgt_epi32(by2, minus_one)),
                            _mm256_and_si256(_mm256_cmpgt_epi32(box_w, bx2), _mm256_cmpgt_epi32(box_h, by2)));
-      const __m256i one_coordinate = _mm256_xor_si256(unsure_u, unsure_v);
+      // (A margin of 0.5 or more would let a lane be near both borders: then it is not.)
+      const __m256i one_coordinate = _mm256_andnot_si256(
+          _mm256_or_si256(_mm256_and_si256(low_u, high_u), _mm256_and_si256(low_v, high_v)),
+          _mm256_xor_si256(unsure_u, unsure_v));
       const __m256i candidates = _mm256_andnot_si256(
           unbounded, _mm256_and_si256(one_coordinate, _mm256_and_si256(in_box_image, in_box2)));
       const __m256i foreground2 = _mm256_and_si256(candidates, MaskBits(words, bx2, by2, candidates, tiles_per_row));
@@ -262,6 +267,7 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
       const int decided = _mm256_movemask_ps(_mm256_castsi256_ps(agree)) & unsure_lanes;
       survivors |= _mm256_movemask_ps(_mm256_castsi256_ps(foreground)) & decided;
       unsure_lanes &= ~decided;
+      two_pixel_count += __builtin_popcount(unsigned(decided));
     }
     unsure_count += __builtin_popcount(unsigned(unsure_lanes));
     for (int lanes = unsure_lanes; lanes != 0; lanes &= lanes - 1) {
@@ -278,6 +284,7 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     kept += __builtin_popcount(unsigned(survivors));
   }
   *exact_lanes += unsure_count;
+  *two_pixel_lanes += two_pixel_count;
   return kept;
 }
 
@@ -328,24 +335,29 @@ __attribute__((target("avx2,fma"))) bool ProjectedCornerBoundsAvx2(const Camera&
   // Not finite, or so large that float spacing is no longer small against a pixel.
   if (_mm256_movemask_ps(_mm256_cmp_ps(largest, _mm256_set1_ps(1e7f), _CMP_LT_OQ)) != 0xFF) return false;
   // Twice an a-priori bound on the float pixel's error, u = 2^-24: each coordinate of q
-  // within 3u of the summed magnitudes; x = qx / qz within that (1 + r) / z plus 2u r; the
-  // distortion moves this by at most its Lipschitz constant and adds its own roundings;
-  // the pixel fma adds 2u of its magnitude. 0.01 px covers the double reference's rounding.
+  // within 4u of the summed magnitudes M (four conversions, three FMAs); x = qx / qz within
+  // that (1 + r) / z plus 2u r, first order, which needs z well above the error (hence
+  // z >= 1e-4 M); the distortion moves this by at most its Lipschitz constant on r <= r_max
+  // (bounded as MakeSinglePrecisionFilter does) and adds its own roundings; the pixel fma
+  // with the rounded focal length and centre adds 2u (f |d| + |c| + 1). 0.01 px covers the
+  // double reference's rounding.
   const double ulp = std::ldexp(1.0, -24);
   const double magnitude = q0.lpNorm<Eigen::Infinity>() + ex.lpNorm<Eigen::Infinity>() +
                            ey.lpNorm<Eigen::Infinity>() + ez.lpNorm<Eigen::Infinity>();
   const double z_min = HorizontalMin(qz), r2_max = -HorizontalMin(_mm256_xor_ps(r2, sign)), r_max = std::sqrt(r2_max);
-  const double ak1 = std::abs(cam.k1), ak2 = std::abs(cam.k2), ak3 = std::abs(cam.k3),
-               tangential = std::abs(cam.p1) + std::abs(cam.p2);
-  const double normalised = 3 * ulp * magnitude * (1 + r_max) / z_min + 2 * ulp * r_max;
-  const double lipschitz = 1 + 3 * ak1 * r2_max + 5 * ak2 * r2_max * r2_max + 7 * ak3 * r2_max * r2_max * r2_max +
-                           6 * tangential * r_max;
-  const double evaluation =
-      16 * ulp * (r_max * (1 + ak1 * r2_max + ak2 * r2_max * r2_max + ak3 * r2_max * r2_max * r2_max) +
-                  3 * tangential * r2_max);
-  const double largest_px = -HorizontalMin(_mm256_xor_ps(largest, sign));
+  if (!(z_min >= 1e-4 * magnitude)) return false;
+  const double k_abs = std::abs(cam.k1) * r2_max + std::abs(cam.k2) * r2_max * r2_max +
+                       std::abs(cam.k3) * r2_max * r2_max * r2_max;
+  const double k_derivative = std::abs(cam.k1) * r2_max + 2 * std::abs(cam.k2) * r2_max * r2_max +
+                              3 * std::abs(cam.k3) * r2_max * r2_max * r2_max;
+  const double tangential = std::abs(cam.p1) + std::abs(cam.p2);
+  const double normalised = 4 * ulp * magnitude * (1 + r_max) / z_min + 2 * ulp * r_max;
+  const double lipschitz = 1 + k_abs + 4 * k_derivative + 8 * tangential * r_max;
+  const double distorted = r_max * (1 + k_abs) + 3 * tangential * r2_max;  // bounds |d|
+  const double evaluation = 16 * ulp * (distorted + r_max * k_derivative);
+  const double focal = std::max(cam.fx, cam.fy), centre = std::max(std::abs(cam.cx), std::abs(cam.cy));
   const double slack =
-      2 * (std::max(cam.fx, cam.fy) * (lipschitz * normalised + evaluation) + 2 * ulp * largest_px) + 0.01;
+      2 * (focal * (lipschitz * normalised + evaluation) + 2 * ulp * (focal * distorted + centre + 1)) + 0.01;
   if (!std::isfinite(slack)) return false;
   *x0 = double(HorizontalMin(u)) - slack;
   *x1 = double(-HorizontalMin(_mm256_xor_ps(u, sign))) + slack;
@@ -386,11 +398,11 @@ bool SimdVoxelTestAvailable() {
 
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
                   std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats) {
-  std::int64_t exact_lanes = 0;
+  std::int64_t exact_lanes = 0, two_pixel_lanes = 0;
   int kept = -1;
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
   if (simd && n > 0 && in_view.filter.usable && SimdVoxelTestAvailable()) {
-    kept = KeepSurvivorsFiltered(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes);
+    kept = KeepSurvivorsFiltered(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes, &two_pixel_lanes);
   }
 #endif
   (void)simd;
@@ -401,6 +413,7 @@ int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outsi
   if (stats) {
     stats->lanes += n;
     stats->exact_lanes += exact_lanes;
+    stats->two_pixel_lanes += two_pixel_lanes;
   }
   return kept;
 }

@@ -16,8 +16,10 @@ namespace panicle3d::carving {
 // are more than `margin_u` / `margin_v` from a pixel border (and the voxel is in front,
 // within 1.25 image half-diagonals of the optical axis and near the anchor, the conditions
 // the bound assumes), the pixel is provably the one the double-precision Survives finds,
-// so the answer is the same bit for bit. Other lanes run Survives. The margins are twice
-// an a-priori rounding-error bound (see MakeSinglePrecisionFilter).
+// so the answer is the same bit for bit. Lanes within a margin of a border in one
+// coordinate only (and meeting those conditions) are decided when both pixels they may be
+// agree; other lanes run Survives. The margins are twice an a-priori rounding-error bound
+// (see MakeSinglePrecisionFilter).
 struct SinglePrecisionFilter {
   bool usable = false;   // false: every lane runs the double-precision test
   float min_depth_mm = 0;  // lanes nearer the camera plane than this are unsure
@@ -51,10 +53,11 @@ inline bool Survives(const CarvingView& view, const Eigen::Vector3d& q, bool out
 
 // Pixel bounding box [*x0, *x1] x [*y0, *y1] of the eight points q0 + {0, ex} + {0, ey} +
 // {0, ez} (camera frame), projected in single precision eight at a time with AVX2 where
-// SimdVoxelTestAvailable(). The box's edges are moved out by a bound on the float
-// rounding (1e-5 of the largest coordinate + 0.01 px), so it contains the double-precision
-// one. False (nothing written) without AVX2, or when a point is not in front of the
-// camera or a coordinate is not finite: the caller then projects in double.
+// SimdVoxelTestAvailable(). The box's edges are moved out by twice an a-priori bound on
+// the float rounding (plus 0.01 px for the double reference's), so it contains the
+// double-precision one. False (nothing written) without AVX2, when a point is not in front
+// of the camera by 1e-4 of the points' magnitude, or when a pixel coordinate is not finite
+// or beyond 1e7: the caller then projects in double.
 bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, const Eigen::Vector3d& ex,
                            const Eigen::Vector3d& ey, const Eigen::Vector3d& ez, double* x0, double* y0, double* x1,
                            double* y1);
@@ -63,6 +66,7 @@ bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, cons
 // double-precision test (the single-precision shortcut decides the rest).
 struct VoxelTestStats {
   std::int64_t lanes = 0, exact_lanes = 0;
+  std::int64_t two_pixel_lanes = 0;  // unsure lanes decided by the two pixels they may be
 };
 
 // Keeps, in order, the voxels (i[a], j[a], k[a]), a < n, whose centres survive `view`
