@@ -399,6 +399,29 @@ TEST(CarvingSfs, SinglePrecisionShortcutNeedsItsMargins) {
   }
 }
 
+// The pixel box (x0, y0, x1, y1) of the eight corners q0 + {0, ex} + {0, ey} + {0, ez},
+// projected in double precision; all corners must be in front of the camera.
+Eigen::Vector4d DoublePrecisionCornerBox(const Camera& camera, const Eigen::Vector3d& q0, const Eigen::Vector3d& ex,
+                                         const Eigen::Vector3d& ey, const Eigen::Vector3d& ez) {
+  Eigen::Vector4d box(1e300, 1e300, -1e300, -1e300);
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d q = q0 + ((c & 1) ? ex : Eigen::Vector3d::Zero()) +
+                              ((c & 2) ? ey : Eigen::Vector3d::Zero()) + ((c & 4) ? ez : Eigen::Vector3d::Zero());
+    EXPECT_GT(q.z(), 0.0);
+    const Eigen::Vector2d p = camera.Project(q);
+    box = Eigen::Vector4d(std::min(box[0], p.x()), std::min(box[1], p.y()), std::max(box[2], p.x()),
+                          std::max(box[3], p.y()));
+  }
+  return box;
+}
+
+::testing::AssertionResult Contains(const Eigen::Vector4d& outer, const Eigen::Vector4d& inner) {
+  if (outer[0] <= inner[0] && outer[1] <= inner[1] && outer[2] >= inner[2] && outer[3] >= inner[3]) {
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << "box " << outer.transpose() << " does not contain " << inner.transpose();
+}
+
 // The single-precision corner projection the hierarchical carver's cell tests use must
 // hold the double-precision box (so a cell it calls all background or all silhouette is),
 // and be barely larger (so it decides as often).
@@ -419,25 +442,12 @@ TEST(CarvingSfs, SinglePrecisionCornerBoundsHoldTheDoubleBox) {
         const Eigen::Vector3d ex = r.col(0) * side, ey = r.col(1) * side, ez = r.col(2) * side;
         double x0, y0, x1, y1;
         if (!ProjectedCornerBounds(rig.camera, q0, ex, ey, ez, &x0, &y0, &x1, &y1)) continue;
-        double dx0 = 1e300, dy0 = 1e300, dx1 = -1e300, dy1 = -1e300;
-        for (int c = 0; c < 8; ++c) {
-          const Eigen::Vector3d q = q0 + ((c & 1) ? ex : Eigen::Vector3d::Zero()) +
-                                    ((c & 2) ? ey : Eigen::Vector3d::Zero()) + ((c & 4) ? ez : Eigen::Vector3d::Zero());
-          ASSERT_GT(q.z(), 0.0);
-          const Eigen::Vector2d p = rig.camera.Project(q);
-          dx0 = std::min(dx0, p.x());
-          dx1 = std::max(dx1, p.x());
-          dy0 = std::min(dy0, p.y());
-          dy1 = std::max(dy1, p.y());
-        }
-        ASSERT_LE(x0, dx0) << "trial " << trial;
-        ASSERT_LE(y0, dy0) << "trial " << trial;
-        ASSERT_GE(x1, dx1) << "trial " << trial;
-        ASSERT_GE(y1, dy1) << "trial " << trial;
-        EXPECT_LT(dx0 - x0, 0.1);
-        EXPECT_LT(x1 - dx1, 0.1);
-        EXPECT_LT(dy0 - y0, 0.1);
-        EXPECT_LT(y1 - dy1, 0.1);
+        const Eigen::Vector4d box = DoublePrecisionCornerBox(rig.camera, q0, ex, ey, ez);
+        ASSERT_TRUE(Contains({x0, y0, x1, y1}, box)) << "trial " << trial;
+        EXPECT_LT(box[0] - x0, 0.1);
+        EXPECT_LT(box[1] - y0, 0.1);
+        EXPECT_LT(x1 - box[2], 0.1);
+        EXPECT_LT(y1 - box[3], 0.1);
         ++compared;
       }
     }
@@ -457,21 +467,8 @@ TEST(CarvingSfs, SinglePrecisionCornerBoundsHoldTheDoubleBox) {
       const Eigen::Vector3d ex = r.col(0) * side, ey = r.col(1) * side, ez = r.col(2) * side;
       double x0, y0, x1, y1;
       if (!ProjectedCornerBounds(rig.camera, q0, ex, ey, ez, &x0, &y0, &x1, &y1)) continue;
-      double dx0 = 1e300, dy0 = 1e300, dx1 = -1e300, dy1 = -1e300;
-      for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3d q = q0 + ((c & 1) ? ex : Eigen::Vector3d::Zero()) +
-                                  ((c & 2) ? ey : Eigen::Vector3d::Zero()) + ((c & 4) ? ez : Eigen::Vector3d::Zero());
-        ASSERT_GT(q.z(), 0.0);
-        const Eigen::Vector2d p = rig.camera.Project(q);
-        dx0 = std::min(dx0, p.x());
-        dx1 = std::max(dx1, p.x());
-        dy0 = std::min(dy0, p.y());
-        dy1 = std::max(dy1, p.y());
-      }
-      ASSERT_LE(x0, dx0) << "far trial " << trial;
-      ASSERT_LE(y0, dy0) << "far trial " << trial;
-      ASSERT_GE(x1, dx1) << "far trial " << trial;
-      ASSERT_GE(y1, dy1) << "far trial " << trial;
+      const Eigen::Vector4d box = DoublePrecisionCornerBox(rig.camera, q0, ex, ey, ez);
+      ASSERT_TRUE(Contains({x0, y0, x1, y1}, box)) << "far trial " << trial;
       ++far_compared;
     }
   }
