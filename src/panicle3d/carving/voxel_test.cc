@@ -119,6 +119,26 @@ struct CompactTable {
 };
 const CompactTable kCompactTable;
 
+// OpenCV's distortion of normalised coordinates, eight at a time in float (both kernels
+// below; their error bounds assume exactly these operations).
+struct FloatDistortion {
+  __m256 one, k1, k2, k3, p1, p2, two_p1, two_p2;
+};
+__attribute__((target("avx2,fma"))) inline FloatDistortion MakeFloatDistortion(const Camera& cam) {
+  return {_mm256_set1_ps(1.0f), _mm256_set1_ps(float(cam.k1)), _mm256_set1_ps(float(cam.k2)),
+          _mm256_set1_ps(float(cam.k3)), _mm256_set1_ps(float(cam.p1)), _mm256_set1_ps(float(cam.p2)),
+          _mm256_set1_ps(float(2 * cam.p1)), _mm256_set1_ps(float(2 * cam.p2))};
+}
+__attribute__((target("avx2,fma"))) inline void Distort(const FloatDistortion& c, __m256 x, __m256 y, __m256 r2,
+                                                        __m256* dx, __m256* dy) {
+  const __m256 radial = _mm256_fmadd_ps(r2, _mm256_fmadd_ps(r2, _mm256_fmadd_ps(r2, c.k3, c.k2), c.k1), c.one);
+  const __m256 xy = _mm256_mul_ps(x, y);
+  *dx = _mm256_fmadd_ps(
+      x, radial, _mm256_fmadd_ps(c.two_p1, xy, _mm256_mul_ps(c.p2, _mm256_fmadd_ps(_mm256_add_ps(x, x), x, r2))));
+  *dy = _mm256_fmadd_ps(
+      y, radial, _mm256_fmadd_ps(c.p1, _mm256_fmadd_ps(_mm256_add_ps(y, y), y, r2), _mm256_mul_ps(c.two_p2, xy)));
+}
+
 // All-ones in the lanes of `valid` whose pixel (bx, by) (box coordinates, inside the box
 // there) is silhouette, else zero; other lanes read word 0.
 // Bit 8 * (by & 7) + (bx & 7) of tile (by >> 3, bx >> 3): 32-bit word 2 * tile + bit / 32.
@@ -166,10 +186,7 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
                sk_z = _mm256_set1_ps(float(g.step_k.z()));
   const __m256 fx = _mm256_set1_ps(float(cam.fx)), fy = _mm256_set1_ps(float(cam.fy)),
                cx_half = _mm256_set1_ps(float(cam.cx + 0.5)), cy_half = _mm256_set1_ps(float(cam.cy + 0.5));
-  const __m256 k1 = _mm256_set1_ps(float(cam.k1)), k2 = _mm256_set1_ps(float(cam.k2)),
-               k3 = _mm256_set1_ps(float(cam.k3)), p1 = _mm256_set1_ps(float(cam.p1)),
-               p2 = _mm256_set1_ps(float(cam.p2)), two_p1 = _mm256_set1_ps(float(2 * cam.p1)),
-               two_p2 = _mm256_set1_ps(float(2 * cam.p2));
+  const FloatDistortion distortion = MakeFloatDistortion(cam);
   const __m256 one = _mm256_set1_ps(1.0f), min_depth = _mm256_set1_ps(f.min_depth_mm),
                max_r2 = _mm256_set1_ps(f.max_r2), margin_u = _mm256_set1_ps(f.margin_u),
                margin_v = _mm256_set1_ps(f.margin_v), far_u = _mm256_set1_ps(1.0f - f.margin_u),
@@ -205,12 +222,8 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     const __m256 x = _mm256_fmadd_ps(_mm256_fnmadd_ps(x0, oz, ox), inv_z, x0);
     const __m256 y = _mm256_fmadd_ps(_mm256_fnmadd_ps(y0, oz, oy), inv_z, y0);
     const __m256 r2 = _mm256_fmadd_ps(x, x, _mm256_mul_ps(y, y));
-    const __m256 radial = _mm256_fmadd_ps(r2, _mm256_fmadd_ps(r2, _mm256_fmadd_ps(r2, k3, k2), k1), one);
-    const __m256 xy = _mm256_mul_ps(x, y);
-    const __m256 dx = _mm256_fmadd_ps(
-        x, radial, _mm256_fmadd_ps(two_p1, xy, _mm256_mul_ps(p2, _mm256_fmadd_ps(_mm256_add_ps(x, x), x, r2))));
-    const __m256 dy = _mm256_fmadd_ps(
-        y, radial, _mm256_fmadd_ps(p1, _mm256_fmadd_ps(_mm256_add_ps(y, y), y, r2), _mm256_mul_ps(two_p2, xy)));
+    __m256 dx, dy;
+    Distort(distortion, x, y, r2, &dx, &dy);
     const __m256 tu = _mm256_fmadd_ps(fx, dx, cx_half), tv = _mm256_fmadd_ps(fy, dy, cy_half);
     const __m256 pu = _mm256_floor_ps(tu), pv = _mm256_floor_ps(tv);
     const __m256 frac_u = _mm256_sub_ps(tu, pu), frac_v = _mm256_sub_ps(tv, pv);
@@ -315,19 +328,9 @@ __attribute__((target("avx2,fma"))) bool ProjectedCornerBoundsAvx2(const Camera&
   if (_mm256_movemask_ps(_mm256_cmp_ps(qz, _mm256_set1_ps(min_z), _CMP_GT_OQ)) != 0xFF) return false;
   const __m256 inv_z = _mm256_div_ps(_mm256_set1_ps(1.0f), qz);
   const __m256 x = _mm256_mul_ps(qx, inv_z), y = _mm256_mul_ps(qy, inv_z);
-  const __m256 one = _mm256_set1_ps(1.0f);
   const __m256 r2 = _mm256_fmadd_ps(x, x, _mm256_mul_ps(y, y));
-  const __m256 radial = _mm256_fmadd_ps(
-      r2, _mm256_fmadd_ps(r2, _mm256_fmadd_ps(r2, _mm256_set1_ps(float(cam.k3)), _mm256_set1_ps(float(cam.k2))),
-                          _mm256_set1_ps(float(cam.k1))),
-      one);
-  const __m256 xy = _mm256_mul_ps(x, y);
-  const __m256 p1 = _mm256_set1_ps(float(cam.p1)), p2 = _mm256_set1_ps(float(cam.p2));
-  const __m256 two_p1 = _mm256_add_ps(p1, p1), two_p2 = _mm256_add_ps(p2, p2);
-  const __m256 dx = _mm256_fmadd_ps(
-      x, radial, _mm256_fmadd_ps(two_p1, xy, _mm256_mul_ps(p2, _mm256_fmadd_ps(_mm256_add_ps(x, x), x, r2))));
-  const __m256 dy = _mm256_fmadd_ps(
-      y, radial, _mm256_fmadd_ps(p1, _mm256_fmadd_ps(_mm256_add_ps(y, y), y, r2), _mm256_mul_ps(two_p2, xy)));
+  __m256 dx, dy;
+  Distort(MakeFloatDistortion(cam), x, y, r2, &dx, &dy);
   const __m256 u = _mm256_fmadd_ps(_mm256_set1_ps(float(cam.fx)), dx, _mm256_set1_ps(float(cam.cx)));
   const __m256 v = _mm256_fmadd_ps(_mm256_set1_ps(float(cam.fy)), dy, _mm256_set1_ps(float(cam.cy)));
   const __m256 sign = _mm256_set1_ps(-0.0f);
