@@ -34,6 +34,23 @@ namespace {
 //    by at most 10d(f A + |c| + 1).
 // The sure lanes' exact r^2 <= rho^2 holds because max_r2 leaves 8 rho e + 8 e^2 (and
 // the float r^2's own rounding) below rho^2. The margins are twice the bound.
+// Bounds on OpenCV's distortion over normalised radius^2 <= r2: the radial terms'
+// absolute value and derivative sums, |distorted point| (magnitude), and a Lipschitz
+// constant of the map (used by both single-precision error bounds below).
+struct DistortionBound {
+  double k_abs, k_derivative, magnitude, lipschitz;
+};
+DistortionBound BoundDistortion(const Camera& c, double r2) {
+  const double r = std::sqrt(r2);
+  DistortionBound b;
+  b.k_abs = std::abs(c.k1) * r2 + std::abs(c.k2) * r2 * r2 + std::abs(c.k3) * r2 * r2 * r2;
+  b.k_derivative = std::abs(c.k1) * r2 + 2 * std::abs(c.k2) * r2 * r2 + 3 * std::abs(c.k3) * r2 * r2 * r2;
+  const double tangential = std::abs(c.p1) + std::abs(c.p2);
+  b.magnitude = r * (1 + b.k_abs) + 3 * tangential * r2;
+  b.lipschitz = 1 + b.k_abs + 4 * b.k_derivative + 8 * tangential * r;
+  return b;
+}
+
 SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const GridInView& g, const VoxelGrid& grid,
                                                 double margin_scale) {
   SinglePrecisionFilter f;
@@ -58,12 +75,9 @@ SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const G
   f.max_r2 = float((r2 - 8 * rho * e - 8 * e * e) / (1 + 8 * u));
   const double d = std::ldexp(1.0, -53);
   const double extent = g.first.lpNorm<Eigen::Infinity>() + 3.0 * grid.dims.maxCoeff() * step;
-  const double k_abs = std::abs(c.k1) * r2 + std::abs(c.k2) * r2 * r2 + std::abs(c.k3) * r2 * r2 * r2;
-  const double k_derivative = std::abs(c.k1) * r2 + 2 * std::abs(c.k2) * r2 * r2 + 3 * std::abs(c.k3) * r2 * r2 * r2;
-  const double tangential = std::abs(c.p1) + std::abs(c.p2);
-  const double evaluation = rho * (1 + k_abs) + 3 * tangential * r2;
-  const double lipschitz = 1 + k_abs + 4 * k_derivative + 8 * tangential * rho;
-  const double rounding = 8 * u * (evaluation + rho * k_derivative);
+  const DistortionBound bound = BoundDistortion(c, r2);
+  const double evaluation = bound.magnitude, lipschitz = bound.lipschitz;
+  const double rounding = 8 * u * (evaluation + rho * bound.k_derivative);
   const auto margin = [&](double focal, double centre) {
     const double reference = focal * lipschitz * 16 * d * extent * (1 + rho) / z +
                              10 * d * (focal * evaluation + std::abs(centre) + 1);
@@ -349,15 +363,10 @@ __attribute__((target("avx2,fma"))) bool ProjectedCornerBoundsAvx2(const Camera&
                            ey.lpNorm<Eigen::Infinity>() + ez.lpNorm<Eigen::Infinity>();
   const double z_min = HorizontalMin(qz), r2_max = -HorizontalMin(_mm256_xor_ps(r2, sign)), r_max = std::sqrt(r2_max);
   if (!(z_min >= 1e-4 * magnitude)) return false;
-  const double k_abs = std::abs(cam.k1) * r2_max + std::abs(cam.k2) * r2_max * r2_max +
-                       std::abs(cam.k3) * r2_max * r2_max * r2_max;
-  const double k_derivative = std::abs(cam.k1) * r2_max + 2 * std::abs(cam.k2) * r2_max * r2_max +
-                              3 * std::abs(cam.k3) * r2_max * r2_max * r2_max;
-  const double tangential = std::abs(cam.p1) + std::abs(cam.p2);
+  const DistortionBound bound = BoundDistortion(cam, r2_max);
   const double normalised = 4 * ulp * magnitude * (1 + r_max) / z_min + 2 * ulp * r_max;
-  const double lipschitz = 1 + k_abs + 4 * k_derivative + 8 * tangential * r_max;
-  const double distorted = r_max * (1 + k_abs) + 3 * tangential * r2_max;  // bounds |d|
-  const double evaluation = 16 * ulp * (distorted + r_max * k_derivative);
+  const double lipschitz = bound.lipschitz, distorted = bound.magnitude;
+  const double evaluation = 16 * ulp * (distorted + r_max * bound.k_derivative);
   const double focal = std::max(cam.fx, cam.fy), centre = std::max(std::abs(cam.cx), std::abs(cam.cy));
   const double slack =
       2 * (focal * (lipschitz * normalised + evaluation) + 2 * ulp * (focal * distorted + centre + 1)) + 0.01;
