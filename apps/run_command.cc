@@ -22,7 +22,7 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
   cmd->add_option("--model", options->model_path, "SegNet model for the 2D panicle masks (e.g. models/segnet-lite.pt)");
   cmd->add_option("--panicle-masks", options->panicle_masks_dir, "ready-made 2D panicle masks <stem>.png instead");
   cmd->add_option("--panicle-threshold", options->panicle_threshold,
-                  "with --model: panicle probability above which a pixel votes panicle (default 0.7)");
+                  "with --model: panicle probability above which a pixel votes panicle (default 0.5, the arg-max)");
   CLI::Option* panicle_views =
       cmd->add_option("--panicle-views", options->panicle_views, "N evenly spaced views vote (default: all)");
   cmd->add_option("--panicle-view-list", options->panicle_view_list, "voting views by file name")->delimiter(',');
@@ -30,6 +30,12 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
                   "VCCS seed spacing in mm (default 6)");
   auto vccs = std::make_shared<std::string>("grid");
   cmd->add_option("--vccs", *vccs, "supervoxel implementation: grid (default, fast) or pcl (PCL's, the reference)");
+  auto coarse_rule = std::make_shared<std::string>("majority");
+  cmd->add_option("--coarse-rule", *coarse_rule,
+                  "coarse step: majority (default: a supervoxel's pooled votes are mostly panicle) or mask-point "
+                  "(the paper's: any voxel with score > 0)");
+  cmd->add_option("--majority-margin", options->segmentation.classify.majority_margin,
+                  "majority rule: score sum > margin x votes, in (-1, 1) (default 0)");
   cmd->add_option("--min-directions", options->segmentation.classify.min_directions,
                   "internal rule: panicle neighbours in at least this many of +-x +-y +-z (default 3)");
   cmd->add_option("--internal-passes", options->segmentation.classify.internal_passes,
@@ -48,6 +54,7 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
     *action = [=, &flags]() {
       options->reconstruct.segmentation.method = silhouette::ParseSilhouetteMethod(*method);
       options->segmentation.supervoxels.backend = segmentation3d::ParseSupervoxelBackend(*vccs);
+      options->segmentation.classify.coarse_rule = segmentation3d::ParseCoarseRule(*coarse_rule);
       options->reconstruct.memory_budget_bytes = std::uint64_t(*memory_gb * double(1ull << 30));
       nlohmann::json parameters = ReconstructParameters(options->reconstruct, *method);
       parameters["model"] = options->model_path.string();
@@ -55,6 +62,8 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
       parameters["panicle_views"] = options->panicle_views;
       parameters["vccs"] = *vccs;
       parameters["seed_mm"] = options->segmentation.supervoxels.seed_resolution_mm;
+      parameters["coarse_rule"] = *coarse_rule;
+      parameters["majority_margin"] = options->segmentation.classify.majority_margin;
       parameters["min_directions"] = options->segmentation.classify.min_directions;
       parameters["internal_passes"] = options->segmentation.classify.internal_passes;
       StderrProgress progress(flags.quiet);

@@ -1,9 +1,11 @@
 // The paper's Table 1: 3D segmentation time and IoU against the number of panicle-
 // segmented views used for voting, over several simulated plants of both stages.
 // SFS and SSRM use all views once per plant; each row re-votes from the stored first
-// hits and re-runs VCCS + classification, which is what the paper times.
+// hits and re-runs VCCS + classification, which is what the paper times. Rows for both
+// coarse rules: the default majority of pooled votes and the paper's mask-point rule.
 //   build/release/bench/bench_table1 [--plants 6] [--views 90] [--width 1500] [--height 1000]
-//       [--voxel-mm 1] [--model models/segnet-lite.pt] [--work /tmp/panicle3d-table1]
+//       [--voxel-mm 1] [--model models/segnet-lite.pt] [--panicle-threshold 0.7] [--majority-margin 0]
+//       [--work /tmp/panicle3d-table1]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +26,7 @@
 #include "panicle3d/pipeline/reconstruct.h"
 #include "panicle3d/pipeline/run.h"
 #include "panicle3d/segmentation2d/segment.h"
+#include "panicle3d/segmentation3d/classify.h"
 #include "panicle3d/segmentation3d/panicle_segmentation.h"
 #include "panicle3d/segmentation3d/voting.h"
 #include "panicle3d/simulation/simulator.h"
@@ -61,6 +64,7 @@ int main(int argc, char** argv) {
   int plants = 6, views = 90, width = 1500, height = 1000;
   double voxel_mm = 1.0, seed_mm = segmentation3d::SupervoxelOptions{}.seed_resolution_mm;
   double panicle_threshold = pipeline::RunOptions{}.panicle_threshold;
+  double majority_margin = segmentation3d::ClassifyOptions{}.majority_margin;
   fs::path model, work = "/tmp/panicle3d-table1";
   app.add_option("--plants", plants, "simulated plants, alternating flowering/mature");
   app.add_option("--views", views);
@@ -70,6 +74,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed-mm", seed_mm, "VCCS seed spacing");
   app.add_option("--model", model, "SegNet model: adds the model rows");
   app.add_option("--panicle-threshold", panicle_threshold, "with --model: SegmentOptions::panicle_threshold");
+  app.add_option("--majority-margin", majority_margin, "ClassifyOptions::majority_margin (majority rows)");
   app.add_option("--work", work, "cache of simulated plants and masks");
   CLI11_PARSE(app, argc, argv);
 
@@ -79,6 +84,11 @@ int main(int argc, char** argv) {
   grid.dims = (Eigen::Vector3d(1024, 1024, 1000) / voxel_mm).cast<int>();
   std::vector<std::string> sources{"truth masks"};
   if (!model.empty()) sources.push_back("model");
+  const std::vector<std::pair<std::string, segmentation3d::CoarseRule>> rules{
+      {"", segmentation3d::CoarseRule::kMajority}, {", paper rule", segmentation3d::CoarseRule::kMaskPoint}};
+  std::vector<std::string> row_names;
+  for (const std::string& source : sources)
+    for (const auto& rule : rules) row_names.push_back(source + rule.first);
   std::map<std::string, std::map<int, Stat>> time, iou;
 
   for (int p = 0; p < plants; ++p) {
@@ -154,35 +164,40 @@ int main(int argc, char** argv) {
       }
       for (int n : counts) {
         if (n > views) continue;
-        const auto t0 = std::chrono::steady_clock::now();
-        segmentation3d::VoteAccumulator votes;
-        for (std::size_t v : pipeline::EvenlySpacedViews(std::size_t(views), std::size_t(n))) {
-          votes.AddView(hits[v], masks[v]);
+        for (const auto& [rule_name, rule] : rules) {
+          const std::string row = source + rule_name;
+          const auto t0 = std::chrono::steady_clock::now();
+          segmentation3d::VoteAccumulator votes;
+          for (std::size_t v : pipeline::EvenlySpacedViews(std::size_t(views), std::size_t(n))) {
+            votes.AddView(hits[v], masks[v]);
+          }
+          segmentation3d::PanicleSegmentationOptions options;
+          options.supervoxels.seed_resolution_mm = seed_mm;
+          options.classify.coarse_rule = rule;
+          options.classify.majority_margin = majority_margin;
+          const auto seg = segmentation3d::SegmentPanicles(model3d.srm, model3d.ssrm,
+                                                           votes.Tally(model3d.srm.indices), options);
+          time[row][n].values.push_back(Seconds(t0));
+          iou[row][n].values.push_back(evaluation::ComparePanicleLabels(seg.srm_is_panicle, truth).iou);
+          std::fprintf(stderr, "plant %d (%s) %s n=%d IoU %.3f\n", p, simulation::ToString(sim.stage).c_str(),
+                       row.c_str(), n, iou[row][n].values.back());
         }
-        segmentation3d::PanicleSegmentationOptions options;
-        options.supervoxels.seed_resolution_mm = seed_mm;
-        const auto seg = segmentation3d::SegmentPanicles(model3d.srm, model3d.ssrm,
-                                                         votes.Scores(model3d.srm.indices), options);
-        time[source][n].values.push_back(Seconds(t0));
-        iou[source][n].values.push_back(evaluation::ComparePanicleLabels(seg.srm_is_panicle, truth).iou);
-        std::fprintf(stderr, "plant %d (%s) %s n=%d IoU %.3f\n", p, simulation::ToString(sim.stage).c_str(),
-                     source.c_str(), n, iou[source][n].values.back());
       }
     }
   }
 
   fmt::print("Table 1 on {} simulated plants ({} views of {}x{}, {} mm voxels, seed {} mm)\n", plants, views, width,
              height, voxel_mm, seed_mm);
-  fmt::print("{:<28}", "panicle-segmented images");
+  fmt::print("{:<40}", "panicle-segmented images");
   for (int n : counts) fmt::print("{:>7}", n);
-  fmt::print("\n{:<28}", "paper: mean time (min)");
+  fmt::print("\n{:<40}", "paper: mean time (min)");
   for (double t : {0.83, 0.94, 1.04, 1.15, 1.16, 1.40, 2.14, 2.82, 5.10}) fmt::print("{:>7.2f}", t);
-  fmt::print("\n{:<28}", "paper: mean IoU");
+  fmt::print("\n{:<40}", "paper: mean IoU");
   for (double t : {0.86, 0.88, 0.89, 0.91, 0.92, 0.93, 0.94, 0.94, 0.95}) fmt::print("{:>7.2f}", t);
   fmt::print("\n");
-  for (const std::string& source : sources) {
+  for (const std::string& source : row_names) {
     auto row = [&](const std::string& name, std::map<int, Stat>& stats, bool sd, double scale) {
-      fmt::print("{:<28}", source + ": " + name);
+      fmt::print("{:<40}", source + ": " + name);
       for (int n : counts) {
         if (!stats.count(n)) {
           fmt::print("{:>7}", "-");

@@ -1,5 +1,7 @@
 // `panicle3d run` end to end on a small simulated plant, with the simulator's truth
 // panicle masks standing in for SegNet.
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -71,6 +73,25 @@ TEST(Run, SegmentsTheSimulatedPanicles) {
   EXPECT_GE(m.iou, 0.85) << "tp " << m.tp << " fp " << m.fp << " fn " << m.fn;
   const auto report = nlohmann::json::parse(std::ifstream(scratch / "out" / "report.json"));
   EXPECT_EQ(report["counts"]["PM"].get<std::size_t>(), r.pm);
+  const PointCloud srm = ReadPly(scratch / "out" / "SRM.ply");
+  const auto* score = srm.FindScalar("score");
+  const auto* votes = srm.FindScalar("votes");
+  ASSERT_TRUE(score && votes) << "SRM.ply carries each voxel's score and vote count";
+  for (std::size_t i = 0; i < srm.points.size(); ++i) {
+    ASSERT_LE(std::abs(score->values[i]), votes->values[i]);
+    ASSERT_EQ(std::fmod(votes->values[i] - score->values[i], 2.0), 0.0) << "votes = panicle + background pixels";
+  }
+
+  // The paper's coarse rule on the same votes: it must also work, and the default majority
+  // rule (measured here: IoU 0.933 against 0.887) must not be worse.
+  RunOptions paper_rule = TruthMaskRun(plant, scratch / "paper");
+  paper_rule.segmentation.classify.coarse_rule = segmentation3d::CoarseRule::kMaskPoint;
+  RunPipeline(paper_rule, "run", {});
+  const evaluation::Metrics3d paper = evaluation::EvaluatePanicleFiles(
+      scratch / "out" / "SRM.ply", scratch / "paper" / "PM.ply", plant / "truth" / "voxels.ply", TestGrid());
+  std::printf("majority IoU %.4f, mask-point IoU %.4f\n", m.iou, paper.iou);
+  EXPECT_GE(paper.iou, 0.85);
+  EXPECT_GE(m.iou, paper.iou);
   EXPECT_GT(report["peak_rss_bytes"].get<std::uint64_t>(), 0u);
 }
 

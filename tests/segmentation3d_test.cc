@@ -1,5 +1,6 @@
 #include <set>
 
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -23,10 +24,21 @@ TEST(Voting, HandBuiltSceneGivesHandComputedScores) {
   // View B: all background.
   cv::Mat mask_b = cv::Mat::zeros(2, 3, CV_8UC1);
   votes.AddView({{0, 20}, {1, 40}}, mask_b);
-  const std::vector<std::int32_t> scores = votes.Scores(srm);
-  EXPECT_EQ(scores, (std::vector<std::int32_t>{0, 0, 1, -1}));
+  const VoxelVotes tally = votes.Tally(srm);
+  EXPECT_EQ(tally.score, (std::vector<std::int32_t>{0, 0, 1, -1}));
+  EXPECT_EQ(tally.votes, (std::vector<std::int32_t>{2, 2, 3, 1}));
   votes.AddView({{0, 15}}, mask_b);
-  EXPECT_THROW(votes.Scores(srm), InternalError) << "a voxel outside the SRM";
+  EXPECT_THROW(votes.Tally(srm), InternalError) << "a voxel outside the SRM";
+}
+
+// Supervoxel votes where each mask point is one panicle pixel and nothing else voted: both
+// coarse rules then agree, so the internal-rule tests below hold for either.
+SupervoxelVotes MaskPoints(const std::vector<std::uint32_t>& mask_points) {
+  SupervoxelVotes v;
+  v.mask_points = mask_points;
+  v.score.assign(mask_points.begin(), mask_points.end());
+  v.votes.assign(mask_points.begin(), mask_points.end());
+  return v;
 }
 
 TEST(Classify, DominantDirectionIsTheLargestAxisWithSign) {
@@ -46,23 +58,68 @@ TEST(Classify, InternalRuleNeedsThreeDistinctDirections) {
   for (std::uint32_t n = 1; n < 7; ++n) s.edges.emplace_back(0, n);
   s.label = {0, 1, 2, 3, 4, 5, 6};
   // Panicle on +x, -x and +y: three directions -> the core becomes panicle.
-  Classification c = ClassifySupervoxels(s, {0, 1, 1, 1, 0, 0, 0});
+  Classification c = ClassifySupervoxels(s, MaskPoints({0, 1, 1, 1, 0, 0, 0}));
   EXPECT_EQ(c.panicle[0], 2);
   EXPECT_EQ(c.coarse, 3u);
   EXPECT_EQ(c.internal, 1u);
   // Only +x and -x: two directions are not enough.
-  c = ClassifySupervoxels(s, {0, 1, 1, 0, 0, 0, 0});
+  c = ClassifySupervoxels(s, MaskPoints({0, 1, 1, 0, 0, 0, 0}));
   EXPECT_EQ(c.panicle[0], 0);
   // Two neighbours in the same direction count once.
   s.centroids.push_back({6, 1, 0});
   s.edges.emplace_back(0, 7);
-  c = ClassifySupervoxels(s, {0, 1, 0, 1, 0, 0, 0, 1});
+  c = ClassifySupervoxels(s, MaskPoints({0, 1, 0, 1, 0, 0, 0, 1}));
   EXPECT_EQ(c.panicle[0], 0) << "+x, +y, +x is two directions";
-  c = ClassifySupervoxels(s, {0, 1, 0, 1, 0, 1, 0, 1});
+  c = ClassifySupervoxels(s, MaskPoints({0, 1, 0, 1, 0, 1, 0, 1}));
   EXPECT_EQ(c.panicle[0], 2) << "+x, +y, +z, +x is three";
   ClassifyOptions strict;
   strict.min_directions = 4;
-  EXPECT_EQ(ClassifySupervoxels(s, {0, 1, 1, 1, 0, 0, 0, 0}, strict).panicle[0], 0);
+  EXPECT_EQ(ClassifySupervoxels(s, MaskPoints({0, 1, 1, 1, 0, 0, 0, 0}), strict).panicle[0], 0);
+}
+
+TEST(Classify, PoolVotesSumsEachSupervoxelsVoxels) {
+  Supervoxels s;
+  s.centroids = {{0, 0, 0}, {5, 0, 0}};
+  s.label = {0, 1, 0, 1, 0};
+  VoxelVotes votes;
+  votes.score = {2, -1, -3, 0, 1};
+  votes.votes = {2, 3, 5, 2, 1};
+  const SupervoxelVotes pooled = PoolVotes(s, votes);
+  EXPECT_EQ(pooled.mask_points, (std::vector<std::uint32_t>{2, 0}));
+  EXPECT_EQ(pooled.score, (std::vector<std::int64_t>{0, -1}));
+  EXPECT_EQ(pooled.votes, (std::vector<std::int64_t>{8, 5}));
+  votes.votes.pop_back();
+  EXPECT_THROW(PoolVotes(s, votes), InternalError);
+}
+
+// Unconnected supervoxels, so only the coarse step decides.
+TEST(Classify, CoarseRulesMaskPointAgainstMajority) {
+  Supervoxels s;
+  s.centroids = {{0, 0, 0}, {10, 0, 0}, {20, 0, 0}, {30, 0, 0}, {40, 0, 0}};
+  s.label = {0, 1, 2, 3, 4};
+  SupervoxelVotes v;
+  v.mask_points = {1, 0, 0, 2, 0};
+  v.score = {-8, 0, -1, 2, 0};  // 0: one stray panicle voxel among background; 1: a tie
+  v.votes = {12, 4, 4, 6, 0};   // 4: never seen
+  ClassifyOptions paper;
+  paper.coarse_rule = CoarseRule::kMaskPoint;
+  EXPECT_EQ(ClassifySupervoxels(s, v, paper).panicle, (std::vector<std::uint8_t>{1, 0, 0, 1, 0}));
+  const ClassifyOptions majority;
+  ASSERT_EQ(majority.coarse_rule, CoarseRule::kMajority) << "the default";
+  EXPECT_EQ(ClassifySupervoxels(s, v, majority).panicle, (std::vector<std::uint8_t>{0, 0, 0, 1, 0}));
+  ClassifyOptions lenient;
+  lenient.majority_margin = -0.3;  // -1/4 > -0.3: supervoxel 2 passes; 0/4 too
+  EXPECT_EQ(ClassifySupervoxels(s, v, lenient).panicle, (std::vector<std::uint8_t>{0, 1, 1, 1, 0}));
+  ClassifyOptions strict;
+  strict.majority_margin = 0.5;  // 2/6 < 0.5
+  EXPECT_EQ(ClassifySupervoxels(s, v, strict).coarse, 0u);
+  for (double bad : {-1.0, 1.0, std::nan("")}) {
+    ClassifyOptions o;
+    o.majority_margin = bad;
+    EXPECT_THROW(o.Check(), InputError) << bad;
+  }
+  EXPECT_EQ(ParseCoarseRule("mask-point"), CoarseRule::kMaskPoint);
+  EXPECT_THROW(ParseCoarseRule("paper"), InputError);
 }
 
 TEST(Classify, PassesUntilStablePropagateInward) {
@@ -72,7 +129,7 @@ TEST(Classify, PassesUntilStablePropagateInward) {
   s.centroids = {{0, 0, 0}, {0, 0, 10}, {10, 0, 0}, {-10, 0, 0}, {0, 10, 0}, {10, 0, 10}, {-10, 0, 10}};
   s.edges = {{0, 1}, {0, 2}, {0, 3}, {0, 4}, {1, 5}, {1, 6}};
   s.label = {0, 1, 2, 3, 4, 5, 6};
-  const std::vector<std::uint32_t> mask{0, 0, 1, 1, 1, 1, 1};
+  const SupervoxelVotes mask = MaskPoints({0, 0, 1, 1, 1, 1, 1});
   EXPECT_EQ(ClassifySupervoxels(s, mask).panicle[1], 0) << "one pass (paper)";
   ClassifyOptions until_stable;
   until_stable.internal_passes = 0;
@@ -185,7 +242,9 @@ TEST(Supervoxels, GridMatchesPclStatistics) {
 TEST(SegmentPanicles, RecoversTheUnseenInsideOfAPanicle) {
   const Eigen::Vector3i lo(20, 20, 30), hi(39, 39, 49);
   carving::Occupancy srm = Boxes({{{25, 25, 2}, {28, 28, 29}}, {lo, hi}});
-  std::vector<std::int32_t> scores(srm.indices.size(), -1);
+  VoxelVotes votes;
+  votes.score.assign(srm.indices.size(), -1);
+  votes.votes.assign(srm.indices.size(), 1);
   std::vector<std::uint8_t> truth(srm.indices.size(), 0);
   surface::SurfaceModel ssrm;
   ssrm.grid = srm.grid;
@@ -194,7 +253,8 @@ TEST(SegmentPanicles, RecoversTheUnseenInsideOfAPanicle) {
     const bool in_block = (v.array() >= lo.array()).all() && (v.array() <= hi.array()).all();
     const bool on_block_surface = in_block && ((v.array() == lo.array()).any() || (v.array() == hi.array()).any());
     truth[i] = in_block;
-    scores[i] = on_block_surface ? 3 : (in_block ? 0 : -2);
+    votes.score[i] = on_block_surface ? 3 : (in_block ? 0 : -2);
+    votes.votes[i] = std::abs(votes.score[i]);
     if (on_block_surface || !in_block) {
       ssrm.indices.push_back(srm.indices[i]);
       ssrm.colours.push_back({1, 2, 3});
@@ -202,7 +262,7 @@ TEST(SegmentPanicles, RecoversTheUnseenInsideOfAPanicle) {
   }
   PanicleSegmentationOptions options;
   options.supervoxels.seed_resolution_mm = 4.0;
-  const PanicleSegmentation result = SegmentPanicles(srm, ssrm, scores, options);
+  const PanicleSegmentation result = SegmentPanicles(srm, ssrm, votes, options);
   const evaluation::Metrics3d m = evaluation::ComparePanicleLabels(result.srm_is_panicle, truth);
   EXPECT_GT(m.iou, 0.9) << "tp " << m.tp << " fp " << m.fp << " fn " << m.fn;
   EXPECT_GT(result.internal_supervoxels, 0u) << result.supervoxels << " supervoxels, " << result.coarse_supervoxels << " coarse, iou " << m.iou;

@@ -199,9 +199,9 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   result.warnings.insert(result.warnings.end(), model.warnings.begin(), model.warnings.end());
 
   t0 = Clock::now();
-  const std::vector<std::int32_t> scores = votes.Scores(model.srm.indices);
+  const segmentation3d::VoxelVotes tally = votes.Tally(model.srm.indices);
   const segmentation3d::PanicleSegmentation panicles =
-      segmentation3d::SegmentPanicles(model.srm, model.ssrm, scores, options.segmentation, progress);
+      segmentation3d::SegmentPanicles(model.srm, model.ssrm, tally, options.segmentation, progress);
   result.stages.push_back({"segment3d", SecondsSince(t0)});
   if (panicles.pm_indices.empty()) {
     result.warnings.push_back("no panicle found: PM.ply and SPM.ply are empty (check the 2D masks or the model)");
@@ -210,7 +210,8 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   t0 = Clock::now();
   const VoxelGrid& grid = model.srm.grid;
   PointCloud srm = VoxelCentresCloud(grid, model.srm.indices);
-  srm.scalars.push_back({"score", PlyScalarType::kInt, std::vector<double>(scores.begin(), scores.end())});
+  srm.scalars.push_back({"score", PlyScalarType::kInt, std::vector<double>(tally.score.begin(), tally.score.end())});
+  srm.scalars.push_back({"votes", PlyScalarType::kInt, std::vector<double>(tally.votes.begin(), tally.votes.end())});
   PointCloud ssrm = VoxelCentresCloud(grid, model.ssrm.indices);
   ssrm.colors = model.ssrm.colours;
   const PointCloud pm = VoxelCentresCloud(grid, panicles.pm_indices);

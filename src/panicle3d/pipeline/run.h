@@ -20,11 +20,12 @@ struct RunOptions {
   ReconstructOptions reconstruct;            // images, rig, views, silhouettes, grid (SFS always uses all views)
   std::filesystem::path model_path;          // --model: SegNet for the 2D panicle masks
   std::filesystem::path panicle_masks_dir;   // --panicle-masks: ready-made <stem>.png masks instead of the model
-  // --panicle-threshold: SegmentOptions::panicle_threshold for the voting masks. Voting
-  // over many views needs precise masks more than complete ones: sweep (README, "The
-  // whole method on one plant") 0.5 / 0.6 / 0.7 / 0.8 on the Table 1 plants at 90 views
-  // IoU 0.887 / 0.897 / 0.907 / 0.907; paper-scale plant 0.5 / 0.7 / 0.85: 0.906 / 0.920 / 0.874.
-  double panicle_threshold = 0.7;
+  // --panicle-threshold: SegmentOptions::panicle_threshold for the voting masks; 0.5 is
+  // the net's arg-max. The paper's mask-point rule wanted precise masks (0.7 was best with
+  // it), the default majority rule pools votes and wants them unbiased: Table 1 plants, 90
+  // views, majority rule, 0.5 / 0.7: IoU 0.918 / 0.911; paper-scale plant 0.922 / 0.885
+  // (README, "The whole method on one plant").
+  double panicle_threshold = 0.5;
   int panicle_views = 0;                     // --panicle-views N: N evenly spaced voting views; 0 = all (paper: 90)
   std::vector<std::string> panicle_view_list;  // --panicle-view-list: voting views by image file name
   segmentation3d::PanicleSegmentationOptions segmentation;  // VCCS + classification

@@ -10,6 +10,9 @@ void ClassifyOptions::Check() const {
   if (min_directions < 1 || min_directions > 6) {
     ThrowInputError("--min-directions {}: use 1 to 6 (of +-x, +-y, +-z)", min_directions);
   }
+  if (!(majority_margin > -1.0 && majority_margin < 1.0)) {
+    ThrowInputError("--majority-margin {}: use a value in (-1, 1); 0 is a strict majority", majority_margin);
+  }
   if (internal_passes < 0) ThrowInputError("--internal-passes {}: use 0 (until stable) or more", internal_passes);
 }
 
@@ -21,17 +24,45 @@ int DominantDirection(const Eigen::Vector3d& offset) {
   return 2 * axis + (offset[axis] < 0 ? 1 : 0);
 }
 
-Classification ClassifySupervoxels(const Supervoxels& supervoxels, const std::vector<std::uint32_t>& mask_point_count,
+CoarseRule ParseCoarseRule(const std::string& name) {
+  if (name == "majority") return CoarseRule::kMajority;
+  if (name == "mask-point") return CoarseRule::kMaskPoint;
+  ThrowInputError("--coarse-rule {}: use majority or mask-point (the paper's)", name);
+}
+
+SupervoxelVotes PoolVotes(const Supervoxels& supervoxels, const VoxelVotes& votes) {
+  const std::size_t voxels = supervoxels.label.size();
+  if (votes.score.size() != voxels || votes.votes.size() != voxels) {
+    ThrowInternalError("PoolVotes: {} scores and {} vote counts for {} voxels", votes.score.size(), votes.votes.size(),
+                       voxels);
+  }
+  SupervoxelVotes pooled;
+  pooled.mask_points.assign(supervoxels.Count(), 0);
+  pooled.score.assign(supervoxels.Count(), 0);
+  pooled.votes.assign(supervoxels.Count(), 0);
+  for (std::size_t i = 0; i < voxels; ++i) {
+    const std::uint32_t s = supervoxels.label[i];
+    pooled.mask_points[s] += votes.score[i] > 0;
+    pooled.score[s] += votes.score[i];
+    pooled.votes[s] += votes.votes[i];
+  }
+  return pooled;
+}
+
+Classification ClassifySupervoxels(const Supervoxels& supervoxels, const SupervoxelVotes& votes,
                                    const ClassifyOptions& options) {
   options.Check();
   const std::uint32_t n = supervoxels.Count();
-  if (mask_point_count.size() != n) {
-    ThrowInternalError("ClassifySupervoxels: {} mask counts for {} supervoxels", mask_point_count.size(), n);
+  if (votes.mask_points.size() != n || votes.score.size() != n || votes.votes.size() != n) {
+    ThrowInternalError("ClassifySupervoxels: votes of {} supervoxels for {}", votes.mask_points.size(), n);
   }
   Classification result;
   result.panicle.assign(n, 0);
   for (std::uint32_t s = 0; s < n; ++s) {
-    if (mask_point_count[s] > 0) {
+    const bool coarse = options.coarse_rule == CoarseRule::kMaskPoint
+                            ? votes.mask_points[s] > 0
+                            : votes.votes[s] > 0 && double(votes.score[s]) > options.majority_margin * double(votes.votes[s]);
+    if (coarse) {
       result.panicle[s] = 1;
       ++result.coarse;
     }

@@ -1,18 +1,35 @@
 #pragma once
-// Supervoxel classification (paper section 2.8). Coarse: a supervoxel holding at least
-// one mask point is panicle. Internal: a remaining supervoxel is panicle if its panicle
+// Supervoxel classification (paper section 2.8). Coarse: in the paper, a supervoxel holding
+// at least one mask point is panicle; by default here, a supervoxel whose pooled votes are
+// mostly panicle (CoarseRule). Internal: a remaining supervoxel is panicle if its panicle
 // neighbours lie in at least `min_directions` distinct directions, where the direction
 // of a neighbour is the dominant axis, with sign, of the offset between the two
 // centroids (one of +x, -x, +y, -y, +z, -z; ties go to the lower axis x < y < z).
 // This recovers the panicle interior, which no camera sees and so holds no mask point.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "panicle3d/segmentation3d/supervoxels.h"
+#include "panicle3d/segmentation3d/voxel_votes.h"
 
 namespace panicle3d::segmentation3d {
 
+// Which supervoxels the coarse step makes panicle.
+// - kMajority: the first-hit votes of all the supervoxel's voxels, pooled, are mostly
+//   panicle: score sum > majority_margin x vote count (margin 0: more panicle than
+//   background pixels). One mistaken mask point no longer claims a whole supervoxel, and
+//   a panicle voxel outvoted in its own views is rescued by its neighbours.
+// - kMaskPoint: the paper's rule, at least one mask point (voxel with score > 0).
+// Measured on the Table 1 plants (6 simulated plants, 90 views of 1500x1000, README "3D
+// segmentation"): 3D IoU with truth masks 0.988 / 0.985 at 90 / 9 views against the
+// paper rule's 0.958 / 0.923.
+enum class CoarseRule { kMajority, kMaskPoint };
+
 struct ClassifyOptions {
+  CoarseRule coarse_rule = CoarseRule::kMajority;  // --coarse-rule majority | mask-point (paper)
+  // kMajority: the vote balance a supervoxel needs, in (-1, 1); 0 = a strict majority.
+  double majority_margin = 0.0;
   int min_directions = 3;  // paper: "three or more directions"
   // Repeat the internal rule until nothing changes (0 = as often as needed); the paper
   // applies it once (default 1).
@@ -25,9 +42,18 @@ struct Classification {
   std::uint32_t coarse = 0, internal = 0;
 };
 
-// `mask_point_count[s]`: mask points (score > 0) in supervoxel s.
-Classification ClassifySupervoxels(const Supervoxels& supervoxels, const std::vector<std::uint32_t>& mask_point_count,
+// Each supervoxel's votes, pooled over its voxels.
+struct SupervoxelVotes {
+  std::vector<std::uint32_t> mask_points;  // voxels with score > 0
+  std::vector<std::int64_t> score;         // summed scores
+  std::vector<std::int64_t> votes;         // pixels that voted
+};
+SupervoxelVotes PoolVotes(const Supervoxels& supervoxels, const VoxelVotes& votes);
+
+Classification ClassifySupervoxels(const Supervoxels& supervoxels, const SupervoxelVotes& votes,
                                    const ClassifyOptions& options = {});
+
+CoarseRule ParseCoarseRule(const std::string& name);  // "majority" or "mask-point"
 
 // Index 0..5 of +x, -x, +y, -y, +z, -z for an offset (ties to the lower axis).
 int DominantDirection(const Eigen::Vector3d& offset);

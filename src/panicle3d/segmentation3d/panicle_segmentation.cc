@@ -10,22 +10,17 @@ void PanicleSegmentationOptions::Check() const {
 }
 
 PanicleSegmentation SegmentPanicles(const carving::Occupancy& srm, const surface::SurfaceModel& ssrm,
-                                    const std::vector<std::int32_t>& scores,
-                                    const PanicleSegmentationOptions& options, const ProgressCallback& progress) {
+                                    const VoxelVotes& votes, const PanicleSegmentationOptions& options,
+                                    const ProgressCallback& progress) {
   options.Check();
-  if (scores.size() != srm.indices.size()) {
-    ThrowInternalError("SegmentPanicles: {} scores for {} SRM voxels", scores.size(), srm.indices.size());
+  if (votes.score.size() != srm.indices.size() || votes.votes.size() != srm.indices.size()) {
+    ThrowInternalError("SegmentPanicles: {} scores for {} SRM voxels", votes.score.size(), srm.indices.size());
   }
   const Supervoxels supervoxels = ComputeSupervoxels(srm, options.supervoxels, progress);
-  std::vector<std::uint32_t> mask_points(supervoxels.Count(), 0);
+  const SupervoxelVotes pooled = PoolVotes(supervoxels, votes);
   PanicleSegmentation result;
-  for (std::size_t i = 0; i < scores.size(); ++i) {
-    if (scores[i] > 0) {
-      ++mask_points[supervoxels.label[i]];
-      ++result.mask_points;
-    }
-  }
-  const Classification classes = ClassifySupervoxels(supervoxels, mask_points, options.classify);
+  for (const std::uint32_t count : pooled.mask_points) result.mask_points += count;
+  const Classification classes = ClassifySupervoxels(supervoxels, pooled, options.classify);
   result.supervoxels = supervoxels.Count();
   result.coarse_supervoxels = classes.coarse;
   result.internal_supervoxels = classes.internal;

@@ -9,13 +9,14 @@
 #include "panicle3d/core/progress.h"
 #include "panicle3d/segmentation3d/classify.h"
 #include "panicle3d/segmentation3d/supervoxels.h"
+#include "panicle3d/segmentation3d/voxel_votes.h"
 #include "panicle3d/surface/ssrm.h"
 
 namespace panicle3d::segmentation3d {
 
 struct PanicleSegmentationOptions {
   SupervoxelOptions supervoxels;  // VCCS, spatial importance only
-  ClassifyOptions classify;       // >= 3 directions, one internal pass (paper)
+  ClassifyOptions classify;       // majority coarse rule, >= 3 directions, one internal pass (paper)
   void Check() const;
 };
 
@@ -27,9 +28,9 @@ struct PanicleSegmentation {
   std::uint32_t supervoxels = 0, coarse_supervoxels = 0, internal_supervoxels = 0;
 };
 
-// `scores`: per SRM voxel (VoteAccumulator::Scores()).
+// `votes`: per SRM voxel (VoteAccumulator::Tally()).
 PanicleSegmentation SegmentPanicles(const carving::Occupancy& srm, const surface::SurfaceModel& ssrm,
-                                    const std::vector<std::int32_t>& scores,
+                                    const VoxelVotes& votes,
                                     const PanicleSegmentationOptions& options = {},
                                     const ProgressCallback& progress = {});
 

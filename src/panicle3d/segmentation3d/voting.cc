@@ -9,8 +9,14 @@
 
 namespace panicle3d::segmentation3d {
 
+namespace {
+struct VoxelTally {
+  std::int32_t score = 0, votes = 0;
+};
+}  // namespace
+
 struct VoteAccumulator::PerThread {
-  tbb::enumerable_thread_specific<std::unordered_map<std::uint64_t, std::int32_t>> scores;
+  tbb::enumerable_thread_specific<std::unordered_map<std::uint64_t, VoxelTally>> tallies;
 };
 
 VoteAccumulator::VoteAccumulator() : per_thread_(new PerThread) {}
@@ -22,34 +28,45 @@ void VoteAccumulator::AddView(const std::vector<surface::FirstHit>& hits, const 
   }
   const std::uint64_t pixels = std::uint64_t(panicle_mask.total());
   const std::uint8_t* mask = panicle_mask.ptr<std::uint8_t>();
-  auto& scores = per_thread_->scores.local();
+  auto& tallies = per_thread_->tallies.local();
   // Neighbouring pixels usually hit the same voxel (a voxel spans ~1.5-3 px): sum runs
   // before touching the map.
   std::uint64_t run_voxel = 0;
-  std::int32_t run_score = 0;
+  std::int32_t run_score = 0, run_votes = 0;
   bool in_run = false;
+  const auto close_run = [&] {
+    VoxelTally& t = tallies[run_voxel];
+    t.score += run_score;
+    t.votes += run_votes;
+  };
   for (const surface::FirstHit& hit : hits) {
     if (hit.pixel >= pixels) ThrowInternalError("VoteAccumulator: hit pixel {} outside the mask", hit.pixel);
     if (!in_run || hit.voxel != run_voxel) {
-      if (in_run) scores[run_voxel] += run_score;
+      if (in_run) close_run();
       run_voxel = hit.voxel;
       run_score = 0;
+      run_votes = 0;
       in_run = true;
     }
     run_score += mask[hit.pixel] != 0 ? 1 : -1;
+    ++run_votes;
   }
-  if (in_run) scores[run_voxel] += run_score;
+  if (in_run) close_run();
 }
 
-std::vector<std::int32_t> VoteAccumulator::Scores(const std::vector<std::uint64_t>& srm_indices) const {
-  std::vector<std::int32_t> result(srm_indices.size(), 0);
-  for (const auto& scores : per_thread_->scores) {
-    for (const auto& [voxel, score] : scores) {
+VoxelVotes VoteAccumulator::Tally(const std::vector<std::uint64_t>& srm_indices) const {
+  VoxelVotes result;
+  result.score.assign(srm_indices.size(), 0);
+  result.votes.assign(srm_indices.size(), 0);
+  for (const auto& tallies : per_thread_->tallies) {
+    for (const auto& [voxel, tally] : tallies) {
       const auto it = std::lower_bound(srm_indices.begin(), srm_indices.end(), voxel);
       if (it == srm_indices.end() || *it != voxel) {
         ThrowInternalError("VoteAccumulator: first-hit voxel {} is not an SRM voxel", voxel);
       }
-      result[std::size_t(it - srm_indices.begin())] += score;
+      const std::size_t row = std::size_t(it - srm_indices.begin());
+      result.score[row] += tally.score;
+      result.votes[row] += tally.votes;
     }
   }
   return result;
