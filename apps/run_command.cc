@@ -29,13 +29,25 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
   cmd->add_option("--seed-mm", options->segmentation.supervoxels.seed_resolution_mm,
                   "VCCS seed spacing in mm (default 6)");
   auto vccs = std::make_shared<std::string>("grid");
-  cmd->add_option("--vccs", *vccs, "supervoxel implementation: grid (default, fast) or pcl (PCL's, the reference)");
+  cmd->add_option("--vccs", *vccs, "supervoxel implementation: grid (default, fast) or pcl (PCL's, the reference)")
+      ->check(CLI::IsMember({"grid", "pcl"}));
   auto coarse_rule = std::make_shared<std::string>("majority");
+  // Checked while parsing (not only when run starts), so that `batch`, which parses the
+  // options it forwards, rejects a typo before the first plant.
   cmd->add_option("--coarse-rule", *coarse_rule,
                   "coarse step: majority (default: a supervoxel's pooled votes are mostly panicle) or mask-point "
-                  "(the paper's: any voxel with score > 0)");
+                  "(the paper's: any voxel with score > 0)")
+      ->check(CLI::IsMember({"majority", "mask-point"}));
   cmd->add_option("--majority-margin", options->segmentation.classify.majority_margin,
-                  "majority rule: score sum > margin x votes, in (-1, 1) (default 0)");
+                  "majority rule: score sum > margin x votes, in (-1, 1) (default 0)")
+      ->check(CLI::Validator(
+          [](std::string& value) -> std::string {
+            double margin = 0;
+            return CLI::detail::lexical_cast(value, margin) && margin > -1.0 && margin < 1.0
+                       ? ""
+                       : "--majority-margin " + value + ": use a value in (-1, 1); 0 is a strict majority";
+          },
+          "(-1, 1)"));
   cmd->add_option("--min-directions", options->segmentation.classify.min_directions,
                   "internal rule: panicle neighbours in at least this many of +-x +-y +-z (default 3)");
   cmd->add_option("--internal-passes", options->segmentation.classify.internal_passes,
@@ -62,6 +74,7 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
       parameters["panicle_views"] = options->panicle_views;
       parameters["vccs"] = *vccs;
       parameters["seed_mm"] = options->segmentation.supervoxels.seed_resolution_mm;
+      parameters["panicle_threshold"] = options->panicle_threshold;
       parameters["coarse_rule"] = *coarse_rule;
       parameters["majority_margin"] = options->segmentation.classify.majority_margin;
       parameters["min_directions"] = options->segmentation.classify.min_directions;

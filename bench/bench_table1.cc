@@ -4,7 +4,7 @@
 // hits and re-runs VCCS + classification, which is what the paper times. Rows for both
 // coarse rules: the default majority of pooled votes and the paper's mask-point rule.
 //   build/release/bench/bench_table1 [--plants 6] [--views 90] [--width 1500] [--height 1000]
-//       [--voxel-mm 1] [--model models/segnet-lite.pt] [--panicle-threshold 0.7] [--majority-margin 0]
+//       [--voxel-mm 1] [--model models/segnet-lite.pt] [--panicle-threshold 0.5] [--majority-margin 0]
 //       [--work /tmp/panicle3d-table1]
 #include <chrono>
 #include <cmath>
@@ -77,6 +77,11 @@ int main(int argc, char** argv) {
   app.add_option("--majority-margin", majority_margin, "ClassifyOptions::majority_margin (majority rows)");
   app.add_option("--work", work, "cache of simulated plants and masks");
   CLI11_PARSE(app, argc, argv);
+  {
+    segmentation3d::ClassifyOptions check;
+    check.majority_margin = majority_margin;
+    check.Check();  // before hours of rendering, not after the first plant
+  }
 
   const std::vector<int> counts{3, 5, 6, 9, 10, 15, 30, 45, 90};
   VoxelGrid grid;

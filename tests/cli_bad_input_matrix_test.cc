@@ -215,6 +215,8 @@ std::vector<Case> Cases() {
       {true, "PanicleViewsZero", Nothing, kRun + " --panicle-views 0", "--panicle-views"},
       {false, "PanicleViewsNegative", Nothing, kRun + " --panicle-views -1", "--panicle-views"},
       {false, "PanicleThresholdOne", Nothing, kRun + " --panicle-threshold 1", "--panicle-threshold"},
+      {true, "CoarseRuleUnknown", Nothing, kRun + " --coarse-rule paper", "--coarse-rule"},
+      {false, "MajorityMarginOne", Nothing, kRun + " --majority-margin 1", "--majority-margin"},
       {false, "PanicleViewListNamesNoView", Nothing, kRun + " --panicle-view-list nope.png", "nope.png"},
       {false, "PanicleMaskMissing", [](const fs::path& d) { fs::remove(d / "masks" / ViewName(2)); }, kRun,
        ViewName(2)},

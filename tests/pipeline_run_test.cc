@@ -70,7 +70,7 @@ TEST(Run, SegmentsTheSimulatedPanicles) {
   EXPECT_EQ(spm.colors.size(), spm.points.size()) << "SPM carries the SSRM colours";
   const evaluation::Metrics3d m = evaluation::EvaluatePanicleFiles(
       scratch / "out" / "SRM.ply", scratch / "out" / "PM.ply", plant / "truth" / "voxels.ply", TestGrid());
-  EXPECT_GE(m.iou, 0.85) << "tp " << m.tp << " fp " << m.fp << " fn " << m.fn;
+  EXPECT_GE(m.iou, 0.9) << "tp " << m.tp << " fp " << m.fp << " fn " << m.fn;  // measured 0.933
   const auto report = nlohmann::json::parse(std::ifstream(scratch / "out" / "report.json"));
   EXPECT_EQ(report["counts"]["PM"].get<std::size_t>(), r.pm);
   const PointCloud srm = ReadPly(scratch / "out" / "SRM.ply");

@@ -27,6 +27,12 @@ TEST(Voting, HandBuiltSceneGivesHandComputedScores) {
   const VoxelVotes tally = votes.Tally(srm);
   EXPECT_EQ(tally.score, (std::vector<std::int32_t>{0, 0, 1, -1}));
   EXPECT_EQ(tally.votes, (std::vector<std::int32_t>{2, 2, 3, 1}));
+  // A voxel whose run of pixels is interrupted by another voxel's within one view.
+  cv::Mat mask_c = (cv::Mat_<std::uint8_t>(1, 3) << 255, 0, 255);
+  votes.AddView({{0, 40}, {1, 10}, {2, 40}}, mask_c);
+  const VoxelVotes again = votes.Tally(srm);
+  EXPECT_EQ(again.score, (std::vector<std::int32_t>{-1, 0, 1, 1}));
+  EXPECT_EQ(again.votes, (std::vector<std::int32_t>{3, 2, 3, 3}));
   votes.AddView({{0, 15}}, mask_b);
   EXPECT_THROW(votes.Tally(srm), InternalError) << "a voxel outside the SRM";
 }
@@ -119,6 +125,7 @@ TEST(Classify, CoarseRulesMaskPointAgainstMajority) {
     EXPECT_THROW(o.Check(), InputError) << bad;
   }
   EXPECT_EQ(ParseCoarseRule("mask-point"), CoarseRule::kMaskPoint);
+  EXPECT_EQ(ParseCoarseRule("majority"), CoarseRule::kMajority);
   EXPECT_THROW(ParseCoarseRule("paper"), InputError);
 }
 

@@ -21,9 +21,9 @@ namespace panicle3d::segmentation3d {
 //   background pixels). One mistaken mask point no longer claims a whole supervoxel, and
 //   a panicle voxel outvoted in its own views is rescued by its neighbours.
 // - kMaskPoint: the paper's rule, at least one mask point (voxel with score > 0).
-// Measured on the Table 1 plants (6 simulated plants, 90 views of 1500x1000, README "3D
-// segmentation"): 3D IoU with truth masks 0.988 / 0.985 at 90 / 9 views against the
-// paper rule's 0.958 / 0.923.
+// Measured on the Table 1 plants (6 simulated plants, 90 views of 1500x1000, README "The
+// whole method on one plant"): 3D IoU with truth masks 0.987 / 0.985 at 90 / 9 views
+// against the paper rule's 0.958 / 0.923.
 enum class CoarseRule { kMajority, kMaskPoint };
 
 struct ClassifyOptions {

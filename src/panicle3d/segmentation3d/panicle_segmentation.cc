@@ -14,7 +14,8 @@ PanicleSegmentation SegmentPanicles(const carving::Occupancy& srm, const surface
                                     const ProgressCallback& progress) {
   options.Check();
   if (votes.score.size() != srm.indices.size() || votes.votes.size() != srm.indices.size()) {
-    ThrowInternalError("SegmentPanicles: {} scores for {} SRM voxels", votes.score.size(), srm.indices.size());
+    ThrowInternalError("SegmentPanicles: {} scores and {} vote counts for {} SRM voxels", votes.score.size(),
+                       votes.votes.size(), srm.indices.size());
   }
   const Supervoxels supervoxels = ComputeSupervoxels(srm, options.supervoxels, progress);
   const SupervoxelVotes pooled = PoolVotes(supervoxels, votes);
