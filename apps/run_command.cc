@@ -33,7 +33,8 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
       ->check(CLI::IsMember({"grid", "pcl"}));
   auto coarse_rule = std::make_shared<std::string>("majority");
   // Checked while parsing (not only when run starts), so that `batch`, which parses the
-  // options it forwards, rejects a typo before the first plant.
+  // options it forwards, rejects a typo before the first plant; the margin by the same
+  // ClassifyOptions::Check() the library applies.
   cmd->add_option("--coarse-rule", *coarse_rule,
                   "coarse step: majority (default: a supervoxel's pooled votes are mostly panicle) or mask-point "
                   "(the paper's: any voxel with score > 0)")
@@ -42,10 +43,16 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
                   "majority rule: score sum > margin x votes, in (-1, 1) (default 0)")
       ->check(CLI::Validator(
           [](std::string& value) -> std::string {
-            double margin = 0;
-            return CLI::detail::lexical_cast(value, margin) && margin > -1.0 && margin < 1.0
-                       ? ""
-                       : "--majority-margin " + value + ": use a value in (-1, 1); 0 is a strict majority";
+            segmentation3d::ClassifyOptions classify;
+            if (!CLI::detail::lexical_cast(value, classify.majority_margin)) {
+              return value + " is not a number";
+            }
+            try {
+              classify.Check();
+            } catch (const InputError& e) {
+              return e.what();
+            }
+            return "";
           },
           "(-1, 1)"));
   cmd->add_option("--min-directions", options->segmentation.classify.min_directions,

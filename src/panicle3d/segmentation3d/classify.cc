@@ -61,7 +61,7 @@ Classification ClassifySupervoxels(const Supervoxels& supervoxels, const Supervo
   for (std::uint32_t s = 0; s < n; ++s) {
     const bool coarse = options.coarse_rule == CoarseRule::kMaskPoint
                             ? votes.mask_points[s] > 0
-                            : votes.votes[s] > 0 && double(votes.score[s]) > options.majority_margin * double(votes.votes[s]);
+                            : double(votes.score[s]) > options.majority_margin * double(votes.votes[s]);
     if (coarse) {
       result.panicle[s] = 1;
       ++result.coarse;
