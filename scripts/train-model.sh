@@ -21,11 +21,11 @@ cli="$build/panicle3d"
 rm -rf "$work/set"
 mkdir -p "$work/set/images" "$work/set/labels" "$work/set/silhouettes"
 
-# 24 training plants: seeds 101-112 flowering, 201-212 mature, 5 views each (72 degrees
+# 48 training plants: seeds 101-124 flowering, 201-224 mature, 5 views each (72 degrees
 # apart): many plants with few views each give more variety per epoch than the reverse.
 for stage in flowering mature; do
   first=$([ "$stage" = flowering ] && echo 101 || echo 201)
-  for seed in $(seq "$first" $((first + 11))); do
+  for seed in $(seq "$first" $((first + 23))); do
     name=${stage:0:1}$seed
     if [ ! -d "$work/plants/$name" ]; then
       "$cli" -q simulate --out "$work/plants/$name" --views 5 --width 1500 --height 1000 --seed "$seed" \
@@ -42,8 +42,10 @@ done
 
 # The loss counts plant pixels only (--silhouettes): inference masks its output with the
 # silhouette, so the black booth, most of every tile, would only dilute the gradient.
+# Unweighted classes: measured as good as median-frequency weights on the held-out plants
+# and in 3D (models/README.md).
 TRAIN_ARGS=(--arch segnet-lite --epochs "$epochs" --lr 0.02 --lr-schedule poly --momentum 0.9 --batch 4
-            --val-fraction 0.1 --class-weighting median-frequency --augment --seed 7 --threads 2)
+            --val-fraction 0.1 --class-weighting none --augment --seed 7 --threads 2)
 "$cli" train --images "$work/set/images" --labels "$work/set/labels" --silhouettes "$work/set/silhouettes" \
   --out models/segnet-lite.pt "${TRAIN_ARGS[@]}"
 rm -f models/segnet-lite.pt.ckpt
