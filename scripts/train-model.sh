@@ -42,8 +42,8 @@ done
 
 # The loss counts plant pixels only (--silhouettes): inference masks its output with the
 # silhouette, so the black booth, most of every tile, would only dilute the gradient.
-# Unweighted classes: measured as good as median-frequency weights on the held-out plants
-# and in 3D (models/README.md).
+# Unweighted classes: as good as median-frequency weights on the held-out plants and in 3D
+# (a 24-plant comparison, models/README.md).
 TRAIN_ARGS=(--arch segnet-lite --epochs "$epochs" --lr 0.02 --lr-schedule poly --momentum 0.9 --batch 4
             --val-fraction 0.1 --class-weighting none --augment --seed 7 --threads 2)
 "$cli" train --images "$work/set/images" --labels "$work/set/labels" --silhouettes "$work/set/silhouettes" \
