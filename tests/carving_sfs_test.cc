@@ -105,6 +105,25 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
   EXPECT_EQ(checked, 16);
 }
 
+TEST(CarvingSfs, HierarchicalEqualsDenseWhenTheGridIsNoMultipleOfTheTopCell) {
+  // Partial top cells on every axis: the join of the cells' survivors walks rows that end
+  // inside a cell, and slabs and cell rows shorter than a cell.
+  std::mt19937 rng(11);
+  const Rig rig = SmallRig(240, 1.0);
+  const std::vector<CarvingView> views = BlobViews(rig, RandomBlobs(&rng, 5), 7, 4);
+  SfsOptions o;
+  o.grid = SmallGrid();
+  o.grid.dims = {61, 50, 45};
+  o.top_cell_voxels = 16;
+  o.leaf_cell_voxels = 4;
+  const Occupancy dense = CarveDense(views, o);
+  ASSERT_GT(dense.indices.size(), 100u);
+  EXPECT_EQ(CarveHierarchical(views, o).indices, dense.indices);
+  o.top_cell_voxels = 7;  // remainders of 5, 1 and 3 voxels
+  o.leaf_cell_voxels = 3;
+  EXPECT_EQ(CarveHierarchical(views, o).indices, dense.indices);
+}
+
 TEST(CarvingSfs, OutsideImageOptionDecidesVoxelsNoViewSees) {
   // A grid reaching far beside the plant: voxels outside every image survive by default
   // and are carved with outside_image_carves.

@@ -8,7 +8,6 @@
 #include <vector>
 
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include "panicle3d/carving/voxel_test.h"
 #include "panicle3d/core/error.h"
@@ -321,6 +320,59 @@ void CheckViews(const std::vector<CarvingView>& views) {
   if (views.empty()) ThrowInputError("no views to carve with; give at least one image");
 }
 
+// Joins the top cells' survivors (cell c = cx + cells.x * (cy + cells.y * cz), any order
+// inside a cell) into one ascending list, freeing them as it goes. No global sort: each
+// cell is sorted on its own (a few thousand indices, in cache), and inside one slab of
+// cells (one cz) grid row (k, j) is the concatenation of that row's runs in the cells
+// cx = 0, 1, ... of cy = j / s, so a cursor per cell, walked row by row, merges them.
+// The work is the survivors plus s * s row checks per non-empty cell.
+std::vector<std::uint64_t> JoinAscending(std::vector<std::vector<std::uint64_t>>* per_cell,
+                                         const Eigen::Vector3i& cells, int s, const VoxelGrid& g) {
+  const std::size_t cells_per_slab = std::size_t(cells.x()) * std::size_t(cells.y());
+  std::vector<std::size_t> slab_begin(std::size_t(cells.z()) + 1, 0);
+  for (int cz = 0; cz < cells.z(); ++cz) {
+    std::size_t n = 0;
+    for (std::size_t c = 0; c < cells_per_slab; ++c) n += (*per_cell)[std::size_t(cz) * cells_per_slab + c].size();
+    slab_begin[std::size_t(cz) + 1] = slab_begin[std::size_t(cz)] + n;
+  }
+  std::vector<std::uint64_t> out(slab_begin.back());
+  tbb::parallel_for(0, cells.z(), [&](int cz) {
+    struct Cursor {
+      const std::uint64_t* next;
+      const std::uint64_t* end;
+    };
+    std::vector<Cursor> cursors;                      // non-empty cells by (cy, cx)
+    std::vector<std::size_t> row_begin(std::size_t(cells.y()) + 1);  // cursors of cell row cy
+    for (int cy = 0; cy < cells.y(); ++cy) {
+      row_begin[std::size_t(cy)] = cursors.size();
+      for (int cx = 0; cx < cells.x(); ++cx) {
+        std::vector<std::uint64_t>& v = (*per_cell)[std::size_t(cz) * cells_per_slab + std::size_t(cy) * cells.x() + cx];
+        if (v.empty()) continue;
+        std::sort(v.begin(), v.end());
+        cursors.push_back({v.data(), v.data() + v.size()});
+      }
+    }
+    row_begin[std::size_t(cells.y())] = cursors.size();
+    std::uint64_t* dst = out.data() + slab_begin[std::size_t(cz)];
+    const int k_end = std::min((cz + 1) * s, g.dims.z());
+    for (int k = cz * s; k < k_end; ++k)
+      for (int cy = 0; cy < cells.y(); ++cy) {
+        const std::size_t first = row_begin[std::size_t(cy)], last = row_begin[std::size_t(cy) + 1];
+        if (first == last) continue;
+        const int j_end = std::min((cy + 1) * s, g.dims.y());
+        for (int j = cy * s; j < j_end; ++j) {
+          const std::uint64_t next_row = g.Index(0, j, k) + std::uint64_t(g.dims.x());
+          for (std::size_t c = first; c < last; ++c)
+            while (cursors[c].next != cursors[c].end && *cursors[c].next < next_row) *dst++ = *cursors[c].next++;
+        }
+      }
+    for (std::size_t c = 0; c < cells_per_slab; ++c) {
+      std::vector<std::uint64_t>().swap((*per_cell)[std::size_t(cz) * cells_per_slab + c]);
+    }
+  });
+  return out;
+}
+
 }  // namespace
 
 Occupancy CarveHierarchical(const std::vector<CarvingView>& views, const SfsOptions& options,
@@ -356,12 +408,7 @@ Occupancy CarveHierarchical(const std::vector<CarvingView>& views, const SfsOpti
   });
   Occupancy result;
   result.grid = g;
-  result.indices.reserve(survivors.load());
-  for (auto& v : per_cell) {
-    result.indices.insert(result.indices.end(), v.begin(), v.end());
-    std::vector<std::uint64_t>().swap(v);
-  }
-  tbb::parallel_sort(result.indices.begin(), result.indices.end());
+  result.indices = JoinAscending(&per_cell, cells, s, g);
   return result;
 }
 
