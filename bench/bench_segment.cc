@@ -7,7 +7,7 @@
 //   scale, tile, infer, splice, upsample, write) with no silhouette (every tile inferred:
 //   the worst case), and per 90-view plant; with --plant DIR (a simulated plant folder)
 //   the real views and silhouettes are used instead;
-// - training seconds per tile and per epoch of the shipped model's data set (867 tiles).
+// - training seconds per tile and per epoch of the shipped model's data set (1733 tiles).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -145,8 +145,8 @@ int main(int argc, char** argv) {
       const TrainResult t = Train(train);
       const double per_tile = t.epochs.back().seconds / t.train_tiles;
       std::printf("\ntrain %s: %.2f s per tile (forward+backward+SGD, batch 4, incl. IoU pass) -> %.0f s per "
-                  "epoch of 867 tiles (the shipped model's training set)\n",
-                  ToString(a).c_str(), per_tile, 867 * per_tile);
+                  "epoch of 1733 tiles (the shipped model's training set)\n",
+                  ToString(a).c_str(), per_tile, 1733 * per_tile);
     }
   }
   fs::remove_all(work);

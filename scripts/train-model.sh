@@ -21,11 +21,11 @@ cli="$build/panicle3d"
 rm -rf "$work/set"
 mkdir -p "$work/set/images" "$work/set/labels" "$work/set/silhouettes"
 
-# 48 training plants: seeds 101-124 flowering, 201-224 mature, 5 views each (72 degrees
+# 96 training plants: seeds 101-148 flowering, 201-248 mature, 5 views each (72 degrees
 # apart): many plants with few views each give more variety per epoch than the reverse.
 for stage in flowering mature; do
   first=$([ "$stage" = flowering ] && echo 101 || echo 201)
-  for seed in $(seq "$first" $((first + 23))); do
+  for seed in $(seq "$first" $((first + 47))); do
     name=${stage:0:1}$seed
     if [ ! -d "$work/plants/$name" ]; then
       "$cli" -q simulate --out "$work/plants/$name" --views 5 --width 1500 --height 1000 --seed "$seed" \
