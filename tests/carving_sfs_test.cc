@@ -1,5 +1,6 @@
 // Shape from silhouette: the hierarchical carver against the dense reference on random
 // scenes, an analytic sphere, and the reduced-resolution camera.
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <tuple>
@@ -107,17 +108,22 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
 
 TEST(CarvingSfs, HierarchicalEqualsDenseWhenTheGridIsNoMultipleOfTheTopCell) {
   // Partial top cells on every axis: the join of the cells' survivors walks rows that end
-  // inside a cell, and slabs and cell rows shorter than a cell.
+  // inside a cell, and slabs and cell rows shorter than a cell. The grid starts inside the
+  // blobs' reach, so voxels of the first column survive: a join taking the next row's
+  // first voxel into the current row would misorder them.
   std::mt19937 rng(11);
   const Rig rig = SmallRig(240, 1.0);
   const std::vector<CarvingView> views = BlobViews(rig, RandomBlobs(&rng, 5), 7, 4);
   SfsOptions o;
   o.grid = SmallGrid();
+  o.grid.origin_mm.x() = o.grid.origin_mm.y() = -150;
   o.grid.dims = {61, 50, 45};
   o.top_cell_voxels = 16;
   o.leaf_cell_voxels = 4;
   const Occupancy dense = CarveDense(views, o);
   ASSERT_GT(dense.indices.size(), 100u);
+  ASSERT_TRUE(std::any_of(dense.indices.begin(), dense.indices.end(),
+                          [&](std::uint64_t index) { return o.grid.Coordinates(index).x() == 0; }));
   EXPECT_EQ(CarveHierarchical(views, o).indices, dense.indices);
   o.top_cell_voxels = 7;  // remainders of 5, 1 and 3 voxels
   o.leaf_cell_voxels = 3;

@@ -22,10 +22,10 @@ struct RunOptions {
   std::filesystem::path panicle_masks_dir;   // --panicle-masks: ready-made <stem>.png masks instead of the model
   // --panicle-threshold: SegmentOptions::panicle_threshold for the voting masks; 0.5 is
   // the net's arg-max. The paper's mask-point rule wanted precise masks (0.7 was best with
-  // it and the previous model), the default majority rule pools votes: shipped model,
-  // paper-scale plant, 0.5 / 0.7: IoU 0.932 / 0.932 (previous model, majority rule: Table 1
-  // plants 0.918 / 0.911, paper-scale plant 0.922 / 0.885; README, "The whole method on
-  // one plant").
+  // it and the 0.2.0 model), the default majority rule pools votes: shipped model,
+  // paper-scale plant, 0.5 / 0.7: IoU 0.947 / 0.947 (48-plant model 0.932 / 0.932; 0.2.0
+  // model, majority rule: Table 1 plants 0.918 / 0.911, paper-scale plant 0.922 / 0.885;
+  // README, "The whole method on one plant").
   double panicle_threshold = 0.5;
   int panicle_views = 0;                     // --panicle-views N: N evenly spaced voting views; 0 = all (paper: 90)
   std::vector<std::string> panicle_view_list;  // --panicle-view-list: voting views by image file name
