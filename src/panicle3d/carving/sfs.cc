@@ -330,13 +330,15 @@ std::vector<std::uint64_t> JoinAscending(std::vector<std::vector<std::uint64_t>>
                                          const Eigen::Vector3i& cells, int s, const VoxelGrid& g) {
   const std::size_t cells_per_slab = std::size_t(cells.x()) * std::size_t(cells.y());
   std::vector<std::size_t> slab_begin(std::size_t(cells.z()) + 1, 0);
+  const auto slab_cells = [&](int cz) { return per_cell->data() + std::size_t(cz) * cells_per_slab; };
   for (int cz = 0; cz < cells.z(); ++cz) {
     std::size_t n = 0;
-    for (std::size_t c = 0; c < cells_per_slab; ++c) n += (*per_cell)[std::size_t(cz) * cells_per_slab + c].size();
+    for (std::size_t c = 0; c < cells_per_slab; ++c) n += slab_cells(cz)[c].size();
     slab_begin[std::size_t(cz) + 1] = slab_begin[std::size_t(cz)] + n;
   }
   std::vector<std::uint64_t> out(slab_begin.back());
   tbb::parallel_for(0, cells.z(), [&](int cz) {
+    std::vector<std::uint64_t>* slab = slab_cells(cz);
     struct Cursor {
       const std::uint64_t* next;
       const std::uint64_t* end;
@@ -346,7 +348,7 @@ std::vector<std::uint64_t> JoinAscending(std::vector<std::vector<std::uint64_t>>
     for (int cy = 0; cy < cells.y(); ++cy) {
       row_begin[std::size_t(cy)] = cursors.size();
       for (int cx = 0; cx < cells.x(); ++cx) {
-        std::vector<std::uint64_t>& v = (*per_cell)[std::size_t(cz) * cells_per_slab + std::size_t(cy) * cells.x() + cx];
+        std::vector<std::uint64_t>& v = slab[std::size_t(cy) * std::size_t(cells.x()) + std::size_t(cx)];
         if (v.empty()) continue;
         std::sort(v.begin(), v.end());
         cursors.push_back({v.data(), v.data() + v.size()});
@@ -366,9 +368,7 @@ std::vector<std::uint64_t> JoinAscending(std::vector<std::vector<std::uint64_t>>
             while (cursors[c].next != cursors[c].end && *cursors[c].next < next_row) *dst++ = *cursors[c].next++;
         }
       }
-    for (std::size_t c = 0; c < cells_per_slab; ++c) {
-      std::vector<std::uint64_t>().swap((*per_cell)[std::size_t(cz) * cells_per_slab + c]);
-    }
+    for (std::size_t c = 0; c < cells_per_slab; ++c) std::vector<std::uint64_t>().swap(slab[c]);
   });
   return out;
 }
