@@ -313,16 +313,21 @@ TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
         const GridInView in_view(view, grid);
         for (const bool outside_carves : {false, true}) {
           for (const int n : {1, 2, 3, 4, 5, 7, 64, 509}) {
-            // Past n, up to the multiple of 8, coordinates as stale as a leaf's: lanes the
-            // kernel must ignore.
+            // Scattered over the grid, or a leaf's 8^3 block (then promised near the first
+            // voxel, as the carver does). Past n, up to the multiple of 8, coordinates as
+            // stale as a leaf's: lanes the kernel must ignore.
+            const bool leaf = n % 2 == 1;
+            std::uniform_int_distribution<int> corner(0, grid.dims.x() - 8), offset(0, 7);
+            const int ci = corner(rng), cj = corner(rng), ck = corner(rng);
             std::vector<std::int32_t> i(n + 7), j(n + 7), k(n + 7);
             for (int a = 0; a < n + 7; ++a) {
-              i[a] = coordinate(rng);
-              j[a] = coordinate(rng);
-              k[a] = coordinate(rng);
+              i[a] = leaf ? ci + offset(rng) : coordinate(rng);
+              j[a] = leaf ? cj + offset(rng) : coordinate(rng);
+              k[a] = leaf ? ck + offset(rng) : coordinate(rng);
             }
             std::vector<std::int32_t> si = i, sj = j, sk = k;
-            const int kept4 = KeepSurvivors(view, in_view, outside_carves, true, i.data(), j.data(), k.data(), n);
+            const int kept4 =
+                KeepSurvivors(view, in_view, outside_carves, true, i.data(), j.data(), k.data(), n, nullptr, leaf);
             const int kept1 = KeepSurvivors(view, in_view, outside_carves, false, si.data(), sj.data(), sk.data(), n);
             ASSERT_EQ(kept4, kept1) << "n " << n << " distortion " << distortion;
             for (int a = 0; a < kept1; ++a) {
@@ -341,6 +346,68 @@ TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
     EXPECT_GT(survivors, lanes_checked / 10);
     EXPECT_GT(carved, lanes_checked / 10);
   }
+}
+
+// Leaves straddling the image border, where the shortcut is sure of lanes outside the image
+// (they survive unseen unless outside_image_carves) next to lanes in the foreground box.
+TEST(CarvingSfs, EightWideVoxelTestKeepsLeafLanesOutsideTheImage) {
+  if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar test runs";
+  std::mt19937 rng(17);
+  const Rig rig = SmallRig(150);
+  cv::Mat mask = cv::Mat::zeros(rig.camera.height, rig.camera.width, CV_8UC1);
+  cv::Mat noise(rig.camera.height - 10, rig.camera.width - 10, CV_8UC1);
+  cv::randu(noise, 0, 2);
+  noise.copyTo(mask(cv::Rect(5, 5, noise.cols, noise.rows)));
+  const CarvingView view("v", rig.camera, rig.CameraFromPlant(30), mask * 255);
+  VoxelGrid grid;
+  grid.origin_mm = {-1500, -1500, -500};
+  grid.dims = {64, 64, 64};
+  grid.voxel_mm = 3000.0 / 64;
+  const GridInView in_view(view, grid);
+  ASSERT_TRUE(in_view.filter.usable);
+  std::uniform_int_distribution<int> corner(0, 64 - 8);
+  int leaves = 0, unseen_survivors = 0, seen = 0;
+  std::vector<std::int32_t> i(512), j(512), k(512);
+  for (int trial = 0; trial < 200000 && leaves < 60; ++trial) {
+    const int i0 = corner(rng), j0 = corner(rng), k0 = corner(rng);
+    int u = 0, v = 0;
+    const Eigen::Vector3d q = in_view.At(in_view.RowStart(j0 + 4, k0 + 4), i0 + 4);
+    if (!(q.z() > 2.0 * in_view.filter.min_depth_mm) || !view.PixelOfCameraPoint(q, &u, &v)) continue;
+    const int outside = std::max({-u, -v, u - rig.camera.width + 1, v - rig.camera.height + 1});
+    if (outside < -6 || outside > 6) continue;  // leaf centre within 6 px of the border
+    ++leaves;
+    int n = 0;
+    for (int c = 0; c < 8; ++c)
+      for (int b = 0; b < 8; ++b)
+        for (int a = 0; a < 8; ++a, ++n) {
+          i[n] = i0 + a;
+          j[n] = j0 + b;
+          k[n] = k0 + c;
+        }
+    n -= leaves % 5;
+    for (const bool outside_carves : {false, true}) {
+      std::vector<std::int32_t> ni = i, nj = j, nk = k, fi = i, fj = j, fk = k, si = i, sj = j, sk = k;
+      const int near = KeepSurvivors(view, in_view, outside_carves, true, ni.data(), nj.data(), nk.data(), n, nullptr,
+                                     true);
+      const int far = KeepSurvivors(view, in_view, outside_carves, true, fi.data(), fj.data(), fk.data(), n);
+      const int reference = KeepSurvivors(view, in_view, outside_carves, false, si.data(), sj.data(), sk.data(), n);
+      ASSERT_EQ(near, reference) << "leaf " << leaves;
+      ASSERT_EQ(far, reference) << "leaf " << leaves;
+      for (int a = 0; a < reference; ++a) {
+        ASSERT_EQ(std::tie(ni[a], nj[a], nk[a]), std::tie(si[a], sj[a], sk[a]));
+        ASSERT_EQ(std::tie(fi[a], fj[a], fk[a]), std::tie(si[a], sj[a], sk[a]));
+        int pu = 0, pv = 0;
+        const bool in_front = view.PixelOfCameraPoint(in_view.At(in_view.RowStart(sj[a], sk[a]), si[a]), &pu, &pv);
+        const bool in_image = in_front && view.InImage(pu, pv);
+        unseen_survivors += !outside_carves && !in_image;
+        seen += in_image;
+      }
+    }
+  }
+  EXPECT_EQ(leaves, 60);
+  // Both kinds of survivor occur many times: lanes that survive unseen and lanes in the box.
+  EXPECT_GT(unseen_survivors, 2000);
+  EXPECT_GT(seen, 2000);
 }
 
 // Leaf-sized voxel sets (within the filter's offset limit of the first voxel): every
@@ -396,10 +463,15 @@ TEST(CarvingSfs, SinglePrecisionShortcutNeedsItsMargins) {
         k[a] = k0 + offset(rng);
       }
       std::vector<std::int32_t> si = i, sj = j, sk = k, ui = i, uj = j, uk = k;
+      std::vector<std::int32_t> ni = i, nj = j, nk = k;
       const int fast = KeepSurvivors(views[v], exact[v], false, true, i.data(), j.data(), k.data(), n, &stats);
       const int reference = KeepSurvivors(views[v], exact[v], false, false, si.data(), sj.data(), sk.data(), n);
       ASSERT_EQ(fast, reference) << "leaf " << leaf;
       for (int a = 0; a < fast; ++a) ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a]));
+      // Every voxel is within 14 of the first on each axis: the carver's promise holds.
+      const int near = KeepSurvivors(views[v], exact[v], false, true, ni.data(), nj.data(), nk.data(), n, nullptr, true);
+      ASSERT_EQ(near, reference) << "leaf " << leaf;
+      for (int a = 0; a < near; ++a) ASSERT_EQ(std::tie(ni[a], nj[a], nk[a]), std::tie(si[a], sj[a], sk[a]));
       const int bare = KeepSurvivors(views[v], unguarded[v], false, true, ui.data(), uj.data(), uk.data(), n);
       bool same = bare == reference;
       for (int a = 0; same && a < bare; ++a) same = std::tie(ui[a], uj[a], uk[a]) == std::tie(si[a], sj[a], sk[a]);

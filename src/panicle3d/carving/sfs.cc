@@ -194,17 +194,26 @@ class HierarchicalCarver {
     thread_local LeafVoxels alive;  // leaves do not recurse: one per thread suffices
     const Eigen::Vector3i size = cell.hi - cell.lo;
     alive.Resize(std::size_t(size.x()) * std::size_t(size.y()) * std::size_t(size.z()));
+    // Bounds in locals and restrict pointers: the stores cannot alias them, so each row is
+    // a few vector stores (paper scale, 1 mm: the scalar loop was ~5 % of the carving).
+    const int i0 = cell.lo.x(), row = size.x(), j0 = cell.lo.y(), j1 = cell.hi.y(), k0 = cell.lo.z(), k1 = cell.hi.z();
+    std::int32_t* __restrict ii = alive.i.data();
+    std::int32_t* __restrict jj = alive.j.data();
+    std::int32_t* __restrict kk = alive.k.data();
     int n = 0;
-    for (int k = cell.lo.z(); k < cell.hi.z(); ++k)
-      for (int j = cell.lo.y(); j < cell.hi.y(); ++j)
-        for (int i = cell.lo.x(); i < cell.hi.x(); ++i, ++n) {
-          alive.i[n] = i;
-          alive.j[n] = j;
-          alive.k[n] = k;
+    for (int k = k0; k < k1; ++k)
+      for (int j = j0; j < j1; ++j, n += row)
+        for (int d = 0; d < row; ++d) {
+          ii[n + d] = i0 + d;
+          jj[n + d] = j;
+          kk[n + d] = k;
         }
+    // Every live voxel is within size - 1 of the first on each axis.
+    const int span = size.maxCoeff() - 1;
     for (std::size_t a = 0; a < active.size(); ++a) {
       const int v = active[a];
       const CarvingView& view = views_[v];
+      const bool near_first = span <= grid_in_views_[v].filter.max_offset;
       if (std::size_t(n) > kCellTestAboveVoxels) {
         float fill = 1.0f;
         const Verdict verdict = Classify(view, cell, &fill);
@@ -215,7 +224,7 @@ class HierarchicalCarver {
       // SFS 3-6 % faster (best and mean of 5-8 carvings, interleaved in one process).
       if (a + 1 < active.size()) PrefetchLeafTiles(active[a + 1], cell);
       n = KeepSurvivors(view, grid_in_views_[v], options_.outside_image_carves, options_.simd, alive.i.data(),
-                        alive.j.data(), alive.k.data(), n);
+                        alive.j.data(), alive.k.data(), n, nullptr, near_first);
       if (n == 0) return;
     }
     for (int a = 0; a < n; ++a) out->push_back(g.Index(alive.i[a], alive.j[a], alive.k[a]));

@@ -176,6 +176,7 @@ __attribute__((target("avx2,fma"))) inline __m256i MaskBits(const int* words, __
 // 1 mm: ~3 % faster SFS); the rest run Survives.
 // Survives (the scalar path's FMA-free double operations, -ffp-contract=off) is inlined
 // here for the unsure lanes and must round as KeepSurvivorsScalar does.
+template <bool kNearFirst>
 __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView& view, const GridInView& g,
                                                               bool outside_image_carves, std::int32_t* i,
                                                               std::int32_t* j, std::int32_t* k, int n,
@@ -223,10 +224,13 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     const __m256i j8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(j + a));
     const __m256i k8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(k + a));
     const __m256i di = _mm256_sub_epi32(i8, i0), dj = _mm256_sub_epi32(j8, j0), dk = _mm256_sub_epi32(k8, k0);
-    const __m256i far_from_anchor =
-        _mm256_or_si256(_mm256_or_si256(_mm256_cmpgt_epi32(_mm256_abs_epi32(di), max_offset),
-                                        _mm256_cmpgt_epi32(_mm256_abs_epi32(dj), max_offset)),
-                        _mm256_cmpgt_epi32(_mm256_abs_epi32(dk), max_offset));
+    // Leaves promise their voxels are near the first one (kNearFirst): no per-lane check.
+    __m256i far_from_anchor = _mm256_setzero_si256();
+    if (!kNearFirst) {
+      far_from_anchor = _mm256_or_si256(_mm256_or_si256(_mm256_cmpgt_epi32(_mm256_abs_epi32(di), max_offset),
+                                                        _mm256_cmpgt_epi32(_mm256_abs_epi32(dj), max_offset)),
+                                        _mm256_cmpgt_epi32(_mm256_abs_epi32(dk), max_offset));
+    }
     const __m256 fi = _mm256_cvtepi32_ps(di), fj = _mm256_cvtepi32_ps(dj), fk = _mm256_cvtepi32_ps(dk);
     const __m256 ox = _mm256_fmadd_ps(fi, si_x, _mm256_fmadd_ps(fj, sj_x, _mm256_mul_ps(fk, sk_x)));
     const __m256 oy = _mm256_fmadd_ps(fi, si_y, _mm256_fmadd_ps(fj, sj_y, _mm256_mul_ps(fk, sk_y)));
@@ -258,19 +262,24 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     // Lanes within the bound's conditions (all lanes read below, sure or two-pixel) have
     // |pixel| well below 2^24 (r2 <= max_r2), so the conversion is exact.
     const __m256i u = _mm256_cvttps_epi32(pu), v = _mm256_cvttps_epi32(pv);
-    const __m256i in_image =
-        _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(u, minus_one), _mm256_cmpgt_epi32(v, minus_one)),
-                         _mm256_and_si256(_mm256_cmpgt_epi32(width, u), _mm256_cmpgt_epi32(height, v)));
     const __m256i bx = _mm256_sub_epi32(u, box_x), by = _mm256_sub_epi32(v, box_y);
     const __m256i in_box =
         _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(bx, minus_one), _mm256_cmpgt_epi32(by, minus_one)),
                          _mm256_and_si256(_mm256_cmpgt_epi32(box_w, bx), _mm256_cmpgt_epi32(box_h, by)));
-    const __m256i in_box_image = _mm256_and_si256(in_box, in_image);
+    // The foreground box lies inside the image: a lane in it is in the image.
+    const __m256i in_box_image = in_box;
     const __m256i readable = _mm256_andnot_si256(unsure, in_box_image);
     const __m256i foreground = _mm256_and_si256(in_box_image, MaskBits(words, bx, by, in_box_image, tiles_per_row));
     const int live_lanes = n - a >= 8 ? 0xFF : (1 << (n - a)) - 1;
     int unsure_lanes = _mm256_movemask_ps(_mm256_castsi256_ps(unsure)) & live_lanes;
-    const int unseen = ~_mm256_movemask_ps(_mm256_castsi256_ps(in_image)) & unseen_lanes;
+    // Only lanes outside the box can be outside the image (and then survive unseen).
+    int unseen = 0;
+    if (unseen_lanes != 0 && (~_mm256_movemask_ps(_mm256_castsi256_ps(in_box)) & live_lanes) != 0) {
+      const __m256i in_image =
+          _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(u, minus_one), _mm256_cmpgt_epi32(v, minus_one)),
+                           _mm256_and_si256(_mm256_cmpgt_epi32(width, u), _mm256_cmpgt_epi32(height, v)));
+      unseen = ~_mm256_movemask_ps(_mm256_castsi256_ps(in_image)) & unseen_lanes;
+    }
     int survivors = (_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(readable, foreground))) | unseen) &
                     live_lanes & ~unsure_lanes;
     if (unsure_lanes != 0) {
@@ -409,15 +418,18 @@ bool SimdVoxelTestAvailable() {
 }
 
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
-                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats) {
+                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats, bool near_first) {
   std::int64_t exact_lanes = 0, two_pixel_lanes = 0;
   int kept = -1;
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
   if (simd && n > 0 && in_view.filter.usable && SimdVoxelTestAvailable()) {
-    kept = KeepSurvivorsFiltered(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes, &two_pixel_lanes);
+    kept = near_first ? KeepSurvivorsFiltered<true>(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes,
+                                                    &two_pixel_lanes)
+                      : KeepSurvivorsFiltered<false>(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes,
+                                                     &two_pixel_lanes);
   }
 #endif
-  (void)simd;
+  (void)simd, (void)near_first;
   if (kept < 0) {
     kept = KeepSurvivorsScalar(view, in_view, outside_image_carves, i, j, k, n);
     exact_lanes = n;

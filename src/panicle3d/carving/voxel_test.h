@@ -76,8 +76,13 @@ struct VoxelTestStats {
 // time through in_view.filter (the same answer as Survives bit for bit): the leaves' voxel
 // tests are most of the hierarchical carver's time, and the dense reference keeps the
 // scalar test. The shortcut is for leaves: voxels within filter.max_offset of the first
-// one; the others take the exact test.
+// one; the others take the exact test. near_first promises that every voxel is within
+// filter.max_offset of the first on each axis (a leaf of at most max_offset + 1 voxels a
+// side), which spares the kernel that check per lane (paper scale, 1 mm: with the lazy
+// in-image check, the kernel ~7 % faster on a leaf in cache); a false promise would let
+// the shortcut outside its error bound.
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
-                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats = nullptr);
+                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats = nullptr,
+                  bool near_first = false);
 
 }  // namespace panicle3d::carving
