@@ -195,7 +195,8 @@ class HierarchicalCarver {
     const Eigen::Vector3i size = cell.hi - cell.lo;
     alive.Resize(std::size_t(size.x()) * std::size_t(size.y()) * std::size_t(size.z()));
     // Bounds in locals and restrict pointers: the stores cannot alias them, so each row is
-    // a few vector stores (paper scale, 1 mm: the scalar loop was ~5 % of the carving).
+    // a few vector stores (paper scale, 1 mm: the scalar loop held ~10 % of the carving's
+    // perf samples; filling rows made SFS 3-5 % faster in interleaved runs).
     const int i0 = cell.lo.x(), row = size.x(), j0 = cell.lo.y(), j1 = cell.hi.y(), k0 = cell.lo.z(), k1 = cell.hi.z();
     std::int32_t* __restrict ii = alive.i.data();
     std::int32_t* __restrict jj = alive.j.data();
