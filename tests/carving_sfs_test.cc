@@ -277,9 +277,10 @@ TEST(CarvingSfs, IsForegroundIsTheMaskAtEveryPixel) {
 // against Survives itself: noise masks (a one-pixel error flips half the answers), a fine
 // grid of voxels a fraction of a pixel apart (projections on pixel borders), a grid
 // reaching behind the cameras and beyond the images, strong distortion, an empty view,
-// and counts that are not a multiple of eight. Voxels anywhere in the grid: most lanes are
-// far from the anchor and take the exact test, and the filter is off for the wide grid's
-// huge voxels (the next test covers leaf-sized sets).
+// and counts that are not a multiple of eight. Voxels anywhere in the grid (most lanes are
+// far from the anchor and take the exact test) and in 8^3 blocks promised near the first
+// voxel; the filter is off for the wide grid's huge voxels (the next tests cover leaf-sized
+// sets where the shortcut decides).
 TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
   if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar test runs";
   std::mt19937 rng(5);
@@ -312,11 +313,11 @@ TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
       for (const CarvingView& view : views) {
         const GridInView in_view(view, grid);
         for (const bool outside_carves : {false, true}) {
-          for (const int n : {1, 2, 3, 4, 5, 7, 64, 509}) {
+          for (const int n : {1, 2, 3, 4, 5, 7, 64, 509})
+          for (const bool leaf : {false, true}) {
             // Scattered over the grid, or a leaf's 8^3 block (then promised near the first
             // voxel, as the carver does). Past n, up to the multiple of 8, coordinates as
             // stale as a leaf's: lanes the kernel must ignore.
-            const bool leaf = n % 2 == 1;
             std::uniform_int_distribution<int> corner(0, grid.dims.x() - 8), offset(0, 7);
             const int ci = corner(rng), cj = corner(rng), ck = corner(rng);
             std::vector<std::int32_t> i(n + 7), j(n + 7), k(n + 7);
@@ -341,7 +342,7 @@ TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
         }
       }
     }
-    EXPECT_EQ(lanes_checked, 2 * 4 * 2 * 595);
+    EXPECT_EQ(lanes_checked, 2 * 4 * 2 * 2 * 595);
     // Both answers occur often: the comparison is not between two always-true tests.
     EXPECT_GT(survivors, lanes_checked / 10);
     EXPECT_GT(carved, lanes_checked / 10);
@@ -367,6 +368,7 @@ TEST(CarvingSfs, EightWideVoxelTestKeepsLeafLanesOutsideTheImage) {
   ASSERT_TRUE(in_view.filter.usable);
   std::uniform_int_distribution<int> corner(0, 64 - 8);
   int leaves = 0, unseen_survivors = 0, seen = 0;
+  VoxelTestStats stats;
   std::vector<std::int32_t> i(512), j(512), k(512);
   for (int trial = 0; trial < 200000 && leaves < 60; ++trial) {
     const int i0 = corner(rng), j0 = corner(rng), k0 = corner(rng);
@@ -389,10 +391,11 @@ TEST(CarvingSfs, EightWideVoxelTestKeepsLeafLanesOutsideTheImage) {
       std::vector<std::int32_t> ni = i, nj = j, nk = k, fi = i, fj = j, fk = k, si = i, sj = j, sk = k;
       const int near = KeepSurvivors(view, in_view, outside_carves, true, ni.data(), nj.data(), nk.data(), n, nullptr,
                                      true);
-      const int far = KeepSurvivors(view, in_view, outside_carves, true, fi.data(), fj.data(), fk.data(), n);
+      const int unpromised =
+          KeepSurvivors(view, in_view, outside_carves, true, fi.data(), fj.data(), fk.data(), n, &stats);
       const int reference = KeepSurvivors(view, in_view, outside_carves, false, si.data(), sj.data(), sk.data(), n);
       ASSERT_EQ(near, reference) << "leaf " << leaves;
-      ASSERT_EQ(far, reference) << "leaf " << leaves;
+      ASSERT_EQ(unpromised, reference) << "leaf " << leaves;
       for (int a = 0; a < reference; ++a) {
         ASSERT_EQ(std::tie(ni[a], nj[a], nk[a]), std::tie(si[a], sj[a], sk[a]));
         ASSERT_EQ(std::tie(fi[a], fj[a], fk[a]), std::tie(si[a], sj[a], sk[a]));
@@ -408,6 +411,8 @@ TEST(CarvingSfs, EightWideVoxelTestKeepsLeafLanesOutsideTheImage) {
   // Both kinds of survivor occur many times: lanes that survive unseen and lanes in the box.
   EXPECT_GT(unseen_survivors, 2000);
   EXPECT_GT(seen, 2000);
+  // ... and the eight-wide shortcut, not the exact fallback, decides most of them.
+  EXPECT_LT(stats.exact_lanes, stats.lanes / 10);
 }
 
 // Leaf-sized voxel sets (within the filter's offset limit of the first voxel): every
@@ -468,7 +473,7 @@ TEST(CarvingSfs, SinglePrecisionShortcutNeedsItsMargins) {
       const int reference = KeepSurvivors(views[v], exact[v], false, false, si.data(), sj.data(), sk.data(), n);
       ASSERT_EQ(fast, reference) << "leaf " << leaf;
       for (int a = 0; a < fast; ++a) ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a]));
-      // Every voxel is within 14 of the first on each axis: the carver's promise holds.
+      // Every voxel is within 7 of the first on each axis: the carver's promise holds.
       const int near = KeepSurvivors(views[v], exact[v], false, true, ni.data(), nj.data(), nk.data(), n, nullptr, true);
       ASSERT_EQ(near, reference) << "leaf " << leaf;
       for (int a = 0; a < near; ++a) ASSERT_EQ(std::tie(ni[a], nj[a], nk[a]), std::tie(si[a], sj[a], sk[a]));

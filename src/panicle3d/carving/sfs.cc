@@ -197,18 +197,21 @@ class HierarchicalCarver {
     // Bounds in locals and restrict pointers: the stores cannot alias them, so each row is
     // a few vector stores (paper scale, 1 mm: the scalar loop held ~10 % of the carving's
     // perf samples; filling rows made SFS 3-5 % faster in interleaved runs).
-    const int i0 = cell.lo.x(), row = size.x(), j0 = cell.lo.y(), j1 = cell.hi.y(), k0 = cell.lo.z(), k1 = cell.hi.z();
-    std::int32_t* __restrict ii = alive.i.data();
-    std::int32_t* __restrict jj = alive.j.data();
-    std::int32_t* __restrict kk = alive.k.data();
+    // (The pointers live in their own block: the arrays are read through others below.)
     int n = 0;
-    for (int k = k0; k < k1; ++k)
-      for (int j = j0; j < j1; ++j, n += row)
-        for (int d = 0; d < row; ++d) {
-          ii[n + d] = i0 + d;
-          jj[n + d] = j;
-          kk[n + d] = k;
-        }
+    {
+      const int i0 = cell.lo.x(), row = size.x(), j0 = cell.lo.y(), j1 = cell.hi.y(), k0 = cell.lo.z(), k1 = cell.hi.z();
+      std::int32_t* __restrict ii = alive.i.data();
+      std::int32_t* __restrict jj = alive.j.data();
+      std::int32_t* __restrict kk = alive.k.data();
+      for (int k = k0; k < k1; ++k)
+        for (int j = j0; j < j1; ++j, n += row)
+          for (int d = 0; d < row; ++d) {
+            ii[n + d] = i0 + d;
+            jj[n + d] = j;
+            kk[n + d] = k;
+          }
+    }
     // Every live voxel is within size - 1 of the first on each axis.
     const int span = size.maxCoeff() - 1;
     for (std::size_t a = 0; a < active.size(); ++a) {

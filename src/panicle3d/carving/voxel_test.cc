@@ -1,7 +1,9 @@
 #include "panicle3d/carving/voxel_test.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
+#include <cstdlib>
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -421,6 +423,12 @@ int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outsi
                   std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats, bool near_first) {
   std::int64_t exact_lanes = 0, two_pixel_lanes = 0;
   int kept = -1;
+#ifndef NDEBUG
+  for (int a = 0; near_first && a < n; ++a) {
+    assert(std::abs(i[a] - i[0]) <= in_view.filter.max_offset && std::abs(j[a] - j[0]) <= in_view.filter.max_offset &&
+           std::abs(k[a] - k[0]) <= in_view.filter.max_offset);
+  }
+#endif
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
   if (simd && n > 0 && in_view.filter.usable && SimdVoxelTestAvailable()) {
     kept = near_first ? KeepSurvivorsFiltered<true>(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes,

@@ -79,8 +79,8 @@ struct VoxelTestStats {
 // one; the others take the exact test. near_first promises that every voxel is within
 // filter.max_offset of the first on each axis (a leaf of at most max_offset + 1 voxels a
 // side), which spares the kernel that check per lane (paper scale, 1 mm: with the lazy
-// in-image check, the kernel ~7 % faster on a leaf in cache); a false promise would let
-// the shortcut outside its error bound.
+// in-image check, the kernel ~7 % faster on a leaf in cache); a false promise would run
+// the shortcut outside its error bound (debug builds check it).
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
                   std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats = nullptr,
                   bool near_first = false);
