@@ -265,13 +265,12 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     // |pixel| well below 2^24 (r2 <= max_r2), so the conversion is exact.
     const __m256i u = _mm256_cvttps_epi32(pu), v = _mm256_cvttps_epi32(pv);
     const __m256i bx = _mm256_sub_epi32(u, box_x), by = _mm256_sub_epi32(v, box_y);
+    // The foreground box lies inside the image: a lane in it is in the image.
     const __m256i in_box =
         _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(bx, minus_one), _mm256_cmpgt_epi32(by, minus_one)),
                          _mm256_and_si256(_mm256_cmpgt_epi32(box_w, bx), _mm256_cmpgt_epi32(box_h, by)));
-    // The foreground box lies inside the image: a lane in it is in the image.
-    const __m256i in_box_image = in_box;
-    const __m256i readable = _mm256_andnot_si256(unsure, in_box_image);
-    const __m256i foreground = _mm256_and_si256(in_box_image, MaskBits(words, bx, by, in_box_image, tiles_per_row));
+    const __m256i readable = _mm256_andnot_si256(unsure, in_box);
+    const __m256i foreground = _mm256_and_si256(in_box, MaskBits(words, bx, by, in_box, tiles_per_row));
     const int live_lanes = n - a >= 8 ? 0xFF : (1 << (n - a)) - 1;
     int unsure_lanes = _mm256_movemask_ps(_mm256_castsi256_ps(unsure)) & live_lanes;
     // Only lanes outside the box can be outside the image (and then survive unseen).
@@ -299,7 +298,7 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
           _mm256_or_si256(_mm256_and_si256(low_u, high_u), _mm256_and_si256(low_v, high_v)),
           _mm256_xor_si256(unsure_u, unsure_v));
       const __m256i candidates = _mm256_andnot_si256(
-          unbounded, _mm256_and_si256(one_coordinate, _mm256_and_si256(in_box_image, in_box2)));
+          unbounded, _mm256_and_si256(one_coordinate, _mm256_and_si256(in_box, in_box2)));
       const __m256i foreground2 = _mm256_and_si256(candidates, MaskBits(words, bx2, by2, candidates, tiles_per_row));
       const __m256i agree = _mm256_andnot_si256(_mm256_xor_si256(foreground, foreground2), candidates);
       const int decided = _mm256_movemask_ps(_mm256_castsi256_ps(agree)) & unsure_lanes;
