@@ -81,6 +81,8 @@ struct Row {
   double sfs_s = 0;
   double scalar_sfs_s = 0;
   bool scalar_matches = false;
+  double avx2_sfs_s = -1;  // < 0: not run (AVX2 is the default, or the CPU lacks it)
+  bool avx2_matches = false;
   std::size_t srm = 0;
   double ssrm_s = 0;
   double ssrm_cpu_s = 0;
@@ -172,17 +174,24 @@ int main(int argc, char** argv) {
       std::sort(sfs_times.begin(), sfs_times.end());
       row.sfs_s = sfs_times[sfs_times.size() / 2];
       row.srm = srm.indices.size();
-      {
-        // The same carver with the scalar voxel test: what the algorithm gains without SIMD.
-        carving::SfsOptions scalar = sfs;
-        scalar.simd = false;
+      // The same carver with the other voxel tests: what the algorithm gains without SIMD,
+      // and on CPUs with AVX2 but not AVX-512.
+      const auto carve_with = [&](carving::VoxelTestKernel kernel, bool* matches) {
+        carving::SfsOptions other = sfs;
+        other.voxel_test = kernel;
         t = Clock::now();
-        const carving::Occupancy scalar_srm = carving::CarveHierarchical(loaded.views, scalar);
-        row.scalar_sfs_s = Since(t);
-        row.scalar_matches = scalar_srm.indices == srm.indices;
-        std::fprintf(stderr, "  hierarchical SFS, scalar voxel test %.2f s, %s\n", row.scalar_sfs_s,
-                     row.scalar_matches ? "same voxels" : "DIFFERENT VOXELS");
+        const carving::Occupancy other_srm = carving::CarveHierarchical(loaded.views, other);
+        const double seconds = Since(t);
+        *matches = other_srm.indices == srm.indices;
+        std::fprintf(stderr, "  hierarchical SFS, %s voxel test %.2f s, %s\n", carving::VoxelTestKernelName(kernel),
+                     seconds, *matches ? "same voxels" : "DIFFERENT VOXELS");
+        return seconds;
+      };
+      if (sfs.voxel_test != carving::VoxelTestKernel::kAvx2 &&
+          carving::VoxelTestKernelAvailable(carving::VoxelTestKernel::kAvx2)) {
+        row.avx2_sfs_s = carve_with(carving::VoxelTestKernel::kAvx2, &row.avx2_matches);
       }
+      row.scalar_sfs_s = carve_with(carving::VoxelTestKernel::kScalar, &row.scalar_matches);
 
       // Dense reference: the whole grid, or single slices spread evenly over z (computed in
       // parallel like the whole grid) scaled by nz / slices.
@@ -250,24 +259,26 @@ int main(int argc, char** argv) {
     fmt::print("image decode, all views (libjpeg DCT scaling):");
     for (const auto& [r, s] : decode) fmt::print("  1/{}: {:.1f} s", r, s);
     fmt::print("\n\n");
-    fmt::print("| voxel | grid | decode R | decode+eq1 s | dense SFS s | hier. SFS s | speed-up | hier. scalar s "
-               "| speed-up | SRM voxels | SSRM s | SSRM voxels | peak RSS GB |\n");
-    fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    fmt::print("| voxel | grid | decode R | decode+eq1 s | dense SFS s | hier. SFS s | speed-up | hier. AVX2 s "
+               "| hier. scalar s | speed-up | SRM voxels | SSRM s | SSRM voxels | peak RSS GB |\n");
+    fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Row& r : rows) {
       const int n = int(1024 / r.voxel_mm);
       const std::string dense_what =
           r.dense_whole ? "whole grid" : fmt::format("{} of {} slices", r.dense_slices, int(1000 / r.voxel_mm));
-      fmt::print("| {} mm | {}x{}x{} | 1/{} | {:.1f} | {:.1f} ({}{}) | {:.2f} | {:.1f}x | {:.2f}{} | {:.1f}x | {} | "
+      const std::string avx2 =
+          r.avx2_sfs_s < 0 ? "-" : fmt::format("{:.2f}{}", r.avx2_sfs_s, r.avx2_matches ? "" : " (DIFFERENT)");
+      fmt::print("| {} mm | {}x{}x{} | 1/{} | {:.1f} | {:.1f} ({}{}) | {:.2f} | {:.1f}x | {} | {:.2f}{} | {:.1f}x | {} | "
                  "{:.2f} | {} | {:.2f} |\n",
                  r.voxel_mm, n, n, int(1000 / r.voxel_mm), r.reduction, r.decode_s, r.dense_s, dense_what,
-                 r.dense_matches ? ", equal" : ", DIFFERENT", r.sfs_s, r.dense_s / r.sfs_s, r.scalar_sfs_s,
+                 r.dense_matches ? ", equal" : ", DIFFERENT", r.sfs_s, r.dense_s / r.sfs_s, avx2, r.scalar_sfs_s,
                  r.scalar_matches ? "" : " (DIFFERENT)", r.dense_s / r.scalar_sfs_s, r.srm, r.ssrm_s, r.ssrm_voxels,
                  r.rss / 1e9);
     }
-    fmt::print("\npeak RSS is cumulative over the rows (VmHWM); hier. SFS is the median of {} runs; dense SFS on the "
-               "whole grid, or on single slices spread evenly over z and scaled by nz / slices; it and 'hier. scalar' "
-               "use the scalar voxel test, 'hier. SFS' the default (AVX2+FMA: {}).\n",
-               sfs_runs, carving::SimdVoxelTestAvailable() ? "yes" : "no on this CPU");
+    fmt::print("\npeak RSS is cumulative over the rows (VmHWM); hier. SFS is the median of {} runs with the default "
+               "voxel test ({}), 'hier. AVX2' and 'hier. scalar' one run each with those; dense SFS on the whole "
+               "grid, or on single slices spread evenly over z and scaled by nz / slices, with the scalar test.\n",
+               sfs_runs, carving::VoxelTestKernelName(carving::FastestVoxelTestKernel()));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_reconstruct: %s\n", e.what());
     return 1;

@@ -16,6 +16,10 @@
 #include "panicle3d/simulation/simulated_rig.h"
 
 namespace panicle3d::carving {
+
+// How gtest names a failing SIMD test's kernel.
+void PrintTo(VoxelTestKernel kernel, std::ostream* os) { *os << VoxelTestKernelName(kernel); }
+
 namespace {
 
 Rig SmallRig(int width, double distortion_scale = 1.0) {
@@ -91,7 +95,11 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
         SfsOptions o;
         o.grid = SmallGrid();
         o.outside_image_carves = outside_carves;
-        o.simd = scene != 2;  // one scene with the scalar voxel test in the leaves
+        // One scene with the scalar voxel test in the leaves, three with AVX2 (where the CPU
+        // has it), the others with the fastest.
+        o.voxel_test = scene == 2 ? VoxelTestKernel::kScalar
+                       : scene % 2 && VoxelTestKernelAvailable(VoxelTestKernel::kAvx2) ? VoxelTestKernel::kAvx2
+                                                                                       : FastestVoxelTestKernel();
         o.top_cell_voxels = scene % 3 == 0 ? 32 : 16;
         o.leaf_cell_voxels = leaf;
         const Occupancy dense = CarveDense(views, o);
@@ -99,7 +107,7 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
         ASSERT_GT(dense.indices.size(), 100u) << "scene " << scene;
         ASSERT_LT(dense.indices.size(), o.grid.VoxelCount() / 4) << "scene " << scene;
         EXPECT_EQ(fast.indices, dense.indices)
-            << "scene " << scene << " leaf " << leaf << " outside_carves " << outside_carves << " simd " << o.simd;
+            << "scene " << scene << " leaf " << leaf << " outside_carves " << outside_carves << " voxel test " << VoxelTestKernelName(o.voxel_test);
         ++checked;
       }
   }
@@ -272,17 +280,29 @@ TEST(CarvingSfs, IsForegroundIsTheMaskAtEveryPixel) {
   }
 }
 
-// The hierarchical carver's leaves use the eight-wide voxel test; the dense reference and
-// the random-scene equality use it only through the carver. Here every lane is checked
-// against Survives itself: noise masks (a one-pixel error flips half the answers), a fine
-// grid of voxels a fraction of a pixel apart (projections on pixel borders), a grid
-// reaching behind the cameras and beyond the images, strong distortion, an empty view,
-// and counts that are not a multiple of eight. Voxels anywhere in the grid (most lanes are
-// far from the anchor and take the exact test) and in 8^3 blocks promised near the first
-// voxel; the filter is off for the wide grid's huge voxels (the next tests cover leaf-sized
-// sets where the shortcut decides).
-TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
-  if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar test runs";
+// The SIMD voxel tests, each where the CPU has it (skipped, and named, where not).
+class SimdVoxelTest : public ::testing::TestWithParam<VoxelTestKernel> {
+ protected:
+  void SetUp() override {
+    if (!VoxelTestKernelAvailable(GetParam())) GTEST_SKIP() << "this CPU has no " << VoxelTestKernelName(GetParam());
+  }
+};
+INSTANTIATE_TEST_SUITE_P(CarvingSfs, SimdVoxelTest, ::testing::Values(VoxelTestKernel::kAvx2, VoxelTestKernel::kAvx512),
+                         [](const ::testing::TestParamInfo<VoxelTestKernel>& info) {
+                           return info.param == VoxelTestKernel::kAvx2 ? "Avx2" : "Avx512";
+                         });
+
+// The hierarchical carver's leaves use a SIMD voxel test; the dense reference and the
+// random-scene equality use it only through the carver. Here every lane is checked against
+// Survives itself: noise masks (a one-pixel error flips half the answers), a fine grid of
+// voxels a fraction of a pixel apart (projections on pixel borders), a grid reaching behind
+// the cameras and beyond the images, strong distortion, an empty view, and counts that are
+// not a multiple of eight or sixteen. Voxels anywhere in the grid (most lanes are far from
+// the anchor and take the exact test) and in 8^3 blocks promised near the first voxel; the
+// filter is off for the wide grid's huge voxels (the next tests cover leaf-sized sets where
+// the shortcut decides).
+TEST_P(SimdVoxelTest, IsTheScalarTest) {
+  const VoxelTestKernel kernel = GetParam();
   std::mt19937 rng(5);
   for (const double distortion : {1.0, 10.0}) {
     Rig rig = SmallRig(150, distortion);
@@ -307,30 +327,41 @@ TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
     wide.origin_mm = {-3000, -3000, -1500};
     wide.dims = {64, 64, 64};
     wide.voxel_mm = 6000.0 / 64;
-    int lanes_checked = 0, survivors = 0, carved = 0;
+    int lanes_checked = 0, survivors = 0, carved = 0, far_lanes = 0;
     for (const VoxelGrid& grid : {fine, wide}) {
       std::uniform_int_distribution<int> coordinate(0, grid.dims.x() - 1);
       for (const CarvingView& view : views) {
         const GridInView in_view(view, grid);
         for (const bool outside_carves : {false, true}) {
-          for (const int n : {1, 2, 3, 4, 5, 7, 64, 509})
+          for (const int n : {1, 2, 3, 4, 5, 7, 17, 64, 509})
           for (const bool leaf : {false, true}) {
             // Scattered over the grid, or a leaf's 8^3 block (then promised near the first
-            // voxel, as the carver does). Past n, up to the multiple of 8, coordinates as
+            // voxel, as the carver does). Past n, up to the multiple of 16, coordinates as
             // stale as a leaf's: lanes the kernel must ignore.
             std::uniform_int_distribution<int> corner(0, grid.dims.x() - 8), offset(0, 7);
             const int ci = corner(rng), cj = corner(rng), ck = corner(rng);
-            std::vector<std::int32_t> i(n + 7), j(n + 7), k(n + 7);
-            for (int a = 0; a < n + 7; ++a) {
+            std::vector<std::int32_t> i(n + 15), j(n + 15), k(n + 15);
+            for (int a = 0; a < n + 15; ++a) {
               i[a] = leaf ? ci + offset(rng) : coordinate(rng);
               j[a] = leaf ? cj + offset(rng) : coordinate(rng);
               k[a] = leaf ? ck + offset(rng) : coordinate(rng);
             }
             std::vector<std::int32_t> si = i, sj = j, sk = k;
+            // Lanes beyond the filter's offset limit from the first voxel are outside its
+            // error bound: the exact test must decide them.
+            int far = 0;
+            for (int a = 0; a < n && in_view.filter.usable; ++a) {
+              far += std::max({std::abs(i[a] - i[0]), std::abs(j[a] - j[0]), std::abs(k[a] - k[0])}) >
+                     in_view.filter.max_offset;
+            }
+            VoxelTestStats stats;
             const int kept4 =
-                KeepSurvivors(view, in_view, outside_carves, true, i.data(), j.data(), k.data(), n, nullptr, leaf);
-            const int kept1 = KeepSurvivors(view, in_view, outside_carves, false, si.data(), sj.data(), sk.data(), n);
+                KeepSurvivors(view, in_view, outside_carves, kernel, i.data(), j.data(), k.data(), n, &stats, leaf);
+            const int kept1 = KeepSurvivors(view, in_view, outside_carves, VoxelTestKernel::kScalar, si.data(), sj.data(),
+                                            sk.data(), n);
             ASSERT_EQ(kept4, kept1) << "n " << n << " distortion " << distortion;
+            ASSERT_GE(stats.exact_lanes, far) << "n " << n << ": lanes far from the first voxel took the shortcut";
+            far_lanes += far;
             for (int a = 0; a < kept1; ++a) {
               ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a])) << "voxel " << a;
               ASSERT_TRUE(Survives(view, in_view.At(in_view.RowStart(sj[a], sk[a]), si[a]), outside_carves));
@@ -342,7 +373,8 @@ TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
         }
       }
     }
-    EXPECT_EQ(lanes_checked, 2 * 4 * 2 * 2 * 595);
+    EXPECT_EQ(lanes_checked, 2 * 4 * 2 * 2 * 612);
+    EXPECT_GT(far_lanes, lanes_checked / 10);
     // Both answers occur often: the comparison is not between two always-true tests.
     EXPECT_GT(survivors, lanes_checked / 10);
     EXPECT_GT(carved, lanes_checked / 10);
@@ -351,8 +383,8 @@ TEST(CarvingSfs, EightWideVoxelTestIsTheScalarTest) {
 
 // Leaves straddling the image border, where the shortcut is sure of lanes outside the image
 // (they survive unseen unless outside_image_carves) next to lanes in the foreground box.
-TEST(CarvingSfs, EightWideVoxelTestKeepsLeafLanesOutsideTheImage) {
-  if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2 on this CPU: only the scalar test runs";
+TEST_P(SimdVoxelTest, KeepsLeafLanesOutsideTheImage) {
+  const VoxelTestKernel kernel = GetParam();
   std::mt19937 rng(17);
   const Rig rig = SmallRig(150);
   cv::Mat mask = cv::Mat::zeros(rig.camera.height, rig.camera.width, CV_8UC1);
@@ -389,11 +421,12 @@ TEST(CarvingSfs, EightWideVoxelTestKeepsLeafLanesOutsideTheImage) {
     n -= leaves % 5;
     for (const bool outside_carves : {false, true}) {
       std::vector<std::int32_t> ni = i, nj = j, nk = k, fi = i, fj = j, fk = k, si = i, sj = j, sk = k;
-      const int near = KeepSurvivors(view, in_view, outside_carves, true, ni.data(), nj.data(), nk.data(), n, nullptr,
+      const int near = KeepSurvivors(view, in_view, outside_carves, kernel, ni.data(), nj.data(), nk.data(), n, nullptr,
                                      true);
       const int unpromised =
-          KeepSurvivors(view, in_view, outside_carves, true, fi.data(), fj.data(), fk.data(), n, &stats);
-      const int reference = KeepSurvivors(view, in_view, outside_carves, false, si.data(), sj.data(), sk.data(), n);
+          KeepSurvivors(view, in_view, outside_carves, kernel, fi.data(), fj.data(), fk.data(), n, &stats);
+      const int reference =
+          KeepSurvivors(view, in_view, outside_carves, VoxelTestKernel::kScalar, si.data(), sj.data(), sk.data(), n);
       ASSERT_EQ(near, reference) << "leaf " << leaves;
       ASSERT_EQ(unpromised, reference) << "leaf " << leaves;
       for (int a = 0; a < reference; ++a) {
@@ -411,7 +444,7 @@ TEST(CarvingSfs, EightWideVoxelTestKeepsLeafLanesOutsideTheImage) {
   // Both kinds of survivor occur many times: lanes that survive unseen and lanes in the box.
   EXPECT_GT(unseen_survivors, 2000);
   EXPECT_GT(seen, 2000);
-  // ... and the eight-wide shortcut, not the exact fallback, decides most of them.
+  // ... and the SIMD shortcut, not the exact fallback, decides most of them.
   EXPECT_LT(stats.exact_lanes, stats.lanes / 10);
 }
 
@@ -420,8 +453,8 @@ TEST(CarvingSfs, EightWideVoxelTestKeepsLeafLanesOutsideTheImage) {
 // decides most lanes and without its margins disagrees on voxels projecting next to pixel
 // borders (so this test notices a missing margin); and with a raised depth limit, where
 // lanes nearer than it and whole sets whose first voxel is nearer take the exact test.
-TEST(CarvingSfs, SinglePrecisionShortcutNeedsItsMargins) {
-  if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2/FMA on this CPU: only the scalar test runs";
+TEST_P(SimdVoxelTest, SinglePrecisionShortcutNeedsItsMargins) {
+  const VoxelTestKernel kernel = GetParam();
   std::mt19937 rng(11);
   Rig rig = SmallRig(6000, 3.0);  // three times the simulated lens' distortion
   rig.camera.k3 = -0.05;
@@ -469,15 +502,17 @@ TEST(CarvingSfs, SinglePrecisionShortcutNeedsItsMargins) {
       }
       std::vector<std::int32_t> si = i, sj = j, sk = k, ui = i, uj = j, uk = k;
       std::vector<std::int32_t> ni = i, nj = j, nk = k;
-      const int fast = KeepSurvivors(views[v], exact[v], false, true, i.data(), j.data(), k.data(), n, &stats);
-      const int reference = KeepSurvivors(views[v], exact[v], false, false, si.data(), sj.data(), sk.data(), n);
+      const int fast = KeepSurvivors(views[v], exact[v], false, kernel, i.data(), j.data(), k.data(), n, &stats);
+      const int reference =
+          KeepSurvivors(views[v], exact[v], false, VoxelTestKernel::kScalar, si.data(), sj.data(), sk.data(), n);
       ASSERT_EQ(fast, reference) << "leaf " << leaf;
       for (int a = 0; a < fast; ++a) ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a]));
       // Every voxel is within 7 of the first on each axis: the carver's promise holds.
-      const int near = KeepSurvivors(views[v], exact[v], false, true, ni.data(), nj.data(), nk.data(), n, nullptr, true);
+      const int near =
+          KeepSurvivors(views[v], exact[v], false, kernel, ni.data(), nj.data(), nk.data(), n, nullptr, true);
       ASSERT_EQ(near, reference) << "leaf " << leaf;
       for (int a = 0; a < near; ++a) ASSERT_EQ(std::tie(ni[a], nj[a], nk[a]), std::tie(si[a], sj[a], sk[a]));
-      const int bare = KeepSurvivors(views[v], unguarded[v], false, true, ui.data(), uj.data(), uk.data(), n);
+      const int bare = KeepSurvivors(views[v], unguarded[v], false, kernel, ui.data(), uj.data(), uk.data(), n);
       bool same = bare == reference;
       for (int a = 0; same && a < bare; ++a) same = std::tie(ui[a], uj[a], uk[a]) == std::tie(si[a], sj[a], sk[a]);
       differ_without_margins += !same;
@@ -528,7 +563,7 @@ Eigen::Vector4d DoublePrecisionCornerBox(const Camera& camera, const Eigen::Vect
 // hold the double-precision box (so a cell it calls all background or all silhouette is),
 // and be barely larger (so it decides as often).
 TEST(CarvingSfs, SinglePrecisionCornerBoundsHoldTheDoubleBox) {
-  if (!SimdVoxelTestAvailable()) GTEST_SKIP() << "no AVX2/FMA on this CPU";
+  if (!VoxelTestKernelAvailable(VoxelTestKernel::kAvx2)) GTEST_SKIP() << "no AVX2/FMA on this CPU";
   std::mt19937 random(11);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   int compared = 0;
@@ -602,6 +637,21 @@ TEST(CarvingSfs, OptionsAreChecked) {
   EXPECT_THROW(o.Check(), InputError);
   o = SfsOptions();
   o.grid.voxel_mm = -1;
+  EXPECT_THROW(o.Check(), InputError);
+  // The default is the fastest kernel this CPU has; one it lacks is refused.
+  o = SfsOptions();
+  EXPECT_EQ(o.voxel_test, FastestVoxelTestKernel());
+  EXPECT_NO_THROW(o.Check());
+  for (const VoxelTestKernel kernel : {VoxelTestKernel::kScalar, VoxelTestKernel::kAvx2, VoxelTestKernel::kAvx512}) {
+    o.voxel_test = kernel;
+    if (VoxelTestKernelAvailable(kernel)) {
+      EXPECT_NO_THROW(o.Check());
+    } else {
+      EXPECT_THROW(o.Check(), InputError);
+    }
+  }
+  EXPECT_TRUE(VoxelTestKernelAvailable(VoxelTestKernel::kScalar));
+  o.voxel_test = static_cast<VoxelTestKernel>(7);
   EXPECT_THROW(o.Check(), InputError);
 }
 

@@ -25,6 +25,10 @@ void SfsOptions::Check() const {
   if (!(pad_px >= 0) || !(pad_fraction >= 0) || !std::isfinite(pad_px) || !std::isfinite(pad_fraction)) {
     ThrowInputError("SFS padding must be finite and >= 0");
   }
+  if (!VoxelTestKernelAvailable(voxel_test)) {
+    ThrowInputError("SFS voxel test {}: this CPU does not have it; use FastestVoxelTestKernel()",
+                    VoxelTestKernelName(voxel_test));
+  }
 }
 
 std::vector<int> CarvingOrder(const std::vector<CarvingView>& views) {
@@ -68,11 +72,11 @@ struct Cell {
   Eigen::Vector3i lo, hi;  // voxel range [lo, hi)
 };
 
-// A leaf's live voxels as coordinate arrays, readable up to a multiple of 8 past the end.
+// A leaf's live voxels as coordinate arrays, readable up to a multiple of 16 past the end.
 struct LeafVoxels {
   std::vector<std::int32_t> i, j, k;
   void Resize(std::size_t count) {
-    const std::size_t padded = (count + 7) / 8 * 8;
+    const std::size_t padded = (count + 15) / 16 * 16;
     if (i.size() < padded) {
       i.resize(padded);
       j.resize(padded);
@@ -113,7 +117,7 @@ class HierarchicalCarver {
     // Eight corners in one AVX2 pass where available (paper scale, 1 mm: SFS ~6 % faster,
     // interleaved carvings); its box is widened by its rounding bound, so it holds the
     // double-precision box the loop below computes otherwise.
-    const bool single = options_.simd &&
+    const bool single = options_.voxel_test != VoxelTestKernel::kScalar &&
                         ProjectedCornerBounds(view.camera(), q0, ex, ey, ez, &x0, &y0, &x1, &y1);
     for (int c = 0; c < 8 && !single; ++c) {
       Eigen::Vector3d q = q0;
@@ -188,7 +192,7 @@ class HierarchicalCarver {
   // and rarely decides anything once the voxels left lie on the surface. Measured at paper
   // scale, 1 mm, against testing every view's cell first: 2.8 M cell tests instead of
   // 10.4 M, 211 M voxel tests instead of 147 M, SFS 12 % faster (best of 12 interleaved).
-  // The live voxels are kept as coordinate arrays for KeepSurvivors' eight-wide test.
+  // The live voxels are kept as coordinate arrays for KeepSurvivors' SIMD tests.
   void CarveLeaf(const Cell& cell, const std::vector<int>& active, std::vector<std::uint64_t>* out) const {
     const VoxelGrid& g = options_.grid;
     thread_local LeafVoxels alive;  // leaves do not recurse: one per thread suffices
@@ -227,7 +231,7 @@ class HierarchicalCarver {
       // The next view's tiles load while this view is tested: measured at paper scale, 1 mm,
       // SFS 3-6 % faster (best and mean of 5-8 carvings, interleaved in one process).
       if (a + 1 < active.size()) PrefetchLeafTiles(active[a + 1], cell);
-      n = KeepSurvivors(view, grid_in_views_[v], options_.outside_image_carves, options_.simd, alive.i.data(),
+      n = KeepSurvivors(view, grid_in_views_[v], options_.outside_image_carves, options_.voxel_test, alive.i.data(),
                         alive.j.data(), alive.k.data(), n, nullptr, near_first);
       if (n == 0) return;
     }

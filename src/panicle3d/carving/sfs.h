@@ -8,8 +8,9 @@
 // decided whole by an integral image when the rectangle is all background (carved) or
 // all silhouette (that view is done for the cell); only straddling cells recurse, taking
 // their straddling views emptiest first. Leaf cells test their live voxels view by view
-// (testing the leaf as a whole only while many voxels live), eight at a time with AVX2:
-// in single precision where that provably gives the double-precision pixel, else exactly.
+// (testing the leaf as a whole only while many voxels live), eight or sixteen at a time
+// (AVX2, AVX-512): in single precision where that provably gives the double-precision
+// pixel, else exactly.
 #include <cstdint>
 #include <vector>
 
@@ -19,6 +20,16 @@
 #include "panicle3d/core/voxel_grid.h"
 
 namespace panicle3d::carving {
+
+// The voxel tests the hierarchical carver's leaves can run.
+enum class VoxelTestKernel {
+  kScalar,  // the exact double-precision test CarveDense runs, one voxel at a time
+  kAvx2,    // eight voxels at a time (AVX2 + FMA), single precision where provably exact
+  kAvx512,  // the same sixteen at a time (AVX-512 F + DQ)
+};
+bool VoxelTestKernelAvailable(VoxelTestKernel kernel);  // on this CPU (kScalar: always)
+VoxelTestKernel FastestVoxelTestKernel();               // on this CPU
+const char* VoxelTestKernelName(VoxelTestKernel kernel);
 
 struct SfsOptions {
   VoxelGrid grid;                     // DESIGN.md default: 1024 x 1024 x 1000 of 1 mm
@@ -32,11 +43,11 @@ struct SfsOptions {
   // is conservative with 10x the simulated rig's distortion).
   double pad_px = 0.5;
   double pad_fraction = 0.02;
-  // Leaf voxels tested eight at a time with AVX2 and FMA where the CPU has them (same answer
-  // bit for bit as the scalar test; paper scale, 1 mm: SFS 1.17 s against 1.60 s with the
-  // earlier four-wide double-precision kernel, best of 5, interleaved); false runs the
-  // scalar test.
-  bool simd = true;
+  // The leaves' voxel test (same answer bit for bit with every kernel): the fastest this
+  // CPU has. Paper scale, 1 mm, 2 cores (AMD EPYC, Zen 5): SFS 0.52 s with AVX-512 against
+  // 0.61 s with AVX2 and 1.40 s scalar (medians of 7, 2026-12-22). kScalar also projects
+  // the cells' corners in double precision.
+  VoxelTestKernel voxel_test = FastestVoxelTestKernel();
   // Stop with InputError when more voxels than this survive (0 = no limit); callers
   // derive it from the memory they may use.
   std::uint64_t max_voxels = 0;
@@ -44,8 +55,6 @@ struct SfsOptions {
   void Check() const;
 };
 
-// True when SfsOptions::simd runs the AVX2/FMA voxel test on this CPU.
-bool SimdVoxelTestAvailable();
 
 // Order views so that each next view is as far as possible (in viewing direction) from
 // those before it: a cell carved by any view is usually carved by an early one.

@@ -1,14 +1,19 @@
+// First, so that these pragmas cover the intrinsics' definitions: GCC 12 warns of the
+// undefined operand inside many AVX-512 intrinsics (GCC bug 105593, fixed in 13).
+#if defined(__x86_64__) && defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+#define PANICLE3D_HAVE_AVX2_KERNEL 1
+#endif
+
 #include "panicle3d/carving/voxel_test.h"
 
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstdlib>
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#define PANICLE3D_HAVE_AVX2_KERNEL 1
-#endif
 
 namespace panicle3d::carving {
 namespace {
@@ -325,6 +330,157 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
   return kept;
 }
 
+// The eight-wide kernel's operations sixteen lanes at a time with AVX-512 (F, DQ): the
+// same IEEE roundings lane by lane (FMA, division, floor), so the same error bound and the
+// same answers; comparisons yield mask registers and survivors leave by vpcompressd.
+struct FloatDistortion16 {
+  __m512 one, k1, k2, k3, p1, p2, two_p1, two_p2;
+};
+__attribute__((target("avx512f,avx512dq,avx2,fma"))) inline FloatDistortion16 MakeFloatDistortion16(const Camera& cam) {
+  return {_mm512_set1_ps(1.0f), _mm512_set1_ps(float(cam.k1)), _mm512_set1_ps(float(cam.k2)),
+          _mm512_set1_ps(float(cam.k3)), _mm512_set1_ps(float(cam.p1)), _mm512_set1_ps(float(cam.p2)),
+          _mm512_set1_ps(float(2 * cam.p1)), _mm512_set1_ps(float(2 * cam.p2))};
+}
+__attribute__((target("avx512f,avx512dq,avx2,fma"))) inline void Distort16(const FloatDistortion16& c, __m512 x,
+                                                                            __m512 y, __m512 r2, __m512* dx,
+                                                                            __m512* dy) {
+  const __m512 radial = _mm512_fmadd_ps(r2, _mm512_fmadd_ps(r2, _mm512_fmadd_ps(r2, c.k3, c.k2), c.k1), c.one);
+  const __m512 xy = _mm512_mul_ps(x, y);
+  *dx = _mm512_fmadd_ps(
+      x, radial, _mm512_fmadd_ps(c.two_p1, xy, _mm512_mul_ps(c.p2, _mm512_fmadd_ps(_mm512_add_ps(x, x), x, r2))));
+  *dy = _mm512_fmadd_ps(
+      y, radial, _mm512_fmadd_ps(c.p1, _mm512_fmadd_ps(_mm512_add_ps(y, y), y, r2), _mm512_mul_ps(c.two_p2, xy)));
+}
+
+__attribute__((target("avx512f,avx512dq,avx2,fma"))) inline __mmask16 MaskBits16(const int* words, __m512i bx,
+                                                                                 __m512i by, __mmask16 valid,
+                                                                                 __m512i tiles_per_row) {
+  const __m512i one = _mm512_set1_epi32(1), three = _mm512_set1_epi32(3), seven = _mm512_set1_epi32(7);
+  const __m512i tile =
+      _mm512_add_epi32(_mm512_mullo_epi32(_mm512_srli_epi32(by, 3), tiles_per_row), _mm512_srli_epi32(bx, 3));
+  const __m512i word = _mm512_add_epi32(_mm512_slli_epi32(tile, 1), _mm512_and_si512(_mm512_srli_epi32(by, 2), one));
+  const __m512i shift = _mm512_or_si512(_mm512_slli_epi32(_mm512_and_si512(by, three), 3), _mm512_and_si512(bx, seven));
+  const __m512i gathered = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), valid, word, words, 4);
+  return _mm512_mask_test_epi32_mask(valid, _mm512_srlv_epi32(gathered, shift), one);
+}
+
+// Lanes whose (x, y) lies in [0, w) x [0, h) (w, h >= 0): negative x wraps above w unsigned.
+__attribute__((target("avx512f,avx512dq,avx2,fma"))) inline __mmask16 InRange16(__m512i x, __m512i y, __m512i w,
+                                                                                __m512i h) {
+  return __mmask16(_mm512_cmplt_epu32_mask(x, w) & _mm512_cmplt_epu32_mask(y, h));
+}
+
+template <bool kNearFirst>
+__attribute__((target("avx512f,avx512dq,avx2,fma"))) int KeepSurvivorsFiltered16(const CarvingView& view, const GridInView& g,
+                                                              bool outside_image_carves, std::int32_t* i,
+                                                              std::int32_t* j, std::int32_t* k, int n,
+                                                              std::int64_t* exact_lanes,
+                                                              std::int64_t* two_pixel_lanes) {
+  const SinglePrecisionFilter& f = g.filter;
+  const Camera& cam = view.camera();
+  const Eigen::Vector3d anchor = g.At(g.RowStart(j[0], k[0]), i[0]);
+  if (!(anchor.z() >= f.min_depth_mm)) {
+    *exact_lanes += n;
+    return KeepSurvivorsScalar(view, g, outside_image_carves, i, j, k, n);
+  }
+  std::int64_t unsure_count = 0, two_pixel_count = 0;
+  const __m512 x0 = _mm512_set1_ps(float(anchor.x() / anchor.z())), y0 = _mm512_set1_ps(float(anchor.y() / anchor.z())),
+               z0 = _mm512_set1_ps(float(anchor.z()));
+  const __m512 si_x = _mm512_set1_ps(float(g.step_i.x())), si_y = _mm512_set1_ps(float(g.step_i.y())),
+               si_z = _mm512_set1_ps(float(g.step_i.z()));
+  const __m512 sj_x = _mm512_set1_ps(float(g.step_j.x())), sj_y = _mm512_set1_ps(float(g.step_j.y())),
+               sj_z = _mm512_set1_ps(float(g.step_j.z()));
+  const __m512 sk_x = _mm512_set1_ps(float(g.step_k.x())), sk_y = _mm512_set1_ps(float(g.step_k.y())),
+               sk_z = _mm512_set1_ps(float(g.step_k.z()));
+  const __m512 fx = _mm512_set1_ps(float(cam.fx)), fy = _mm512_set1_ps(float(cam.fy)),
+               cx_half = _mm512_set1_ps(float(cam.cx + 0.5)), cy_half = _mm512_set1_ps(float(cam.cy + 0.5));
+  const FloatDistortion16 distortion = MakeFloatDistortion16(cam);
+  const __m512 one = _mm512_set1_ps(1.0f), min_depth = _mm512_set1_ps(f.min_depth_mm),
+               max_r2 = _mm512_set1_ps(f.max_r2), margin_u = _mm512_set1_ps(f.margin_u),
+               margin_v = _mm512_set1_ps(f.margin_v), far_u = _mm512_set1_ps(1.0f - f.margin_u),
+               far_v = _mm512_set1_ps(1.0f - f.margin_v);
+  const __m512i i0 = _mm512_set1_epi32(i[0]), j0 = _mm512_set1_epi32(j[0]), k0 = _mm512_set1_epi32(k[0]),
+                max_offset = _mm512_set1_epi32(f.max_offset), twice_max_offset = _mm512_set1_epi32(2 * f.max_offset),
+                one_i = _mm512_set1_epi32(1);
+  const cv::Rect& box = view.box();
+  const __m512i box_x = _mm512_set1_epi32(box.x), box_y = _mm512_set1_epi32(box.y),
+                box_w = _mm512_set1_epi32(box.width), box_h = _mm512_set1_epi32(box.height);
+  const __m512i width = _mm512_set1_epi32(cam.width), height = _mm512_set1_epi32(cam.height),
+                tiles_per_row = _mm512_set1_epi32(view.tiles_per_row());
+  static const std::uint64_t kNoTiles = 0;
+  const int* words = reinterpret_cast<const int*>(box.empty() ? &kNoTiles : view.tiles());
+  const __mmask16 unseen_lanes = outside_image_carves ? 0 : 0xFFFF;
+  int kept = 0;
+  for (int a = 0; a < n; a += 16) {
+    const __mmask16 live = n - a >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (n - a)) - 1);
+    const __m512i i16 = _mm512_loadu_si512(i + a), j16 = _mm512_loadu_si512(j + a), k16 = _mm512_loadu_si512(k + a);
+    const __m512i di = _mm512_sub_epi32(i16, i0), dj = _mm512_sub_epi32(j16, j0), dk = _mm512_sub_epi32(k16, k0);
+    __mmask16 far_from_anchor = 0;
+    if (!kNearFirst) {
+      // |d| > M iff d + M > 2M unsigned (|d| < 2^30).
+      far_from_anchor = _mm512_cmpgt_epu32_mask(_mm512_add_epi32(di, max_offset), twice_max_offset) |
+                        _mm512_cmpgt_epu32_mask(_mm512_add_epi32(dj, max_offset), twice_max_offset) |
+                        _mm512_cmpgt_epu32_mask(_mm512_add_epi32(dk, max_offset), twice_max_offset);
+    }
+    const __m512 fi = _mm512_cvtepi32_ps(di), fj = _mm512_cvtepi32_ps(dj), fk = _mm512_cvtepi32_ps(dk);
+    const __m512 ox = _mm512_fmadd_ps(fi, si_x, _mm512_fmadd_ps(fj, sj_x, _mm512_mul_ps(fk, sk_x)));
+    const __m512 oy = _mm512_fmadd_ps(fi, si_y, _mm512_fmadd_ps(fj, sj_y, _mm512_mul_ps(fk, sk_y)));
+    const __m512 oz = _mm512_fmadd_ps(fi, si_z, _mm512_fmadd_ps(fj, sj_z, _mm512_mul_ps(fk, sk_z)));
+    const __m512 qz = _mm512_add_ps(z0, oz);
+    const __m512 inv_z = _mm512_div_ps(one, qz);
+    const __m512 x = _mm512_fmadd_ps(_mm512_fnmadd_ps(x0, oz, ox), inv_z, x0);
+    const __m512 y = _mm512_fmadd_ps(_mm512_fnmadd_ps(y0, oz, oy), inv_z, y0);
+    const __m512 r2 = _mm512_fmadd_ps(x, x, _mm512_mul_ps(y, y));
+    __m512 dx, dy;
+    Distort16(distortion, x, y, r2, &dx, &dy);
+    const __m512 tu = _mm512_fmadd_ps(fx, dx, cx_half), tv = _mm512_fmadd_ps(fy, dy, cy_half);
+    const __m512 pu = _mm512_roundscale_ps(tu, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC),
+                 pv = _mm512_roundscale_ps(tv, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    const __m512 frac_u = _mm512_sub_ps(tu, pu), frac_v = _mm512_sub_ps(tv, pv);
+    const __mmask16 unbounded = _mm512_cmp_ps_mask(qz, min_depth, _CMP_NGE_UQ) |
+                                _mm512_cmp_ps_mask(r2, max_r2, _CMP_NLE_UQ) | far_from_anchor;
+    const __mmask16 low_u = _mm512_cmp_ps_mask(frac_u, margin_u, _CMP_NGE_UQ),
+                    high_u = _mm512_cmp_ps_mask(frac_u, far_u, _CMP_NLE_UQ),
+                    low_v = _mm512_cmp_ps_mask(frac_v, margin_v, _CMP_NGE_UQ),
+                    high_v = _mm512_cmp_ps_mask(frac_v, far_v, _CMP_NLE_UQ);
+    const __mmask16 unsure = unbounded | low_u | high_u | low_v | high_v;
+    const __m512i u = _mm512_cvttps_epi32(pu), v = _mm512_cvttps_epi32(pv);
+    const __m512i bx = _mm512_sub_epi32(u, box_x), by = _mm512_sub_epi32(v, box_y);
+    const __mmask16 in_box = InRange16(bx, by, box_w, box_h);
+    const __mmask16 foreground = MaskBits16(words, bx, by, in_box, tiles_per_row);
+    __mmask16 unsure_lanes = unsure & live;
+    __mmask16 unseen = 0;
+    if (unseen_lanes != 0 && (~in_box & live) != 0) {
+      unseen = ~InRange16(u, v, width, height) & unseen_lanes;
+    }
+    __mmask16 survivors = (foreground | unseen) & live & ~unsure_lanes;
+    if (unsure_lanes != 0) {
+      const __m512i bx2 = _mm512_mask_add_epi32(_mm512_mask_sub_epi32(bx, low_u, bx, one_i), high_u, bx, one_i);
+      const __m512i by2 = _mm512_mask_add_epi32(_mm512_mask_sub_epi32(by, low_v, by, one_i), high_v, by, one_i);
+      const __mmask16 unsure_u = low_u | high_u, unsure_v = low_v | high_v;
+      const __mmask16 one_coordinate = (unsure_u ^ unsure_v) & ~((low_u & high_u) | (low_v & high_v));
+      const __mmask16 candidates = one_coordinate & in_box & InRange16(bx2, by2, box_w, box_h) & ~unbounded;
+      const __mmask16 foreground2 = MaskBits16(words, bx2, by2, candidates, tiles_per_row);
+      const __mmask16 decided = candidates & ~(foreground ^ foreground2) & unsure_lanes;
+      survivors |= foreground & decided;
+      unsure_lanes &= ~decided;
+      two_pixel_count += __builtin_popcount(unsigned(decided));
+    }
+    unsure_count += __builtin_popcount(unsigned(unsure_lanes));
+    for (unsigned lanes = unsure_lanes; lanes != 0; lanes &= lanes - 1) {
+      const int lane = __builtin_ctz(lanes), b = a + lane;
+      if (Survives(view, g.At(g.RowStart(j[b], k[b]), i[b]), outside_image_carves)) survivors |= __mmask16(1u << lane);
+    }
+    _mm512_storeu_si512(i + kept, _mm512_maskz_compress_epi32(survivors, i16));
+    _mm512_storeu_si512(j + kept, _mm512_maskz_compress_epi32(survivors, j16));
+    _mm512_storeu_si512(k + kept, _mm512_maskz_compress_epi32(survivors, k16));
+    kept += __builtin_popcount(unsigned(survivors));
+  }
+  *exact_lanes += unsure_count;
+  *two_pixel_lanes += two_pixel_count;
+  return kept;
+}
+
 __attribute__((target("avx2,fma"))) float HorizontalMin(__m256 a) {
   a = _mm256_min_ps(a, _mm256_permute2f128_ps(a, a, 1));
   a = _mm256_min_ps(a, _mm256_shuffle_ps(a, a, 0x4E));
@@ -395,7 +551,7 @@ bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, cons
                            const Eigen::Vector3d& ey, const Eigen::Vector3d& ez, double* x0, double* y0, double* x1,
                            double* y1) {
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
-  if (SimdVoxelTestAvailable()) return ProjectedCornerBoundsAvx2(camera, q0, ex, ey, ez, x0, y0, x1, y1);
+  if (VoxelTestKernelAvailable(VoxelTestKernel::kAvx2)) return ProjectedCornerBoundsAvx2(camera, q0, ex, ey, ez, x0, y0, x1, y1);
 #endif
   (void)camera, (void)q0, (void)ex, (void)ey, (void)ez, (void)x0, (void)y0, (void)x1, (void)y1;
   return false;
@@ -409,17 +565,39 @@ GridInView::GridInView(const CarvingView& view, const VoxelGrid& grid, double ma
   filter = MakeSinglePrecisionFilter(view, *this, grid, margin_scale);
 }
 
-bool SimdVoxelTestAvailable() {
+bool VoxelTestKernelAvailable(VoxelTestKernel kernel) {
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
-  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
-#else
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  static const bool avx512 = avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  switch (kernel) {
+    case VoxelTestKernel::kScalar: return true;
+    case VoxelTestKernel::kAvx2: return avx2;
+    case VoxelTestKernel::kAvx512: return avx512;
+  }
   return false;
+#else
+  return kernel == VoxelTestKernel::kScalar;
 #endif
 }
 
-int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
-                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats, bool near_first) {
+VoxelTestKernel FastestVoxelTestKernel() {
+  if (VoxelTestKernelAvailable(VoxelTestKernel::kAvx512)) return VoxelTestKernel::kAvx512;
+  if (VoxelTestKernelAvailable(VoxelTestKernel::kAvx2)) return VoxelTestKernel::kAvx2;
+  return VoxelTestKernel::kScalar;
+}
+
+const char* VoxelTestKernelName(VoxelTestKernel kernel) {
+  switch (kernel) {
+    case VoxelTestKernel::kScalar: return "scalar";
+    case VoxelTestKernel::kAvx2: return "AVX2+FMA, 8 lanes";
+    case VoxelTestKernel::kAvx512: return "AVX-512, 16 lanes";
+  }
+  return "?";
+}
+
+int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
+                  VoxelTestKernel kernel, std::int32_t* i, std::int32_t* j, std::int32_t* k, int n,
+                  VoxelTestStats* stats, bool near_first) {
   std::int64_t exact_lanes = 0, two_pixel_lanes = 0;
   int kept = -1;
 #ifndef NDEBUG
@@ -429,14 +607,18 @@ int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outsi
   }
 #endif
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
-  if (simd && n > 0 && in_view.filter.usable && SimdVoxelTestAvailable()) {
-    kept = near_first ? KeepSurvivorsFiltered<true>(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes,
-                                                    &two_pixel_lanes)
-                      : KeepSurvivorsFiltered<false>(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes,
-                                                     &two_pixel_lanes);
+  if (n > 0 && in_view.filter.usable && kernel != VoxelTestKernel::kScalar && VoxelTestKernelAvailable(kernel)) {
+    const auto run = [&](auto filtered) {
+      return filtered(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes, &two_pixel_lanes);
+    };
+    if (kernel == VoxelTestKernel::kAvx512) {
+      kept = near_first ? run(KeepSurvivorsFiltered16<true>) : run(KeepSurvivorsFiltered16<false>);
+    } else {
+      kept = near_first ? run(KeepSurvivorsFiltered<true>) : run(KeepSurvivorsFiltered<false>);
+    }
   }
 #endif
-  (void)simd, (void)near_first;
+  (void)kernel, (void)near_first;
   if (kept < 0) {
     kept = KeepSurvivorsScalar(view, in_view, outside_image_carves, i, j, k, n);
     exact_lanes = n;

@@ -52,10 +52,10 @@ inline bool Survives(const CarvingView& view, const Eigen::Vector3d& q, bool out
 }
 
 // Pixel bounding box [*x0, *x1] x [*y0, *y1] of the eight points q0 + {0, ex} + {0, ey} +
-// {0, ez} (camera frame), projected in single precision eight at a time with AVX2 where
-// SimdVoxelTestAvailable(). The box's edges are moved out by twice an a-priori bound on
-// the float rounding (plus 0.01 px for the double reference's), so it contains the
-// double-precision one. False (nothing written) without AVX2, when a point is not in front
+// {0, ez} (camera frame), projected in single precision eight at a time where the CPU has
+// AVX2 and FMA. The box's edges are moved out by twice an a-priori bound on the float
+// rounding (plus 0.01 px for the double reference's), so it contains the double-precision
+// one. False (nothing written) without AVX2, when a point is not in front
 // of the camera by 1e-4 of the points' magnitude, or when a pixel coordinate is not finite
 // or beyond 1e7: the caller then projects in double.
 bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, const Eigen::Vector3d& ex,
@@ -71,18 +71,19 @@ struct VoxelTestStats {
 
 // Keeps, in order, the voxels (i[a], j[a], k[a]), a < n, whose centres survive `view`
 // and returns how many. Coordinates are grid indices (>= 0, < 2^30). i, j and k must be
-// readable and writable up to n rounded up to a multiple of 8; entries past the result
-// are clobbered. With `simd` where SimdVoxelTestAvailable() (sfs.h), eight voxels at a
-// time through in_view.filter (the same answer as Survives bit for bit): the leaves' voxel
-// tests are most of the hierarchical carver's time, and the dense reference keeps the
-// scalar test. The shortcut is for leaves: voxels within filter.max_offset of the first
-// one; the others take the exact test. near_first promises that every voxel is within
-// filter.max_offset of the first on each axis (a leaf of at most max_offset + 1 voxels a
-// side), which spares the kernel that check per lane (paper scale, 1 mm: with the lazy
-// in-image check, the kernel ~7 % faster on a leaf in cache); a false promise would run
-// the shortcut outside its error bound (debug builds check it).
-int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, bool simd,
-                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats = nullptr,
-                  bool near_first = false);
+// readable and writable up to n rounded up to a multiple of 16; entries past the result
+// are clobbered. `kernel` (sfs.h) picks the test: the SIMD ones, where the CPU has them and
+// in_view.filter is usable, run eight or sixteen voxels at a time through the filter (the
+// same answer as Survives bit for bit; others, and the lanes the filter is unsure of, take
+// Survives): the leaves' voxel tests are most of the hierarchical carver's time, and the
+// dense reference keeps the scalar test. The shortcut is for leaves: voxels within
+// filter.max_offset of the first one; the others take the exact test. near_first promises
+// that every voxel is within filter.max_offset of the first on each axis (a leaf of at most
+// max_offset + 1 voxels a side), which spares the kernel that check per lane (paper scale,
+// 1 mm: with the lazy in-image check, the eight-wide kernel ~7 % faster on a leaf in cache);
+// a false promise would run the shortcut outside its error bound (debug builds check it).
+int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
+                  VoxelTestKernel kernel, std::int32_t* i, std::int32_t* j, std::int32_t* k, int n,
+                  VoxelTestStats* stats = nullptr, bool near_first = false);
 
 }  // namespace panicle3d::carving
