@@ -87,9 +87,10 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
     // Scenes 4 and 5: ten times the simulated rig's lens distortion (padding check).
     const Rig rig = SmallRig(240, scene >= 4 ? 10.0 : 1.0);
     const std::vector<CarvingView> views = BlobViews(rig, RandomBlobs(&rng, 3 + scene), 6 + scene, scene % 2 ? 1 : 4);
-    // Leaves of 8 (the default) hold more voxels than a leaf's whole-cell tests stop at,
-    // and below a top cell of 32 they take views in their parent's sorted order.
-    const std::vector<int> leaves = scene % 3 == 0 ? std::vector<int>{4, 8} : std::vector<int>{scene % 3 == 1 ? 1 : 16};
+    // Leaves of 12 (the default) hold more voxels than a leaf's whole-cell tests stop at,
+    // and below a top cell of 48 they take views in their parent's sorted order (the 64
+    // voxel grid also leaves top cells of 16, whose leaves are 8).
+    const std::vector<int> leaves = scene % 3 == 0 ? std::vector<int>{4, 12} : std::vector<int>{scene % 3 == 1 ? 1 : 16};
     for (const int leaf : leaves)
       for (const bool outside_carves : {false, true}) {
         SfsOptions o;
@@ -100,7 +101,7 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
         o.voxel_test = scene == 2 ? VoxelTestKernel::kScalar
                        : scene % 2 && VoxelTestKernelAvailable(VoxelTestKernel::kAvx2) ? VoxelTestKernel::kAvx2
                                                                                        : FastestVoxelTestKernel();
-        o.top_cell_voxels = scene % 3 == 0 ? 32 : 16;
+        o.top_cell_voxels = scene % 3 == 0 ? 48 : 16;
         o.leaf_cell_voxels = leaf;
         const Occupancy dense = CarveDense(views, o);
         const Occupancy fast = CarveHierarchical(views, o);

@@ -17,10 +17,11 @@ namespace panicle3d::carving {
 void SfsOptions::Check() const {
   grid.Check();
   if (top_cell_voxels < 1 || top_cell_voxels > 1024) {
-    ThrowInputError("--sfs-top-cell: {} is out of range; give 1..1024 voxels", top_cell_voxels);
+    ThrowInputError("SFS top cell of {} voxels is out of range; give 1..1024", top_cell_voxels);
   }
   if (leaf_cell_voxels < 1 || leaf_cell_voxels > top_cell_voxels) {
-    ThrowInputError("--sfs-leaf-cell: {} is out of range; give 1..top cell size", leaf_cell_voxels);
+    ThrowInputError("SFS leaf cell of {} voxels is out of range; give 1..the top cell's {}", leaf_cell_voxels,
+                    top_cell_voxels);
   }
   if (!(pad_px >= 0) || !(pad_fraction >= 0) || !std::isfinite(pad_px) || !std::isfinite(pad_fraction)) {
     ThrowInputError("SFS padding must be finite and >= 0");
@@ -251,7 +252,7 @@ class HierarchicalCarver {
     const Eigen::Vector2d pixel = cam.Project(q);
     const double u = pixel.x() - box.x, w = pixel.y() - box.y;
     if (!(u > -1e6 && u < 1e6 && w > -1e6 && w < 1e6)) return;
-    const int r = 2;  // tiles each side: a leaf of 8 mm spans ~5 tiles at 6000x4000
+    const int r = 2;  // tiles each side of the centre's (paper scale, 1 mm, leaves of 12: 1 and 3 no faster)
     const int tx = int(std::floor(u)) >> 3, ty = int(std::floor(w)) >> 3;
     const int rows = (box.height + 7) / 8, cols = view.tiles_per_row();
     const int x0 = std::max(tx - r, 0), x1 = std::min(tx + r, cols - 1);

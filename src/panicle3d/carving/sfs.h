@@ -34,9 +34,12 @@ const char* VoxelTestKernelName(VoxelTestKernel kernel);
 struct SfsOptions {
   VoxelGrid grid;                     // DESIGN.md default: 1024 x 1024 x 1000 of 1 mm
   bool outside_image_carves = false;  // default false: a view only carves what it sees
-  int top_cell_voxels = 32;           // side of the top-level cells (parallel tasks)
-  int leaf_cell_voxels = 8;           // cells at most this big test their voxels one by one
-                                      // (paper scale: 4 is 1.1x, 16 1.3x slower)
+  // Side of the top-level cells (the parallel tasks), halved down to leaves: cells at most
+  // leaf_cell_voxels a side test their voxels one by one. Paper scale, 1 mm, AVX-512
+  // (medians of 7 interleaved with 32/8, 2026-12-22): 48/12 0.44 s, 32/8 0.51 s, 32/16
+  // 0.46 s, 56/14 0.44 s, 24/12 0.46 s; with AVX2 48/12 and 32/8 both 0.60 s.
+  int top_cell_voxels = 48;
+  int leaf_cell_voxels = 12;
   // Padding of a projected cell rectangle, on each side: pad_px plus pad_fraction of the
   // rectangle's larger side. The corners of a box bound its pinhole projection exactly;
   // the padding covers the bending of the box edges by lens distortion (tests check it
@@ -44,9 +47,9 @@ struct SfsOptions {
   double pad_px = 0.5;
   double pad_fraction = 0.02;
   // The leaves' voxel test (same answer bit for bit with every kernel): the fastest this
-  // CPU has. Paper scale, 1 mm, 2 cores (AMD EPYC, Zen 5): SFS 0.52 s with AVX-512 against
-  // 0.61 s with AVX2 and 1.40 s scalar (medians of 7, 2026-12-22). kScalar also projects
-  // the cells' corners in double precision.
+  // CPU has. Paper scale, 1 mm, 2 cores (AMD EPYC with AVX-512), cells 32/8: SFS 0.515 s
+  // with AVX-512 against 0.60 s with AVX2 (medians of 7 interleaved, 2026-12-22) and 1.40 s
+  // scalar. kScalar also projects the cells' corners in double precision.
   VoxelTestKernel voxel_test = FastestVoxelTestKernel();
   // Stop with InputError when more voxels than this survive (0 = no limit); callers
   // derive it from the memory they may use.
