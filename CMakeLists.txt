@@ -20,7 +20,7 @@ option(PANICLE3D_FUZZ "Build only the libFuzzer targets of fuzz/ (needs clang; s
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -march=x86-64-v2")
 add_compile_options(-Wall -Wextra -Wpedantic)
-# Never fuse a*b+c: the exact double-precision voxel test, which the AVX2/FMA kernel inlines
+# Never fuse a*b+c: the exact double-precision voxel test, which the SIMD kernels inline
 # for the lanes its float shortcut is unsure of, must round as in the scalar and dense
 # carvers even where FMA is available (-march=native, target attributes).
 add_compile_options(-ffp-contract=off)

@@ -302,8 +302,16 @@ INSTANTIATE_TEST_SUITE_P(CarvingSfs, SimdVoxelTest, ::testing::Values(VoxelTestK
 // the anchor and take the exact test) and in 8^3 blocks promised near the first voxel; the
 // filter is off for the wide grid's huge voxels (the next tests cover leaf-sized sets where
 // the shortcut decides).
+// The kernel asked for is the one that ran (a fall-back to the other would pass the rest).
+void ExpectKernelRan(const VoxelTestStats& stats, VoxelTestKernel kernel) {
+  const bool sixteen = kernel == VoxelTestKernel::kAvx512;
+  EXPECT_GT(sixteen ? stats.avx512_lanes : stats.avx2_lanes, 0);
+  EXPECT_EQ(sixteen ? stats.avx2_lanes : stats.avx512_lanes, 0);
+}
+
 TEST_P(SimdVoxelTest, IsTheScalarTest) {
   const VoxelTestKernel kernel = GetParam();
+  VoxelTestStats ran;
   std::mt19937 rng(5);
   for (const double distortion : {1.0, 10.0}) {
     Rig rig = SmallRig(150, distortion);
@@ -363,6 +371,8 @@ TEST_P(SimdVoxelTest, IsTheScalarTest) {
             ASSERT_EQ(kept4, kept1) << "n " << n << " distortion " << distortion;
             ASSERT_GE(stats.exact_lanes, far) << "n " << n << ": lanes far from the first voxel took the shortcut";
             far_lanes += far;
+            ran.avx2_lanes += stats.avx2_lanes;
+            ran.avx512_lanes += stats.avx512_lanes;
             for (int a = 0; a < kept1; ++a) {
               ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a])) << "voxel " << a;
               ASSERT_TRUE(Survives(view, in_view.At(in_view.RowStart(sj[a], sk[a]), si[a]), outside_carves));
@@ -376,6 +386,7 @@ TEST_P(SimdVoxelTest, IsTheScalarTest) {
     }
     EXPECT_EQ(lanes_checked, 2 * 4 * 2 * 2 * 612);
     EXPECT_GT(far_lanes, lanes_checked / 10);
+    ExpectKernelRan(ran, kernel);
     // Both answers occur often: the comparison is not between two always-true tests.
     EXPECT_GT(survivors, lanes_checked / 10);
     EXPECT_GT(carved, lanes_checked / 10);
@@ -447,6 +458,7 @@ TEST_P(SimdVoxelTest, KeepsLeafLanesOutsideTheImage) {
   EXPECT_GT(seen, 2000);
   // ... and the SIMD shortcut, not the exact fallback, decides most of them.
   EXPECT_LT(stats.exact_lanes, stats.lanes / 10);
+  ExpectKernelRan(stats, kernel);
 }
 
 // Leaf-sized voxel sets (within the filter's offset limit of the first voxel): every
@@ -520,6 +532,7 @@ TEST_P(SimdVoxelTest, SinglePrecisionShortcutNeedsItsMargins) {
       survivors += reference;
     }
     EXPECT_GT(stats.exact_lanes, 0);
+    ExpectKernelRan(stats, kernel);
     if (!raised_depth_limit) {
       // The plant projects into the images: half the voxels survive the noise, and the
       // shortcut decides most lanes (exact ones: ~4 margins per pixel, 2 axes).

@@ -26,6 +26,9 @@ void SfsOptions::Check() const {
   if (!(pad_px >= 0) || !(pad_fraction >= 0) || !std::isfinite(pad_px) || !std::isfinite(pad_fraction)) {
     ThrowInputError("SFS padding must be finite and >= 0");
   }
+  const bool known = voxel_test == VoxelTestKernel::kScalar || voxel_test == VoxelTestKernel::kAvx2 ||
+                     voxel_test == VoxelTestKernel::kAvx512;
+  if (!known) ThrowInputError("SFS voxel test {} is not a VoxelTestKernel", int(voxel_test));
   if (!VoxelTestKernelAvailable(voxel_test)) {
     ThrowInputError("SFS voxel test {}: this CPU does not have it; use FastestVoxelTestKernel()",
                     VoxelTestKernelName(voxel_test));
@@ -191,8 +194,9 @@ class HierarchicalCarver {
   // tests of one view land in a few pixels of one mask. The cell as a whole is tested
   // against a view only while many voxels live: a cell test costs about nine voxel tests
   // and rarely decides anything once the voxels left lie on the surface. Measured at paper
-  // scale, 1 mm, against testing every view's cell first: 2.8 M cell tests instead of
-  // 10.4 M, 211 M voxel tests instead of 147 M, SFS 12 % faster (best of 12 interleaved).
+  // scale, 1 mm, leaves of 8, against testing every view's cell first: 2.8 M cell tests
+  // instead of 10.4 M, 211 M voxel tests instead of 147 M, SFS 12 % faster (best of 12
+  // interleaved); with leaves of 12 and AVX-512, thresholds of 64-512 voxels were within 3 %.
   // The live voxels are kept as coordinate arrays for KeepSurvivors' SIMD tests.
   void CarveLeaf(const Cell& cell, const std::vector<int>& active, std::vector<std::uint64_t>* out) const {
     const VoxelGrid& g = options_.grid;

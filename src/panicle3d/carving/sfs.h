@@ -46,10 +46,11 @@ struct SfsOptions {
   // is conservative with 10x the simulated rig's distortion).
   double pad_px = 0.5;
   double pad_fraction = 0.02;
-  // The leaves' voxel test (same answer bit for bit with every kernel): the fastest this
-  // CPU has. Paper scale, 1 mm, 2 cores (AMD EPYC with AVX-512), cells 32/8: SFS 0.515 s
-  // with AVX-512 against 0.60 s with AVX2 (medians of 7 interleaved, 2026-12-22) and 1.40 s
-  // scalar. kScalar also projects the cells' corners in double precision.
+  // The leaves' voxel test (same answer bit for bit with every kernel): by default the
+  // widest this CPU has, the fastest where measured: paper scale, 1 mm, 2 cores of an AMD
+  // EPYC (Zen 5), cells 48/12, bench_reconstruct 2026-12-22: SFS 0.46 s with AVX-512 (median
+  // of 5), 0.59 s with AVX2, 1.58 s scalar. (Not measured on CPUs that slow their clock for
+  // AVX-512.) kScalar also projects the cells' corners in double precision.
   VoxelTestKernel voxel_test = FastestVoxelTestKernel();
   // Stop with InputError when more voxels than this survive (0 = no limit); callers
   // derive it from the memory they may use.

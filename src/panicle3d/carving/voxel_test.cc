@@ -1,8 +1,10 @@
 // First, so that these pragmas cover the intrinsics' definitions: GCC 12 warns of the
-// undefined operand inside many AVX-512 intrinsics (GCC bug 105593, fixed in 13).
+// undefined operand inside many AVX-512 intrinsics (GCC bug 105593, fixed in 13). Keep it
+// above the other includes: a header included earlier could bring immintrin.h unguarded.
 #if defined(__x86_64__) && defined(__GNUC__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #include <immintrin.h>
 #pragma GCC diagnostic pop
 #define PANICLE3D_HAVE_AVX2_KERNEL 1
@@ -18,7 +20,7 @@
 namespace panicle3d::carving {
 namespace {
 
-// A-priori bound on how far the eight-wide kernel's float value of x + 0.5 (and y + 0.5)
+// A-priori bound on how far the SIMD kernels' float value of x + 0.5 (and y + 0.5)
 // can be from the exact one, for lanes it is sure of, doubled. u = 2^-24 is the float
 // unit roundoff, rho^2 = max_r2, Z = min_depth_mm, W = 3 M s the largest camera-frame
 // offset from the anchor (M = max_offset, s the largest step component). The kernel
@@ -140,15 +142,24 @@ struct CompactTable {
 };
 const CompactTable kCompactTable;
 
-// OpenCV's distortion of normalised coordinates, eight at a time in float (both kernels
-// below; their error bounds assume exactly these operations).
+// The lens coefficients in float, rounded once for every SIMD width.
+struct LensFloats {
+  float k1, k2, k3, p1, p2, two_p1, two_p2;
+};
+LensFloats LensFloatsOf(const Camera& cam) {
+  return {float(cam.k1), float(cam.k2), float(cam.k3), float(cam.p1), float(cam.p2), float(2 * cam.p1),
+          float(2 * cam.p2)};
+}
+
+// OpenCV's distortion of normalised coordinates, eight at a time in float (the voxel test
+// and the corner bounds; their error bounds assume exactly these operations, and Distort16
+// must stay the same operations sixteen at a time).
 struct FloatDistortion {
   __m256 one, k1, k2, k3, p1, p2, two_p1, two_p2;
 };
-__attribute__((target("avx2,fma"))) inline FloatDistortion MakeFloatDistortion(const Camera& cam) {
-  return {_mm256_set1_ps(1.0f), _mm256_set1_ps(float(cam.k1)), _mm256_set1_ps(float(cam.k2)),
-          _mm256_set1_ps(float(cam.k3)), _mm256_set1_ps(float(cam.p1)), _mm256_set1_ps(float(cam.p2)),
-          _mm256_set1_ps(float(2 * cam.p1)), _mm256_set1_ps(float(2 * cam.p2))};
+__attribute__((target("avx2,fma"))) inline FloatDistortion MakeFloatDistortion(const LensFloats& l) {
+  return {_mm256_set1_ps(1.0f),    _mm256_set1_ps(l.k1), _mm256_set1_ps(l.k2),     _mm256_set1_ps(l.k3),
+          _mm256_set1_ps(l.p1),    _mm256_set1_ps(l.p2), _mm256_set1_ps(l.two_p1), _mm256_set1_ps(l.two_p2)};
 }
 __attribute__((target("avx2,fma"))) inline void Distort(const FloatDistortion& c, __m256 x, __m256 y, __m256 r2,
                                                         __m256* dx, __m256* dy) {
@@ -175,6 +186,68 @@ __attribute__((target("avx2,fma"))) inline __m256i MaskBits(const int* words, __
   return _mm256_srai_epi32(_mm256_slli_epi32(bits, 31), 31);
 }
 
+// What both SIMD kernels broadcast, rounded to float here once so that they compute with
+// the same constants: the anchor voxel (the first), its normalised coordinates and depth
+// (double, rounded once), the float steps, the pixel map (with the floor's + 0.5), the
+// filter's limits, the foreground box and the mask's tiles as 32-bit words.
+struct KernelScalars {
+  std::int32_t i0, j0, k0;
+  float x0, y0, z0;
+  float step[3][3];  // step[i, j, k][x, y, z], camera frame
+  float fx, fy, cx_half, cy_half;
+  LensFloats lens;
+  float min_depth, max_r2, margin_u, margin_v, far_u, far_v;
+  int max_offset;
+  int box_x, box_y, box_w, box_h, width, height, tiles_per_row;
+  const int* words;
+};
+
+// False when the anchor (i0, j0, k0) is nearer than the filter's depth limit: the bound
+// assumes it is as far in front as a sure lane (|X0 - x| <= C), so the caller tests exactly.
+// (Inlined: a paper-scale carving runs the kernels millions of times, on tens of voxels.)
+__attribute__((always_inline)) inline bool KernelScalarsFor(const CarvingView& view, const GridInView& g,
+                                                            std::int32_t i0, std::int32_t j0, std::int32_t k0,
+                                                            KernelScalars* c) {
+  const SinglePrecisionFilter& f = g.filter;
+  const Camera& cam = view.camera();
+  const Eigen::Vector3d anchor = g.At(g.RowStart(j0, k0), i0);
+  if (!(anchor.z() >= f.min_depth_mm)) return false;
+  c->i0 = i0;
+  c->j0 = j0;
+  c->k0 = k0;
+  c->x0 = float(anchor.x() / anchor.z());
+  c->y0 = float(anchor.y() / anchor.z());
+  c->z0 = float(anchor.z());
+  const Eigen::Vector3d* steps[3] = {&g.step_i, &g.step_j, &g.step_k};
+  for (int axis = 0; axis < 3; ++axis)
+    for (int component = 0; component < 3; ++component) c->step[axis][component] = float((*steps[axis])[component]);
+  c->fx = float(cam.fx);
+  c->fy = float(cam.fy);
+  c->cx_half = float(cam.cx + 0.5);
+  c->cy_half = float(cam.cy + 0.5);
+  c->lens = LensFloatsOf(cam);
+  c->min_depth = f.min_depth_mm;
+  c->max_r2 = f.max_r2;
+  c->margin_u = f.margin_u;
+  c->margin_v = f.margin_v;
+  c->far_u = 1.0f - f.margin_u;
+  c->far_v = 1.0f - f.margin_v;
+  c->max_offset = f.max_offset;
+  const cv::Rect& box = view.box();
+  c->box_x = box.x;
+  c->box_y = box.y;
+  c->box_w = box.width;
+  c->box_h = box.height;
+  c->width = cam.width;
+  c->height = cam.height;
+  c->tiles_per_row = view.tiles_per_row();
+  // The 64-bit tiles read as pairs of 32-bit words (little endian: bits 0-31 first); an
+  // empty view reads a zero pair.
+  static const std::uint64_t kNoTiles = 0;
+  c->words = reinterpret_cast<const int*>(box.empty() ? &kNoTiles : view.tiles());
+  return true;
+}
+
 // Survives for eight voxels in single precision (FMA allowed: only the margins matter),
 // relative to the anchor voxel (i[0], j[0], k[0]) whose camera-frame centre and normalised
 // coordinates are computed in double. Lanes the filter is sure of are decided from the
@@ -187,43 +260,34 @@ template <bool kNearFirst>
 __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView& view, const GridInView& g,
                                                               bool outside_image_carves, std::int32_t* i,
                                                               std::int32_t* j, std::int32_t* k, int n,
-                                                              std::int64_t* exact_lanes,
-                                                              std::int64_t* two_pixel_lanes) {
-  const SinglePrecisionFilter& f = g.filter;
-  const Camera& cam = view.camera();
-  const Eigen::Vector3d anchor = g.At(g.RowStart(j[0], k[0]), i[0]);
-  // The bound assumes the anchor is as far in front as a sure lane (|X0 - x| <= C).
-  if (!(anchor.z() >= f.min_depth_mm)) {
-    *exact_lanes += n;
+                                                              VoxelTestStats* counts) {
+  counts->avx2_lanes += n;
+  KernelScalars c;
+  if (!KernelScalarsFor(view, g, i[0], j[0], k[0], &c)) {
+    counts->exact_lanes += n;
     return KeepSurvivorsScalar(view, g, outside_image_carves, i, j, k, n);
   }
   std::int64_t unsure_count = 0, two_pixel_count = 0;
-  const __m256 x0 = _mm256_set1_ps(float(anchor.x() / anchor.z())), y0 = _mm256_set1_ps(float(anchor.y() / anchor.z())),
-               z0 = _mm256_set1_ps(float(anchor.z()));
-  const __m256 si_x = _mm256_set1_ps(float(g.step_i.x())), si_y = _mm256_set1_ps(float(g.step_i.y())),
-               si_z = _mm256_set1_ps(float(g.step_i.z()));
-  const __m256 sj_x = _mm256_set1_ps(float(g.step_j.x())), sj_y = _mm256_set1_ps(float(g.step_j.y())),
-               sj_z = _mm256_set1_ps(float(g.step_j.z()));
-  const __m256 sk_x = _mm256_set1_ps(float(g.step_k.x())), sk_y = _mm256_set1_ps(float(g.step_k.y())),
-               sk_z = _mm256_set1_ps(float(g.step_k.z()));
-  const __m256 fx = _mm256_set1_ps(float(cam.fx)), fy = _mm256_set1_ps(float(cam.fy)),
-               cx_half = _mm256_set1_ps(float(cam.cx + 0.5)), cy_half = _mm256_set1_ps(float(cam.cy + 0.5));
-  const FloatDistortion distortion = MakeFloatDistortion(cam);
-  const __m256 one = _mm256_set1_ps(1.0f), min_depth = _mm256_set1_ps(f.min_depth_mm),
-               max_r2 = _mm256_set1_ps(f.max_r2), margin_u = _mm256_set1_ps(f.margin_u),
-               margin_v = _mm256_set1_ps(f.margin_v), far_u = _mm256_set1_ps(1.0f - f.margin_u),
-               far_v = _mm256_set1_ps(1.0f - f.margin_v);
-  const __m256i i0 = _mm256_set1_epi32(i[0]), j0 = _mm256_set1_epi32(j[0]), k0 = _mm256_set1_epi32(k[0]),
-                max_offset = _mm256_set1_epi32(f.max_offset);
-  const cv::Rect& box = view.box();
-  const __m256i box_x = _mm256_set1_epi32(box.x), box_y = _mm256_set1_epi32(box.y),
-                box_w = _mm256_set1_epi32(box.width), box_h = _mm256_set1_epi32(box.height);
-  const __m256i width = _mm256_set1_epi32(cam.width), height = _mm256_set1_epi32(cam.height),
-                minus_one = _mm256_set1_epi32(-1), tiles_per_row = _mm256_set1_epi32(view.tiles_per_row());
-  // The 64-bit tiles read as pairs of 32-bit words (little endian: bits 0-31 first); an
-  // empty view reads a zero pair.
-  static const std::uint64_t kNoTiles = 0;
-  const int* words = reinterpret_cast<const int*>(box.empty() ? &kNoTiles : view.tiles());
+  const __m256 x0 = _mm256_set1_ps(c.x0), y0 = _mm256_set1_ps(c.y0), z0 = _mm256_set1_ps(c.z0);
+  const __m256 si_x = _mm256_set1_ps(c.step[0][0]), si_y = _mm256_set1_ps(c.step[0][1]),
+               si_z = _mm256_set1_ps(c.step[0][2]);
+  const __m256 sj_x = _mm256_set1_ps(c.step[1][0]), sj_y = _mm256_set1_ps(c.step[1][1]),
+               sj_z = _mm256_set1_ps(c.step[1][2]);
+  const __m256 sk_x = _mm256_set1_ps(c.step[2][0]), sk_y = _mm256_set1_ps(c.step[2][1]),
+               sk_z = _mm256_set1_ps(c.step[2][2]);
+  const __m256 fx = _mm256_set1_ps(c.fx), fy = _mm256_set1_ps(c.fy), cx_half = _mm256_set1_ps(c.cx_half),
+               cy_half = _mm256_set1_ps(c.cy_half);
+  const FloatDistortion distortion = MakeFloatDistortion(c.lens);
+  const __m256 one = _mm256_set1_ps(1.0f), min_depth = _mm256_set1_ps(c.min_depth), max_r2 = _mm256_set1_ps(c.max_r2),
+               margin_u = _mm256_set1_ps(c.margin_u), margin_v = _mm256_set1_ps(c.margin_v),
+               far_u = _mm256_set1_ps(c.far_u), far_v = _mm256_set1_ps(c.far_v);
+  const __m256i i0 = _mm256_set1_epi32(c.i0), j0 = _mm256_set1_epi32(c.j0), k0 = _mm256_set1_epi32(c.k0),
+                max_offset = _mm256_set1_epi32(c.max_offset);
+  const __m256i box_x = _mm256_set1_epi32(c.box_x), box_y = _mm256_set1_epi32(c.box_y),
+                box_w = _mm256_set1_epi32(c.box_w), box_h = _mm256_set1_epi32(c.box_h);
+  const __m256i width = _mm256_set1_epi32(c.width), height = _mm256_set1_epi32(c.height),
+                minus_one = _mm256_set1_epi32(-1), tiles_per_row = _mm256_set1_epi32(c.tiles_per_row);
+  const int* words = c.words;
   const int unseen_lanes = outside_image_carves ? 0 : 0xFF;
   int kept = 0;
   for (int a = 0; a < n; a += 8) {
@@ -325,8 +389,8 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(k + kept), _mm256_permutevar8x32_epi32(k8, order));
     kept += __builtin_popcount(unsigned(survivors));
   }
-  *exact_lanes += unsure_count;
-  *two_pixel_lanes += two_pixel_count;
+  counts->exact_lanes += unsure_count;
+  counts->two_pixel_lanes += two_pixel_count;
   return kept;
 }
 
@@ -336,10 +400,10 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
 struct FloatDistortion16 {
   __m512 one, k1, k2, k3, p1, p2, two_p1, two_p2;
 };
-__attribute__((target("avx512f,avx512dq,avx2,fma"))) inline FloatDistortion16 MakeFloatDistortion16(const Camera& cam) {
-  return {_mm512_set1_ps(1.0f), _mm512_set1_ps(float(cam.k1)), _mm512_set1_ps(float(cam.k2)),
-          _mm512_set1_ps(float(cam.k3)), _mm512_set1_ps(float(cam.p1)), _mm512_set1_ps(float(cam.p2)),
-          _mm512_set1_ps(float(2 * cam.p1)), _mm512_set1_ps(float(2 * cam.p2))};
+__attribute__((target("avx512f,avx512dq,avx2,fma"))) inline FloatDistortion16 MakeFloatDistortion16(
+    const LensFloats& l) {
+  return {_mm512_set1_ps(1.0f),    _mm512_set1_ps(l.k1), _mm512_set1_ps(l.k2),     _mm512_set1_ps(l.k3),
+          _mm512_set1_ps(l.p1),    _mm512_set1_ps(l.p2), _mm512_set1_ps(l.two_p1), _mm512_set1_ps(l.two_p2)};
 }
 __attribute__((target("avx512f,avx512dq,avx2,fma"))) inline void Distort16(const FloatDistortion16& c, __m512 x,
                                                                             __m512 y, __m512 r2, __m512* dx,
@@ -371,44 +435,37 @@ __attribute__((target("avx512f,avx512dq,avx2,fma"))) inline __mmask16 InRange16(
 }
 
 template <bool kNearFirst>
-__attribute__((target("avx512f,avx512dq,avx2,fma"))) int KeepSurvivorsFiltered16(const CarvingView& view, const GridInView& g,
-                                                              bool outside_image_carves, std::int32_t* i,
-                                                              std::int32_t* j, std::int32_t* k, int n,
-                                                              std::int64_t* exact_lanes,
-                                                              std::int64_t* two_pixel_lanes) {
-  const SinglePrecisionFilter& f = g.filter;
-  const Camera& cam = view.camera();
-  const Eigen::Vector3d anchor = g.At(g.RowStart(j[0], k[0]), i[0]);
-  if (!(anchor.z() >= f.min_depth_mm)) {
-    *exact_lanes += n;
+__attribute__((target("avx512f,avx512dq,avx2,fma"))) int KeepSurvivorsFiltered16(
+    const CarvingView& view, const GridInView& g, bool outside_image_carves, std::int32_t* i, std::int32_t* j,
+    std::int32_t* k, int n, VoxelTestStats* counts) {
+  counts->avx512_lanes += n;
+  KernelScalars c;
+  if (!KernelScalarsFor(view, g, i[0], j[0], k[0], &c)) {
+    counts->exact_lanes += n;
     return KeepSurvivorsScalar(view, g, outside_image_carves, i, j, k, n);
   }
   std::int64_t unsure_count = 0, two_pixel_count = 0;
-  const __m512 x0 = _mm512_set1_ps(float(anchor.x() / anchor.z())), y0 = _mm512_set1_ps(float(anchor.y() / anchor.z())),
-               z0 = _mm512_set1_ps(float(anchor.z()));
-  const __m512 si_x = _mm512_set1_ps(float(g.step_i.x())), si_y = _mm512_set1_ps(float(g.step_i.y())),
-               si_z = _mm512_set1_ps(float(g.step_i.z()));
-  const __m512 sj_x = _mm512_set1_ps(float(g.step_j.x())), sj_y = _mm512_set1_ps(float(g.step_j.y())),
-               sj_z = _mm512_set1_ps(float(g.step_j.z()));
-  const __m512 sk_x = _mm512_set1_ps(float(g.step_k.x())), sk_y = _mm512_set1_ps(float(g.step_k.y())),
-               sk_z = _mm512_set1_ps(float(g.step_k.z()));
-  const __m512 fx = _mm512_set1_ps(float(cam.fx)), fy = _mm512_set1_ps(float(cam.fy)),
-               cx_half = _mm512_set1_ps(float(cam.cx + 0.5)), cy_half = _mm512_set1_ps(float(cam.cy + 0.5));
-  const FloatDistortion16 distortion = MakeFloatDistortion16(cam);
-  const __m512 one = _mm512_set1_ps(1.0f), min_depth = _mm512_set1_ps(f.min_depth_mm),
-               max_r2 = _mm512_set1_ps(f.max_r2), margin_u = _mm512_set1_ps(f.margin_u),
-               margin_v = _mm512_set1_ps(f.margin_v), far_u = _mm512_set1_ps(1.0f - f.margin_u),
-               far_v = _mm512_set1_ps(1.0f - f.margin_v);
-  const __m512i i0 = _mm512_set1_epi32(i[0]), j0 = _mm512_set1_epi32(j[0]), k0 = _mm512_set1_epi32(k[0]),
-                max_offset = _mm512_set1_epi32(f.max_offset), twice_max_offset = _mm512_set1_epi32(2 * f.max_offset),
+  const __m512 x0 = _mm512_set1_ps(c.x0), y0 = _mm512_set1_ps(c.y0), z0 = _mm512_set1_ps(c.z0);
+  const __m512 si_x = _mm512_set1_ps(c.step[0][0]), si_y = _mm512_set1_ps(c.step[0][1]),
+               si_z = _mm512_set1_ps(c.step[0][2]);
+  const __m512 sj_x = _mm512_set1_ps(c.step[1][0]), sj_y = _mm512_set1_ps(c.step[1][1]),
+               sj_z = _mm512_set1_ps(c.step[1][2]);
+  const __m512 sk_x = _mm512_set1_ps(c.step[2][0]), sk_y = _mm512_set1_ps(c.step[2][1]),
+               sk_z = _mm512_set1_ps(c.step[2][2]);
+  const __m512 fx = _mm512_set1_ps(c.fx), fy = _mm512_set1_ps(c.fy), cx_half = _mm512_set1_ps(c.cx_half),
+               cy_half = _mm512_set1_ps(c.cy_half);
+  const FloatDistortion16 distortion = MakeFloatDistortion16(c.lens);
+  const __m512 one = _mm512_set1_ps(1.0f), min_depth = _mm512_set1_ps(c.min_depth), max_r2 = _mm512_set1_ps(c.max_r2),
+               margin_u = _mm512_set1_ps(c.margin_u), margin_v = _mm512_set1_ps(c.margin_v),
+               far_u = _mm512_set1_ps(c.far_u), far_v = _mm512_set1_ps(c.far_v);
+  const __m512i i0 = _mm512_set1_epi32(c.i0), j0 = _mm512_set1_epi32(c.j0), k0 = _mm512_set1_epi32(c.k0),
+                max_offset = _mm512_set1_epi32(c.max_offset), twice_max_offset = _mm512_set1_epi32(2 * c.max_offset),
                 one_i = _mm512_set1_epi32(1);
-  const cv::Rect& box = view.box();
-  const __m512i box_x = _mm512_set1_epi32(box.x), box_y = _mm512_set1_epi32(box.y),
-                box_w = _mm512_set1_epi32(box.width), box_h = _mm512_set1_epi32(box.height);
-  const __m512i width = _mm512_set1_epi32(cam.width), height = _mm512_set1_epi32(cam.height),
-                tiles_per_row = _mm512_set1_epi32(view.tiles_per_row());
-  static const std::uint64_t kNoTiles = 0;
-  const int* words = reinterpret_cast<const int*>(box.empty() ? &kNoTiles : view.tiles());
+  const __m512i box_x = _mm512_set1_epi32(c.box_x), box_y = _mm512_set1_epi32(c.box_y),
+                box_w = _mm512_set1_epi32(c.box_w), box_h = _mm512_set1_epi32(c.box_h);
+  const __m512i width = _mm512_set1_epi32(c.width), height = _mm512_set1_epi32(c.height),
+                tiles_per_row = _mm512_set1_epi32(c.tiles_per_row);
+  const int* words = c.words;
   const __mmask16 unseen_lanes = outside_image_carves ? 0 : 0xFFFF;
   int kept = 0;
   for (int a = 0; a < n; a += 16) {
@@ -476,8 +533,8 @@ __attribute__((target("avx512f,avx512dq,avx2,fma"))) int KeepSurvivorsFiltered16
     _mm512_storeu_si512(k + kept, _mm512_maskz_compress_epi32(survivors, k16));
     kept += __builtin_popcount(unsigned(survivors));
   }
-  *exact_lanes += unsure_count;
-  *two_pixel_lanes += two_pixel_count;
+  counts->exact_lanes += unsure_count;
+  counts->two_pixel_lanes += two_pixel_count;
   return kept;
 }
 
@@ -510,7 +567,7 @@ __attribute__((target("avx2,fma"))) bool ProjectedCornerBoundsAvx2(const Camera&
   const __m256 x = _mm256_mul_ps(qx, inv_z), y = _mm256_mul_ps(qy, inv_z);
   const __m256 r2 = _mm256_fmadd_ps(x, x, _mm256_mul_ps(y, y));
   __m256 dx, dy;
-  Distort(MakeFloatDistortion(cam), x, y, r2, &dx, &dy);
+  Distort(MakeFloatDistortion(LensFloatsOf(cam)), x, y, r2, &dx, &dy);
   const __m256 u = _mm256_fmadd_ps(_mm256_set1_ps(float(cam.fx)), dx, _mm256_set1_ps(float(cam.cx)));
   const __m256 v = _mm256_fmadd_ps(_mm256_set1_ps(float(cam.fy)), dy, _mm256_set1_ps(float(cam.cy)));
   const __m256 sign = _mm256_set1_ps(-0.0f);
@@ -551,7 +608,9 @@ bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, cons
                            const Eigen::Vector3d& ey, const Eigen::Vector3d& ez, double* x0, double* y0, double* x1,
                            double* y1) {
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
-  if (VoxelTestKernelAvailable(VoxelTestKernel::kAvx2)) return ProjectedCornerBoundsAvx2(camera, q0, ex, ey, ez, x0, y0, x1, y1);
+  if (VoxelTestKernelAvailable(VoxelTestKernel::kAvx2)) {
+    return ProjectedCornerBoundsAvx2(camera, q0, ex, ey, ez, x0, y0, x1, y1);
+  }
 #endif
   (void)camera, (void)q0, (void)ex, (void)ey, (void)ez, (void)x0, (void)y0, (void)x1, (void)y1;
   return false;
@@ -567,7 +626,8 @@ GridInView::GridInView(const CarvingView& view, const VoxelGrid& grid, double ma
 
 bool VoxelTestKernelAvailable(VoxelTestKernel kernel) {
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
-  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  // (__builtin_cpu_init: this may run during static initialisation, before libgcc's own.)
+  static const bool avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"));
   static const bool avx512 = avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
   switch (kernel) {
     case VoxelTestKernel::kScalar: return true;
@@ -598,7 +658,7 @@ const char* VoxelTestKernelName(VoxelTestKernel kernel) {
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
                   VoxelTestKernel kernel, std::int32_t* i, std::int32_t* j, std::int32_t* k, int n,
                   VoxelTestStats* stats, bool near_first) {
-  std::int64_t exact_lanes = 0, two_pixel_lanes = 0;
+  VoxelTestStats counts;
   int kept = -1;
 #ifndef NDEBUG
   for (int a = 0; near_first && a < n; ++a) {
@@ -608,9 +668,7 @@ int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outsi
 #endif
 #ifdef PANICLE3D_HAVE_AVX2_KERNEL
   if (n > 0 && in_view.filter.usable && kernel != VoxelTestKernel::kScalar && VoxelTestKernelAvailable(kernel)) {
-    const auto run = [&](auto filtered) {
-      return filtered(view, in_view, outside_image_carves, i, j, k, n, &exact_lanes, &two_pixel_lanes);
-    };
+    const auto run = [&](auto filtered) { return filtered(view, in_view, outside_image_carves, i, j, k, n, &counts); };
     if (kernel == VoxelTestKernel::kAvx512) {
       kept = near_first ? run(KeepSurvivorsFiltered16<true>) : run(KeepSurvivorsFiltered16<false>);
     } else {
@@ -621,12 +679,14 @@ int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outsi
   (void)kernel, (void)near_first;
   if (kept < 0) {
     kept = KeepSurvivorsScalar(view, in_view, outside_image_carves, i, j, k, n);
-    exact_lanes = n;
+    counts.exact_lanes = n;
   }
   if (stats) {
     stats->lanes += n;
-    stats->exact_lanes += exact_lanes;
-    stats->two_pixel_lanes += two_pixel_lanes;
+    stats->exact_lanes += counts.exact_lanes;
+    stats->two_pixel_lanes += counts.two_pixel_lanes;
+    stats->avx2_lanes += counts.avx2_lanes;
+    stats->avx512_lanes += counts.avx512_lanes;
   }
   return kept;
 }

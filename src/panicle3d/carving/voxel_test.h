@@ -11,7 +11,7 @@
 
 namespace panicle3d::carving {
 
-// Single-precision shortcut of the voxel test, per view. The eight-wide kernel projects
+// Single-precision shortcut of the voxel test, per view. The SIMD kernels project
 // a voxel in float relative to a nearby anchor voxel; where the float pixel coordinates
 // are more than `margin_u` / `margin_v` from a pixel border (and the voxel is in front,
 // within 1.25 image half-diagonals of the optical axis and near the anchor, the conditions
@@ -67,6 +67,7 @@ bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, cons
 struct VoxelTestStats {
   std::int64_t lanes = 0, exact_lanes = 0;
   std::int64_t two_pixel_lanes = 0;  // unsure lanes decided by the two pixels they may be
+  std::int64_t avx2_lanes = 0, avx512_lanes = 0;  // lanes given to the eight- / sixteen-wide kernel
 };
 
 // Keeps, in order, the voxels (i[a], j[a], k[a]), a < n, whose centres survive `view`
