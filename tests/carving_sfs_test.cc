@@ -90,7 +90,8 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
     // Leaves of 12 (the default) hold more voxels than a leaf's whole-cell tests stop at,
     // and below a top cell of 48 they take views in their parent's sorted order (the 64
     // voxel grid also leaves top cells of 16, whose leaves are 8).
-    const std::vector<int> leaves = scene % 3 == 0 ? std::vector<int>{4, 12} : std::vector<int>{scene % 3 == 1 ? 1 : 16};
+    const std::vector<int> leaves =
+        scene % 3 == 0 ? std::vector<int>{4, 12} : std::vector<int>{scene % 3 == 1 ? 1 : 16};
     for (const int leaf : leaves)
       for (const bool outside_carves : {false, true}) {
         SfsOptions o;
@@ -108,7 +109,8 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
         ASSERT_GT(dense.indices.size(), 100u) << "scene " << scene;
         ASSERT_LT(dense.indices.size(), o.grid.VoxelCount() / 4) << "scene " << scene;
         EXPECT_EQ(fast.indices, dense.indices)
-            << "scene " << scene << " leaf " << leaf << " outside_carves " << outside_carves << " voxel test " << VoxelTestKernelName(o.voxel_test);
+            << "scene " << scene << " leaf " << leaf << " outside_carves " << outside_carves << " voxel test "
+            << VoxelTestKernelName(o.voxel_test);
         ++checked;
       }
   }
@@ -293,6 +295,13 @@ INSTANTIATE_TEST_SUITE_P(CarvingSfs, SimdVoxelTest, ::testing::Values(VoxelTestK
                            return info.param == VoxelTestKernel::kAvx2 ? "Avx2" : "Avx512";
                          });
 
+// The kernel asked for is the one that ran (a fall-back to the other would pass the rest).
+void ExpectKernelRan(const VoxelTestStats& stats, VoxelTestKernel kernel) {
+  const bool sixteen = kernel == VoxelTestKernel::kAvx512;
+  EXPECT_GT(sixteen ? stats.avx512_lanes : stats.avx2_lanes, 0);
+  EXPECT_EQ(sixteen ? stats.avx2_lanes : stats.avx512_lanes, 0);
+}
+
 // The hierarchical carver's leaves use a SIMD voxel test; the dense reference and the
 // random-scene equality use it only through the carver. Here every lane is checked against
 // Survives itself: noise masks (a one-pixel error flips half the answers), a fine grid of
@@ -302,13 +311,6 @@ INSTANTIATE_TEST_SUITE_P(CarvingSfs, SimdVoxelTest, ::testing::Values(VoxelTestK
 // the anchor and take the exact test) and in 8^3 blocks promised near the first voxel; the
 // filter is off for the wide grid's huge voxels (the next tests cover leaf-sized sets where
 // the shortcut decides).
-// The kernel asked for is the one that ran (a fall-back to the other would pass the rest).
-void ExpectKernelRan(const VoxelTestStats& stats, VoxelTestKernel kernel) {
-  const bool sixteen = kernel == VoxelTestKernel::kAvx512;
-  EXPECT_GT(sixteen ? stats.avx512_lanes : stats.avx2_lanes, 0);
-  EXPECT_EQ(sixteen ? stats.avx2_lanes : stats.avx512_lanes, 0);
-}
-
 TEST_P(SimdVoxelTest, IsTheScalarTest) {
   const VoxelTestKernel kernel = GetParam();
   VoxelTestStats ran;
@@ -364,22 +366,22 @@ TEST_P(SimdVoxelTest, IsTheScalarTest) {
                      in_view.filter.max_offset;
             }
             VoxelTestStats stats;
-            const int kept4 =
+            const int kept_simd =
                 KeepSurvivors(view, in_view, outside_carves, kernel, i.data(), j.data(), k.data(), n, &stats, leaf);
-            const int kept1 = KeepSurvivors(view, in_view, outside_carves, VoxelTestKernel::kScalar, si.data(), sj.data(),
-                                            sk.data(), n);
-            ASSERT_EQ(kept4, kept1) << "n " << n << " distortion " << distortion;
+            const int kept_scalar = KeepSurvivors(view, in_view, outside_carves, VoxelTestKernel::kScalar, si.data(),
+                                                  sj.data(), sk.data(), n);
+            ASSERT_EQ(kept_simd, kept_scalar) << "n " << n << " distortion " << distortion;
             ASSERT_GE(stats.exact_lanes, far) << "n " << n << ": lanes far from the first voxel took the shortcut";
             far_lanes += far;
             ran.avx2_lanes += stats.avx2_lanes;
             ran.avx512_lanes += stats.avx512_lanes;
-            for (int a = 0; a < kept1; ++a) {
+            for (int a = 0; a < kept_scalar; ++a) {
               ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a])) << "voxel " << a;
               ASSERT_TRUE(Survives(view, in_view.At(in_view.RowStart(sj[a], sk[a]), si[a]), outside_carves));
             }
             lanes_checked += n;
-            survivors += kept1;
-            carved += n - kept1;
+            survivors += kept_scalar;
+            carved += n - kept_scalar;
           }
         }
       }

@@ -256,7 +256,8 @@ class HierarchicalCarver {
     const Eigen::Vector2d pixel = cam.Project(q);
     const double u = pixel.x() - box.x, w = pixel.y() - box.y;
     if (!(u > -1e6 && u < 1e6 && w > -1e6 && w < 1e6)) return;
-    const int r = 2;  // tiles each side of the centre's (paper scale, 1 mm, leaves of 12: 1 and 3 no faster)
+    // Tiles each side of the centre's (paper scale, 1 mm, leaves of 12: 1 and 3 no faster).
+    const int r = 2;
     const int tx = int(std::floor(u)) >> 3, ty = int(std::floor(w)) >> 3;
     const int rows = (box.height + 7) / 8, cols = view.tiles_per_row();
     const int x0 = std::max(tx - r, 0), x1 = std::min(tx + r, cols - 1);

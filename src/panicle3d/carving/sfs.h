@@ -59,7 +59,6 @@ struct SfsOptions {
   void Check() const;
 };
 
-
 // Order views so that each next view is as far as possible (in viewing direction) from
 // those before it: a cell carved by any view is usually carved by an early one.
 std::vector<int> CarvingOrder(const std::vector<CarvingView>& views);
