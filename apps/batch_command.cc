@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli_common.h"
+#include "option_flags.h"
 #include "panicle3d/batch/batch.h"
 #include "panicle3d/batch/slurm.h"
 #include "panicle3d/core/error.h"
@@ -17,24 +18,6 @@ std::filesystem::path SelfExecutable() {
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) ThrowInternalError("cannot locate the panicle3d binary (/proc/self/exe: {})", ec.message());
   return self;
-}
-
-// Forwarded `run` options are parsed by `run`'s own parser first, so a typo fails the
-// batch at once instead of failing every plant.
-void ValidateRunArguments(const std::vector<std::string>& arguments) {
-  CLI::App app;
-  GlobalFlags flags;
-  Action action;
-  RegisterRun(app, flags, &action);
-  std::vector<std::string> argv{"panicle3d", "run", "--images", "x", "--rig", "x", "--out", "x", "--model", "x"};
-  argv.insert(argv.end(), arguments.begin(), arguments.end());
-  std::vector<const char*> raw;
-  for (const std::string& a : argv) raw.push_back(a.c_str());
-  try {
-    app.parse(int(raw.size()), raw.data());
-  } catch (const CLI::ParseError& e) {
-    ThrowInputError("run option for every plant: {}", e.what());
-  }
 }
 
 std::string Eta(double seconds) {
@@ -98,8 +81,10 @@ void RegisterBatch(CLI::App& app, const GlobalFlags& flags, Action* action) {
     options->run_arguments = cmd->remaining();
     *action = [=, &flags]() {
       options->executable = SelfExecutable();
-      options->Check();
-      ValidateRunArguments(options->run_arguments);
+      // Parsed by `run`'s own flags first, so that a typo fails the batch at once instead
+      // of failing every plant.
+      options->run = ParseRunOptions(options->run_arguments);
+      WithFlagErrors(OptionSet::Declared(&options->run), [&] { options->Check(); });
       if (*use_slurm) {
         slurm->submit = !*no_submit;
         const batch::SlurmSubmission s = batch::SubmitSlurmBatch(*options, *slurm);

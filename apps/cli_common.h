@@ -9,11 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "panicle3d/core/progress.h"
+#include "panicle3d/pipeline/run.h"
 #include "panicle3d/core/voxel_grid.h"
-
-namespace panicle3d::pipeline {
-struct ReconstructOptions;
-}  // namespace panicle3d::pipeline
 
 namespace panicle3d::cli {
 
@@ -25,14 +22,13 @@ struct GlobalFlags {
 // A registered subcommand sets `action`; main() runs it after parsing.
 using Action = std::function<void()>;
 
-// --grid-origin x,y,z --grid-dims nx,ny,nz --voxel-mm s (DESIGN.md), applied on parse.
+// The grid's declared options (--grid-origin x,y,z --grid-dims nx,ny,nz --voxel-mm s),
+// applied to `grid` when the command line is parsed.
 void AddGridOptions(CLI::App* command, VoxelGrid* grid);
 
-// The inputs `reconstruct` and `run` share (reconstruct_options.cc): images, rig, view
-// poses, silhouettes, decode reduction, memory and grid; and their report parameters.
-void AddReconstructOptions(CLI::App* cmd, pipeline::ReconstructOptions* options, std::string* method,
-                           double* memory_gb);
-nlohmann::json ReconstructParameters(const pipeline::ReconstructOptions& options, const std::string& method);
+// `run` options as `batch` forwards them to every plant, parsed by `run`'s flags and
+// range-checked; InputError naming the flag otherwise.
+pipeline::RunOptions ParseRunOptions(const std::vector<std::string>& arguments);
 
 void RegisterSimulate(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterCalibrate(CLI::App& app, const GlobalFlags& flags, Action* action);

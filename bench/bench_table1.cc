@@ -16,7 +16,7 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
-#include "panicle3d/batch/checksum.h"
+#include "panicle3d/core/checksum.h"
 #include "panicle3d/carving/reduced_camera.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
       if (source == "model") {
         // Cached per model file and threshold, so a retrained model never meets old masks.
         masks_dir = root / "masks" /
-                    fmt::format("segnet-{}-t{}", batch::Sha256OfFile(model).substr(0, 16), panicle_threshold);
+                    fmt::format("segnet-{}-t{}", Sha256OfFile(model).substr(0, 16), panicle_threshold);
         if (!fs::exists(masks_dir)) {
           // Staged and renamed when complete: an interrupted run must not leave a cache
           // that looks whole to the next one.

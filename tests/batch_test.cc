@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "panicle3d/batch/slurm.h"
 #include "simulation_cache.h"
@@ -128,12 +129,51 @@ TEST(Batch, ComputesResumesAndRecordsFailuresWithoutStopping) {
   EXPECT_NE(r.stdout_text.find("1 computed, 2 already complete"), std::string::npos) << r.stdout_text;
   r = testing::RunCli(BatchArguments(root, rig, out) + " --min-directions 4", scratch.path());
   EXPECT_NE(r.stdout_text.find("3 computed, 0 already complete"), std::string::npos) << r.stdout_text;
+  // The manifests hash resolved options: defaults spelled out, or a value spelled
+  // differently, recompute nothing.
+  r = testing::RunCli(BatchArguments(root, rig, out) + " --min-directions 4.0 --seed-mm 12.0 --min-sum 80 "
+                          "--coarse-rule majority --memory-gb 2",
+                      scratch.path());
+  EXPECT_NE(r.stdout_text.find("0 computed, 3 already complete"), std::string::npos) << r.stdout_text;
+  // A changed mask recomputes just its plant.
+  {
+    cv::Mat mask = cv::imread((root / "plant01" / "masks" / "panicle" / "view_003.png").string(), cv::IMREAD_GRAYSCALE);
+    mask(cv::Rect(0, 0, 8, 8)) = 255;
+    cv::imwrite((root / "plant01" / "masks" / "panicle" / "view_003.png").string(), mask);
+  }
+  r = testing::RunCli(BatchArguments(root, rig, out) + " --min-directions 4", scratch.path());
+  EXPECT_NE(r.stdout_text.find("1 computed, 2 already complete"), std::string::npos) << r.stdout_text;
 
   // --collect rebuilds the same table from disk.
   fs::remove(out / "summary.csv");
   r = testing::RunCli(BatchArguments(root, rig, out) + " --min-directions 4 --collect", scratch.path());
   EXPECT_EQ(r.exit_code, 0) << r.stderr_text;
   EXPECT_EQ(CsvColumn(out / "summary.csv", "status"), (std::vector<std::string>{"done", "done", "done"}));
+}
+
+// The empty-booth photo is an input like the images: changing it recomputes every plant
+// that used it, and nothing else.
+TEST(Batch, AChangedBackgroundPhotoRecomputesThePlants) {
+  testing::ScratchDir scratch;
+  const fs::path root = scratch / "plants", out = scratch / "out", background = scratch / "booth.png";
+  const fs::path rig = MakePopulation(root, {1, 2});
+  cv::Mat booth(400, 600, CV_8UC3, cv::Scalar(0, 0, 0));
+  ASSERT_TRUE(cv::imwrite(background.string(), booth));
+  const std::string arguments =
+      BatchArguments(root, rig, out) + " --method background --background " + background.string();
+  auto r = testing::RunCli(arguments, scratch.path());
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  EXPECT_NE(r.stdout_text.find("2 computed, 0 already complete"), std::string::npos) << r.stdout_text;
+  r = testing::RunCli(arguments, scratch.path());
+  EXPECT_NE(r.stdout_text.find("0 computed, 2 already complete"), std::string::npos) << r.stdout_text;
+  booth(cv::Rect(0, 0, 4, 4)) = cv::Scalar(9, 9, 9);
+  ASSERT_TRUE(cv::imwrite(background.string(), booth));
+  r = testing::RunCli(arguments, scratch.path());
+  EXPECT_NE(r.stdout_text.find("2 computed, 0 already complete"), std::string::npos) << r.stdout_text;
+  const nlohmann::json manifest = nlohmann::json::parse(Slurp(out / "plant01" / "manifest.json"));
+  bool listed = false;
+  for (const auto& entry : manifest.at("inputs")) listed = listed || entry.at("option") == "background";
+  EXPECT_TRUE(listed) << manifest.dump();
 }
 
 TEST(Batch, KilledMidPlantThenRerunEqualsAnUninterruptedRun) {

@@ -212,7 +212,6 @@ std::vector<Case> Cases() {
        "--method"},
       // --- run (issue 6) ---------------------------------------------------------------------
       {false, "PanicleViewsMoreThanViews", Nothing, kRun + " --panicle-views 5", "--panicle-views"},
-      {true, "PanicleViewsZero", Nothing, kRun + " --panicle-views 0", "--panicle-views"},
       {false, "PanicleViewsNegative", Nothing, kRun + " --panicle-views -1", "--panicle-views"},
       {false, "PanicleThresholdOne", Nothing, kRun + " --panicle-threshold 1", "--panicle-threshold"},
       {true, "CoarseRuleUnknown", Nothing, kRun + " --coarse-rule paper", "--coarse-rule"},

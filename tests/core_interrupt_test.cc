@@ -3,7 +3,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <mutex>
 #include <filesystem>
 #include <string>
 
@@ -12,6 +14,8 @@
 #include "panicle3d/core/json_text.h"
 #include "panicle3d/core/progress.h"
 #include "panicle3d/core/staging_directory.h"
+#include "panicle3d/pipeline/reconstruct.h"
+#include "simulation_cache.h"
 #include "test_support.h"
 
 namespace panicle3d {
@@ -27,9 +31,9 @@ void InterruptAStage(const fs::path& out) {
   const ProgressCallback report = progress.AsCallback();
   try {
     StagingDirectory staging(out, false);
-    report("stage", 1, 10);  // no signal yet: a plain report
+    ReportProgress(report, "stage", 1, 10);  // no signal yet: a plain report
     ::raise(SIGINT);
-    report("stage", 2, 10);
+    ReportProgress(report, "stage", 2, 10);
     std::_Exit(10);  // not interrupted
   } catch (const Interrupted& e) {
     if (e.signal_number() != SIGINT) std::_Exit(11);
@@ -48,6 +52,44 @@ TEST(CoreInterrupt, SigintStopsTheNextProgressReportAndTheStagingFolderIsRemoved
   testing::ScratchDir dir;
   EXPECT_EXIT(InterruptAStage(dir / "out"), ::testing::ExitedWithCode(0), "");
   EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// A library caller cancels through its own progress callback, with no signal and no CLI:
+// the stage stops at once and leaves no output folder behind.
+TEST(CoreInterrupt, ACallersOwnCallbackCancelsAStage) {
+  simulation::SimulateOptions sim;
+  sim.views = 6;
+  sim.rig.width = 300;
+  sim.rig.height = 200;
+  sim.plant.min_tillers = 2;
+  sim.plant.max_tillers = 2;
+  sim.write_truth_voxels = false;
+  const fs::path plant = testing::CachedSimulation(sim, "interrupt");
+  testing::ScratchDir dir;
+  pipeline::ReconstructCommandOptions o;
+  o.reconstruct.images_dir = plant / "images";
+  o.reconstruct.rig_path = plant / "truth" / "rig.yml";
+  o.reconstruct.views.timestamps = plant / "timestamps.txt";
+  o.reconstruct.sfs.grid.dims = {100, 100, 110};
+  o.reconstruct.sfs.grid.origin_mm = {-200, -200, 0};
+  o.reconstruct.sfs.grid.voxel_mm = 4;
+  o.out_dir = dir / "out";
+  std::vector<std::string> seen;
+  std::mutex mutex;
+  const ProgressCallback cancel_in_sfs = [&](const std::string& stage, std::size_t, std::size_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    seen.push_back(stage);
+    if (stage == "sfs") RequestStop(SIGINT);
+  };
+  EXPECT_THROW(pipeline::ReconstructAndWrite(o, cancel_in_sfs), Interrupted);
+  ClearStopRequest();
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), "sfs"), 1) << "the stop takes effect at the report that asked";
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), "ssrm"), 0);
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  for (const auto& entry : fs::directory_iterator(dir.path())) ADD_FAILURE() << "left behind: " << entry.path();
+  // The same call without a stop request completes.
+  EXPECT_NO_THROW(pipeline::ReconstructAndWrite(o));
+  EXPECT_TRUE(fs::exists(dir / "out" / "SRM.ply"));
 }
 
 TEST(CoreJsonText, InvalidUtf8InAFileNameIsReplacedNotThrown) {

@@ -56,7 +56,7 @@ RunOptions TruthMaskRun(const fs::path& plant, const fs::path& out) {
 TEST(Run, SegmentsTheSimulatedPanicles) {
   const fs::path plant = Plant();
   testing::ScratchDir scratch;
-  const RunResult r = RunPipeline(TruthMaskRun(plant, scratch / "out"), "run", {});
+  const RunResult r = RunPipeline(TruthMaskRun(plant, scratch / "out"));
   for (const char* file : {"SRM.ply", "SSRM.ply", "PM.ply", "SPM.ply", "report.json", "masks/silhouette/view_000.png"}) {
     EXPECT_TRUE(fs::exists(scratch / "out" / file)) << file;
   }
@@ -86,7 +86,7 @@ TEST(Run, SegmentsTheSimulatedPanicles) {
   // rule (measured here: IoU 0.933 against 0.887) must not be worse.
   RunOptions paper_rule = TruthMaskRun(plant, scratch / "paper");
   paper_rule.segmentation.classify.coarse_rule = segmentation3d::CoarseRule::kMaskPoint;
-  RunPipeline(paper_rule, "run", {});
+  RunPipeline(paper_rule);
   const evaluation::Metrics3d paper = evaluation::EvaluatePanicleFiles(
       scratch / "out" / "SRM.ply", scratch / "paper" / "PM.ply", plant / "truth" / "voxels.ply", TestGrid());
   std::printf("majority IoU %.4f, mask-point IoU %.4f\n", m.iou, paper.iou);
@@ -108,10 +108,10 @@ TEST(Run, ModelMasksVoteAsTheirFilesDo) {
   with_model.panicle_masks_dir.clear();
   with_model.model_path = scratch / "model.pt";
   with_model.panicle_threshold = 0.3;
-  const RunResult a = RunPipeline(with_model, "run", {});
+  const RunResult a = RunPipeline(with_model);
   RunOptions with_files = TruthMaskRun(plant, scratch / "files");
   with_files.panicle_masks_dir = scratch / "model" / "masks" / "panicle";
-  const RunResult b = RunPipeline(with_files, "run", {});
+  const RunResult b = RunPipeline(with_files);
   EXPECT_GT(a.mask_points, 0u);
   EXPECT_EQ(a.mask_points, b.mask_points);
   EXPECT_EQ(a.pm, b.pm);
@@ -124,7 +124,7 @@ TEST(Run, FewerVotingViewsStillFindPanicles) {
   testing::ScratchDir scratch;
   RunOptions o = TruthMaskRun(plant, scratch / "out");
   o.panicle_views = 3;
-  const RunResult r = RunPipeline(o, "run", {});
+  const RunResult r = RunPipeline(o);
   EXPECT_EQ(r.voting_views, 3u);
   EXPECT_GT(r.pm, 0u);
   EXPECT_EQ(EvenlySpacedViews(90, 9), (std::vector<std::size_t>{0, 10, 20, 30, 40, 50, 60, 70, 80}));
@@ -135,16 +135,16 @@ TEST(Run, BadInputIsRejectedAndLeavesNoOutput) {
   testing::ScratchDir scratch;
   RunOptions o = TruthMaskRun(plant, scratch / "out");
   o.panicle_views = 19;
-  EXPECT_THROW(RunPipeline(o, "run", {}), InputError) << "more voting views than views";
+  EXPECT_THROW(RunPipeline(o), InputError) << "more voting views than views";
   o.panicle_views = -1;
-  EXPECT_THROW(RunPipeline(o, "run", {}), InputError);
+  EXPECT_THROW(RunPipeline(o), InputError);
   o.panicle_views = 0;
   fs::create_directories(scratch / "few-masks");
   fs::copy_file(plant / "masks" / "panicle" / "view_000.png", scratch / "few-masks" / "view_000.png");
   o.panicle_masks_dir = scratch / "few-masks";
-  EXPECT_THROW(RunPipeline(o, "run", {}), InputError) << "masks missing for some views";
+  EXPECT_THROW(RunPipeline(o), InputError) << "masks missing for some views";
   o.panicle_masks_dir.clear();
-  EXPECT_THROW(RunPipeline(o, "run", {}), InputError) << "neither a model nor masks";
+  EXPECT_THROW(RunPipeline(o), InputError) << "neither a model nor masks";
   EXPECT_FALSE(fs::exists(scratch / "out"));
   for (const auto& entry : fs::directory_iterator(scratch.path())) {
     EXPECT_EQ(entry.path().filename().string().find("out.partial"), std::string::npos) << "staging left behind";
@@ -172,7 +172,7 @@ TEST(Run, ViewsSharingAStemAreRejected) {
   o.reconstruct.images_dir = scratch / "images";
   o.reconstruct.views.timestamps = scratch / "timestamps.txt";
   try {
-    RunPipeline(o, "run", {});
+    RunPipeline(o);
     FAIL() << "accepted two views named view_000";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("view_000"), std::string::npos) << e.what();

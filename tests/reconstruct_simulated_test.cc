@@ -78,7 +78,7 @@ TEST(ReconstructSimulated, TruthRigAndSilhouettesMeetAccuracyTargets) {
     EXPECT_GE(s["seconds"].get<double>(), 0.0);
   }
   EXPECT_EQ(stage_names, (std::vector<std::string>{"decode", "sfs", "ssrm", "write"}));
-  EXPECT_EQ(report["parameters"]["voxel_mm"], 1.0);
+  EXPECT_EQ(report["options"]["voxel_mm"], 1.0);
 
   // Both clouds read back with PCL.
   pcl::PointCloud<pcl::PointXYZ> srm_pcl;

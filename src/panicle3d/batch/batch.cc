@@ -21,6 +21,7 @@
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/interrupt.h"
 #include "panicle3d/core/json_text.h"
+#include "panicle3d/core/options.h"
 
 namespace panicle3d::batch {
 namespace fs = std::filesystem;
@@ -81,36 +82,29 @@ nlohmann::json ReadJsonOrNull(const fs::path& path) {
   }
 }
 
-bool HasViewSource(const std::vector<std::string>& run_arguments) {
-  for (const std::string& a : run_arguments) {
-    if (a == "--timestamps" || a == "--angles-file" || a == "--views-evenly" || a.rfind("--timestamps=", 0) == 0 ||
-        a.rfind("--angles-file=", 0) == 0 || a.rfind("--views-evenly=", 0) == 0) {
-      return true;
-    }
-  }
-  return false;
-}
-
 std::vector<std::string> ChildArguments(const BatchOptions& o, const PlantInput& plant) {
   // Plants side by side share the cores instead of each starting one thread per core.
   const int threads = std::max(1, int(std::thread::hardware_concurrency()) / o.jobs);
-  std::vector<std::string> argv{fs::absolute(o.executable).string(), "-q", "--threads", std::to_string(threads), "run",
+  const pipeline::RunOptions run = PlantRunOptions(o, plant, PartialOut(o, plant.name));
+  std::vector<std::string> argv{fs::absolute(o.executable).string(),
+                                "-q",
+                                "--threads",
+                                std::to_string(threads),
+                                "run",
                                 "--images",
-                                fs::absolute(plant.images_dir).string(), "--rig", fs::absolute(o.rig_path).string()};
-  if (!HasViewSource(o.run_arguments)) {
-    if (!plant.timestamps) {
-      ThrowInputError("{}: no timestamps.txt; add one, or give the views with --views-evenly N or --angles-file",
-                      plant.dir.string());
-    }
-    argv.insert(argv.end(), {"--timestamps", fs::absolute(*plant.timestamps).string()});
+                                run.reconstruct.images_dir.string(),
+                                "--rig",
+                                run.reconstruct.rig_path.string()};
+  if (run.reconstruct.views.timestamps != o.run.reconstruct.views.timestamps) {
+    argv.insert(argv.end(), {"--timestamps", run.reconstruct.views.timestamps.string()});
   }
-  if (!o.panicle_masks_subdir.empty()) {
-    argv.insert(argv.end(), {"--panicle-masks", fs::absolute(plant.panicle_masks_dir).string()});
+  if (!run.panicle_masks_dir.empty()) {
+    argv.insert(argv.end(), {"--panicle-masks", run.panicle_masks_dir.string()});
   } else {
-    argv.insert(argv.end(), {"--model", fs::absolute(o.model_path).string()});
+    argv.insert(argv.end(), {"--model", run.model_path.string()});
   }
   argv.insert(argv.end(), o.run_arguments.begin(), o.run_arguments.end());
-  argv.insert(argv.end(), {"--out", fs::absolute(PartialOut(o, plant.name)).string()});
+  argv.insert(argv.end(), {"--out", run.out_dir.string()});
   return argv;
 }
 
@@ -144,8 +138,8 @@ void Publish(const BatchOptions& o, const nlohmann::json& manifest, PlantRow* ro
 // True (and the row filled as done) when OUT/<plant>/ holds the outputs of exactly these
 // inputs and parameters.
 bool FoundComplete(const BatchOptions& o, const std::string& plant, const nlohmann::json& manifest, PlantRow* row) {
-  // As written: JsonText replaced bytes that are not UTF-8 (file names), so compare texts.
-  if (JsonText(ReadJsonOrNull(PlantOut(o, plant) / "manifest.json")) != JsonText(manifest)) return false;
+  const nlohmann::json stored = ReadJsonOrNull(PlantOut(o, plant) / "manifest.json");
+  if (!stored.is_object() || stored.value("parameters_hash", "") != manifest.at("parameters_hash")) return false;
   row->status = PlantStatus::kDone;
   row->report = ReadJsonOrNull(PlantOut(o, plant) / "report.json");
   return true;
@@ -198,12 +192,15 @@ void BatchOptions::Check() const {
   if (executable.empty() || ::access(executable.c_str(), X_OK) != 0) {
     ThrowInputError("panicle3d binary {} is not executable", executable.string());
   }
-  for (const std::string& a : run_arguments) {
-    if (a == "--out" || a == "--images" || a == "--rig" || a == "--model" || a == "--panicle-masks" ||
-        a == "--overwrite") {
-      ThrowInputError("{}: batch sets this `run` option itself for every plant; remove it", a);
-    }
+  // Batch sets these for every plant itself.
+  const std::vector<std::pair<const char*, bool>> per_plant{
+      {"images", !run.reconstruct.images_dir.empty()}, {"rig", !run.reconstruct.rig_path.empty()},
+      {"model", !run.model_path.empty()},             {"panicle_masks", !run.panicle_masks_dir.empty()},
+      {"out", !run.out_dir.empty()},                  {"overwrite", run.overwrite}};
+  for (const auto& [option, given] : per_plant) {
+    if (given) ThrowOptionError(option, "batch sets this `run` option itself for every plant; remove it");
   }
+  CheckDeclaredRanges(run);
 }
 
 BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant) {

@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "panicle3d/batch/plants.h"
+#include "panicle3d/pipeline/run.h"
 
 namespace panicle3d::batch {
 
@@ -32,9 +33,13 @@ struct BatchOptions {
   // --panicle-masks-subdir REL: each plant's ready-made 2D panicle masks in
   // ROOT/<plant>/REL instead of the model (another segmenter's output, or truth).
   std::string panicle_masks_subdir;
-  // Further `panicle3d run` options, forwarded verbatim (the CLI validates them first);
-  // part of the parameters hash.
+  // Further `panicle3d run` options, forwarded verbatim to every plant's `run`, and the
+  // same parsed (`run` below): the manifests hash the options they resolve to, so how an
+  // option is spelled, or whether a default is spelled out, does not matter.
   std::vector<std::string> run_arguments;
+  // The run options every plant shares; batch sets images, rig, model or masks, the
+  // view source when none is given, and out for each plant.
+  pipeline::RunOptions run;
   std::filesystem::path executable;   // the panicle3d binary that runs each plant
   int jobs = 1;                       // --jobs N: plants computed at once
   std::string only_plant;             // --only-plant NAME: just this plant (a Slurm array task)

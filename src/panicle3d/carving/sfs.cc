@@ -11,27 +11,40 @@
 
 #include "panicle3d/carving/voxel_test.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/options.h"
 
 namespace panicle3d::carving {
 
+void SfsOptions::Declare(OptionSet& set) {
+  grid.Declare(set);
+  set.Flag("outside_image_carves", &outside_image_carves,
+           "a voxel outside a view's image is carved (default: only views that see it carve)");
+  // The cell sizes and the voxel test change how fast, never which voxels survive.
+  set.Int("sfs_top_cell", &top_cell_voxels, "side of the top-level carving cells, voxels").Range(1, 1024)
+      .NoEffectOnOutput();
+  set.Int("sfs_leaf_cell", &leaf_cell_voxels, "cells at most this many voxels a side test voxel by voxel")
+      .Range(1, 1024)
+      .NoEffectOnOutput();
+  set.Number("sfs_pad_px", &pad_px, "padding of a projected cell rectangle, px on each side").Min(0).Max(1e6);
+  set.Number("sfs_pad_fraction", &pad_fraction, "padding of a projected cell rectangle, share of its larger side")
+      .Range(0, 10);
+  set.Enum("voxel_test", &voxel_test,
+           {{VoxelTestKernel::kScalar, "scalar"}, {VoxelTestKernel::kAvx2, "avx2"}, {VoxelTestKernel::kAvx512, "avx512"}},
+           "voxel test of the carving leaves (same voxels with each; default: the widest this CPU has)")
+      .NoEffectOnOutput();
+}
+
 void SfsOptions::Check() const {
-  grid.Check();
-  if (top_cell_voxels < 1 || top_cell_voxels > 1024) {
-    ThrowInputError("SFS top cell of {} voxels is out of range; give 1..1024", top_cell_voxels);
+  CheckDeclaredRanges(*this);
+  grid.CheckDeclared();
+  if (leaf_cell_voxels > top_cell_voxels) {
+    ThrowOptionError("sfs_leaf_cell", "{} is larger than `sfs_top_cell` {}; give at most the top cell", leaf_cell_voxels,
+                     top_cell_voxels);
   }
-  if (leaf_cell_voxels < 1 || leaf_cell_voxels > top_cell_voxels) {
-    ThrowInputError("SFS leaf cell of {} voxels is out of range; give 1..the top cell's {}", leaf_cell_voxels,
-                    top_cell_voxels);
-  }
-  if (!(pad_px >= 0) || !(pad_fraction >= 0) || !std::isfinite(pad_px) || !std::isfinite(pad_fraction)) {
-    ThrowInputError("SFS padding must be finite and >= 0");
-  }
-  const bool known = voxel_test == VoxelTestKernel::kScalar || voxel_test == VoxelTestKernel::kAvx2 ||
-                     voxel_test == VoxelTestKernel::kAvx512;
-  if (!known) ThrowInputError("SFS voxel test {} is not a VoxelTestKernel", int(voxel_test));
   if (!VoxelTestKernelAvailable(voxel_test)) {
-    ThrowInputError("SFS voxel test {}: this CPU does not have it; use FastestVoxelTestKernel()",
-                    VoxelTestKernelName(voxel_test));
+    ThrowOptionError("voxel_test", "{}: this CPU does not have it; give scalar{} (same voxels with each)",
+                     VoxelTestKernelName(voxel_test),
+                     VoxelTestKernelAvailable(VoxelTestKernel::kAvx2) ? " or avx2" : "");
   }
 }
 

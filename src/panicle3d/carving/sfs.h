@@ -19,6 +19,10 @@
 #include "panicle3d/core/progress.h"
 #include "panicle3d/core/voxel_grid.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::carving {
 
 // The voxel tests the hierarchical carver's leaves can run.
@@ -56,6 +60,9 @@ struct SfsOptions {
   // derive it from the memory they may use.
   std::uint64_t max_voxels = 0;
 
+  // The grid, outside_image_carves, the cell sizes, the padding and the voxel test
+  // (max_voxels is the caller's, derived from its memory budget).
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

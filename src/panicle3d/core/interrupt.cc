@@ -34,6 +34,10 @@ void InstallInterruptHandler() {
   }
 }
 
+void RequestStop(int signal_number) { g_signal.store(signal_number); }
+
+void ClearStopRequest() { g_signal.store(0); }
+
 int InterruptSignal() { return g_signal.load(); }
 
 void ThrowIfInterrupted() {

@@ -1,9 +1,10 @@
 #pragma once
-// Ctrl-C (SIGINT) and SIGTERM during a long command: the handler only records the signal;
-// the next progress report (StderrProgress, which every CLI command passes to its stage)
-// throws Interrupted, so the stage unwinds like any failure and its staging folders and
-// temporary files are removed instead of being left half-written. A second signal ends the
-// process at once.
+// Stopping a long stage. A stop request (RequestStop: a signal handler's, or a library
+// caller's, e.g. a cancel button or its own progress callback) makes the stage's next
+// progress report (ReportProgress, core/progress.h) throw Interrupted, whatever callback
+// the caller passed or none, so the stage unwinds like any failure and its staging
+// folders and temporary files are removed instead of being left half-written. The CLI's
+// SIGINT / SIGTERM handler requests the stop; a second signal ends the process at once.
 #include <stdexcept>
 
 namespace panicle3d {
@@ -21,10 +22,18 @@ class Interrupted : public std::runtime_error {
 // start (a background job of a non-interactive shell) stays ignored.
 void InstallInterruptHandler();
 
-// The signal that arrived since InstallInterruptHandler, or 0.
+// Asks every stage running in this process to stop at its next progress report.
+// Thread-safe and async-signal-safe; `signal_number` is what Interrupted reports
+// (SIGINT for a plain cancel).
+void RequestStop(int signal_number);
+
+// Forgets a stop request, for a caller that goes on after a cancelled stage.
+void ClearStopRequest();
+
+// The signal of the pending stop request (SIGINT for RequestStop(SIGINT)), or 0.
 int InterruptSignal();
 
-// Throws Interrupted when a signal has arrived since InstallInterruptHandler.
+// Throws Interrupted when a stop was requested.
 void ThrowIfInterrupted();
 
 }  // namespace panicle3d

@@ -6,14 +6,12 @@
 
 #include <fmt/format.h>
 
-#include "panicle3d/core/interrupt.h"
 
 namespace panicle3d {
 
 StderrProgress::StderrProgress(bool quiet) : quiet_(quiet), is_terminal_(isatty(fileno(stderr)) != 0) {}
 
 void StderrProgress::operator()(const std::string& stage, std::size_t done, std::size_t total) {
-  ThrowIfInterrupted();  // also when quiet: this is where a Ctrl-C stops the stage
   if (quiet_) return;
   std::lock_guard<std::mutex> lock(mutex_);
   const auto now = std::chrono::steady_clock::now();

@@ -5,16 +5,24 @@
 
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/core/timestamps.h"
 
 namespace panicle3d {
 
+void ViewSourceOptions::Declare(OptionSet& set) {
+  set.Path("timestamps", &timestamps, PathRole::kInputFile, "timestamps.txt: <file> <ms> per image");
+  set.Path("angles_file", &angles_file, PathRole::kInputFile, "<file> <theta deg> per image");
+  set.Int("views_evenly", &views_evenly, "N views 360/N apart in file-name order (0: not used)").Min(0);
+}
+
 void ViewSourceOptions::Check() const {
+  CheckDeclaredRanges(*this);
   const int given = int(!timestamps.empty()) + int(!angles_file.empty()) + int(views_evenly != 0);
   if (given != 1) {
-    ThrowInputError("give exactly one of --timestamps FILE, --angles-file FILE or --views-evenly N (got {})", given);
+    ThrowOptionError("timestamps", "give exactly one of `timestamps` FILE, `angles_file` FILE or `views_evenly` N "
+                     "(got {})", given);
   }
-  if (views_evenly < 0) ThrowInputError("--views-evenly {}: must be a positive number of views", views_evenly);
 }
 
 std::vector<PosedView> ResolveViews(const std::filesystem::path& images_dir, const ViewSourceOptions& source,

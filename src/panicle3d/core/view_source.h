@@ -9,11 +9,14 @@
 
 namespace panicle3d {
 
+class OptionSet;
+
 struct ViewSourceOptions {
   std::filesystem::path timestamps;   // --timestamps FILE: theta = omega * (t - t0)
   std::filesystem::path angles_file;  // --angles-file FILE: theta per image, degrees
   int views_evenly = 0;               // --views-evenly N: 360/N apart in file-name order
 
+  void Declare(OptionSet& set);
   // Exactly one source must be given.
   void Check() const;
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/options.h"
 
 namespace panicle3d {
 
@@ -18,6 +19,20 @@ void VoxelGrid::Check(const std::string& source) const {
   if (VoxelCount() > (std::uint64_t(1) << 40)) {
     ThrowInputError("{}: grid of {} voxels is too large (limit 2^40); use fewer or larger voxels",
                     source, VoxelCount());
+  }
+}
+
+void VoxelGrid::Declare(OptionSet& set) {
+  set.Vector("grid_origin", &origin_mm, "grid corner x,y,z in mm, plant frame");
+  set.Vector("grid_dims", &dims, "voxels along x,y,z").Range(1, 65536);
+  set.Number("voxel_mm", &voxel_mm, "voxel edge in mm").Positive().Max(1000);
+}
+
+void VoxelGrid::CheckDeclared() const {
+  CheckDeclaredRanges(*this);
+  if (VoxelCount() > (std::uint64_t(1) << 40)) {
+    ThrowOptionError("grid_dims", "a grid of {} voxels is too large (limit 2^40); use fewer or larger voxels",
+                     VoxelCount());
   }
 }
 

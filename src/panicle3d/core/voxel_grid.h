@@ -9,6 +9,8 @@
 
 namespace panicle3d {
 
+class OptionSet;
+
 struct VoxelGrid {
   Eigen::Vector3d origin_mm{-512.0, -512.0, 0.0};  // corner of voxel (0,0,0)
   Eigen::Vector3i dims{1024, 1024, 1000};          // voxels along x, y, z
@@ -17,6 +19,9 @@ struct VoxelGrid {
   // Rejects non-positive or non-finite sizes and grids whose voxel count does not fit
   // a 64-bit index with room to spare (> 2^40 voxels). `source` names the option.
   void Check(const std::string& source = "--grid-dims/--voxel-mm") const;
+  // grid_origin, grid_dims and voxel_mm; CheckDeclared() checks them as options.
+  void Declare(OptionSet& set);
+  void CheckDeclared() const;
 
   std::uint64_t VoxelCount() const {
     return std::uint64_t(dims.x()) * std::uint64_t(dims.y()) * std::uint64_t(dims.z());

@@ -19,7 +19,9 @@
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/json_text.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/core/ply.h"
+#include "panicle3d/core/provenance.h"
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/staging_directory.h"
 #include "panicle3d/pipeline/peak_rss.h"
@@ -95,22 +97,42 @@ bool SeesGrid(const carving::CarvingView& view, const VoxelGrid& grid) {
 
 }  // namespace
 
+void ReconstructOptions::Declare(OptionSet& set) {
+  set.Path("images", &images_dir, PathRole::kInputFolder, "folder of turntable images");
+  set.Path("rig", &rig_path, PathRole::kInputFile, "rig.yml (camera + turntable)");
+  views.Declare(set);
+  set.Path("silhouettes", &silhouettes_dir, PathRole::kInputFolder,
+           "folder of silhouette masks <stem>.png (default: computed from the images)");
+  segmentation.Declare(set);
+  set.Path("background", &background, PathRole::kInputFile,
+           "background: photo of the empty booth (same size as the images)");
+  set.Int("decode_reduction", &decode_reduction,
+          "decode images at 1/R size: 1, 2, 4, 8, or 0 = automatic from the voxel size")
+      .Range(0, 8);
+  sfs.Declare(set);
+  set.Number("memory_gb", &memory_gb, "memory the stage may use, GiB (0: 3/4 of physical memory)")
+      .Range(0, 1 << 20)
+      .NoEffectOnOutput();
+}
+
 std::vector<fs::path> ReconstructOptions::InputPaths() const {
-  return {images_dir, rig_path, views.timestamps, views.angles_file, silhouettes_dir, background};
+  ReconstructOptions copy = *this;
+  return panicle3d::InputPaths(OptionSet::Declared(&copy));
 }
 
 void ReconstructOptions::Check() const {
-  if (images_dir.empty()) ThrowInputError("--images: give the folder of turntable images");
-  if (rig_path.empty()) ThrowInputError("--rig: give the rig.yml of the turntable (calibrate writes it)");
+  CheckDeclaredRanges(*this);
+  if (images_dir.empty()) ThrowOptionError("images", "give the folder of turntable images");
+  if (rig_path.empty()) ThrowOptionError("rig", "give the rig.yml of the turntable (calibrate writes it)");
   views.Check();
   segmentation.Check();
   if (silhouettes_dir.empty() && segmentation.method == silhouette::SilhouetteMethod::kBackground &&
       background.empty()) {
-    ThrowInputError("--background: --method background needs a photo of the empty booth");
+    ThrowOptionError("background", "`method` background needs a photo of the empty booth");
   }
   if (decode_reduction != 0 && decode_reduction != 1 && decode_reduction != 2 && decode_reduction != 4 &&
       decode_reduction != 8) {
-    ThrowInputError("--decode-reduction: {} is invalid; give 0 (automatic), 1, 2, 4 or 8", decode_reduction);
+    ThrowOptionError("decode_reduction", "{} is invalid; give 0 (automatic), 1, 2, 4 or 8", decode_reduction);
   }
   sfs.Check();
 }
@@ -181,6 +203,123 @@ LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const s
   return loaded;
 }
 
+namespace {
+
+// The decode reduction to use (the option, or the automatic choice), with a warning when a
+// voxel spans too few pixels for every visible surface voxel to get one.
+int ResolveDecodeReduction(const ReconstructOptions& options, const Rig& rig, const std::vector<PosedView>& posed,
+                           std::vector<std::string>* warnings) {
+  const VoxelGrid& grid = options.sfs.grid;
+  const double max_depth = MaxGridDepth(rig, posed, grid);
+  int reduction = options.decode_reduction;
+  if (reduction == 0) {
+    reduction = surface::ChooseDecodeReduction(std::max(rig.camera.fx, rig.camera.fy), grid.voxel_mm, max_depth);
+  }
+  const Camera reduced = carving::ReduceCamera(rig.camera, reduction);
+  const double footprint = std::max(reduced.fx, reduced.fy) * grid.voxel_mm / max_depth;
+  if (footprint < std::sqrt(2.0)) {
+    warnings->push_back(fmt::format(
+        "a {} mm voxel spans only {:.2f} px at the far side of the grid (decode reduction {}); some visible surface "
+        "voxels may get no pixel: use a lower `decode_reduction` or a coarser `voxel_mm`",
+        grid.voxel_mm, footprint, reduction));
+  }
+  return reduction;
+}
+
+// The carving options with max_voxels set from the memory budget: fixed structures first
+// (before allocating anything big), then the carved model may use what is left (~24 bytes
+// per surviving voxel while carving and colouring).
+carving::SfsOptions BudgetCarving(const ReconstructOptions& options, const Camera& reduced, std::size_t views) {
+  const VoxelGrid& grid = options.sfs.grid;
+  const std::uint64_t budget = options.memory_gb > 0 ? std::uint64_t(options.memory_gb * double(1ull << 30))
+                                                     : PhysicalMemoryBytes() / 4 * 3;
+  const double pixels = double(reduced.width) * reduced.height;
+  const double fixed = double(carving::BrickOccupancy::TableBytes(grid)) + double(views) * pixels * 1.3 +
+                       pixels * 16.0 + 2.0 * pixels * 12.0;
+  if (fixed > double(budget)) {
+    ThrowOptionError("grid_dims",
+                     "this grid and {} views need about {:.1f} GiB, more than the {:.1f} GiB available; use a coarser "
+                     "`voxel_mm`, a smaller `grid_dims` or a higher `decode_reduction`",
+                     views, GiB(fixed), GiB(double(budget)));
+  }
+  carving::SfsOptions sfs = options.sfs;
+  if (sfs.max_voxels == 0) sfs.max_voxels = std::uint64_t((double(budget) - fixed) / 24.0);
+  return sfs;
+}
+
+// Views without silhouette pixels carve everything they see: a warning each, an error
+// when no view has one.
+void CheckSilhouettesFound(const ReconstructOptions& options, const std::vector<carving::CarvingView>& views,
+                           std::vector<std::string>* warnings) {
+  std::size_t empty_views = 0;
+  for (const carving::CarvingView& view : views) {
+    if (view.foreground_pixels() != 0) continue;
+    ++empty_views;
+    warnings->push_back(fmt::format("{}: no silhouette pixel; this view carves everything it sees", view.name()));
+  }
+  if (empty_views == views.size()) {
+    ThrowInputError("{}: no view has a silhouette pixel; check the images, `method`/`min_sum` or `silhouettes`",
+                    options.images_dir.string());
+  }
+}
+
+// A view that does not see the grid carves nothing (voxels outside an image survive it by
+// default) or, with outside_image_carves, everything: with none seeing it, SFS would
+// return the whole grid as the plant, or nothing.
+void CheckGridSeen(const ReconstructOptions& options, const std::vector<carving::CarvingView>& views,
+                   std::vector<std::string>* warnings) {
+  std::size_t blind_views = 0;
+  for (const carving::CarvingView& view : views) {
+    if (SeesGrid(view, options.sfs.grid)) continue;
+    ++blind_views;
+    if (options.sfs.outside_image_carves) {
+      ThrowInputError("{}: the grid is outside this view, which with `outside_image_carves` carves every voxel; check "
+                      "the rig ({}) and `grid_origin`/`grid_dims`/`voxel_mm`",
+                      view.name(), options.rig_path.string());
+    }
+    warnings->push_back(fmt::format("{}: the grid is outside this view, which therefore carves nothing; check "
+                                    "the rig and the grid",
+                                    view.name()));
+  }
+  if (blind_views == views.size()) {
+    ThrowInputError("{}: no view sees the voxel grid; check the camera pose in {} and `grid_origin`/`grid_dims`/"
+                    "`voxel_mm`",
+                    options.images_dir.string(), options.rig_path.string());
+  }
+}
+
+// The carved model fails or is suspicious when it is empty, the whole grid, or touches
+// the grid's border.
+void CheckCarvedModel(const ReconstructOptions& options, const carving::Occupancy& srm,
+                      std::vector<std::string>* warnings) {
+  const VoxelGrid& grid = options.sfs.grid;
+  // Legitimate for a region of interest inside the plant, but more often a rig or grid
+  // that does not frame the plant.
+  if (srm.indices.size() == grid.VoxelCount()) {
+    warnings->push_back(fmt::format("the silhouettes carve no voxel of the grid: either it lies inside the plant "
+                                    "or the rig ({}) and the grid do not frame the plant; check "
+                                    "`grid_origin`/`grid_dims`/`voxel_mm`",
+                                    options.rig_path.string()));
+  }
+  if (srm.indices.empty()) {
+    ThrowInputError("{}: the silhouettes carve away every voxel; check the masks (`min_sum`, `method`), the rig, "
+                    "and that the grid (`grid_origin`/`grid_dims`/`voxel_mm`) contains the plant",
+                    options.images_dir.string());
+  }
+  std::uint64_t border = 0;
+  for (const std::uint64_t index : srm.indices) {
+    const Eigen::Vector3i v = grid.Coordinates(index);
+    if ((v.array() == 0).any() || (v.array() == grid.dims.array() - 1).any()) ++border;
+  }
+  if (border > 0) {
+    warnings->push_back(fmt::format("{} SRM voxels touch the grid border: the plant may extend outside the grid; "
+                                    "enlarge `grid_dims` or move `grid_origin`",
+                                    border));
+  }
+}
+
+}  // namespace
+
 ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressCallback& progress,
                               const surface::FirstHitCallback& on_view_hits) {
   options.Check();
@@ -188,100 +327,20 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
   result.rig = ReadRigYaml(options.rig_path);
   const std::vector<PosedView> posed = ResolveViews(options.images_dir, options.views, result.rig);
   for (const PosedView& v : posed) result.view_names.push_back(v.file_name);
-  const VoxelGrid& grid = options.sfs.grid;
-
-  result.decode_reduction = options.decode_reduction;
-  const double max_depth = MaxGridDepth(result.rig, posed, grid);
-  if (result.decode_reduction == 0) {
-    result.decode_reduction = surface::ChooseDecodeReduction(std::max(result.rig.camera.fx, result.rig.camera.fy),
-                                                             grid.voxel_mm, max_depth);
-  }
-  const Camera reduced = carving::ReduceCamera(result.rig.camera, result.decode_reduction);
-  const double footprint = std::max(reduced.fx, reduced.fy) * grid.voxel_mm / max_depth;
-  if (footprint < std::sqrt(2.0)) {
-    result.warnings.push_back(fmt::format(
-        "a {} mm voxel spans only {:.2f} px at the far side of the grid (decode reduction {}); some visible surface "
-        "voxels may get no pixel: use a lower --decode-reduction or a coarser --voxel-mm",
-        grid.voxel_mm, footprint, result.decode_reduction));
-  }
-
-  // Memory: fixed structures first (before allocating anything big), then the carved
-  // model may use what is left (~24 bytes per surviving voxel while carving and colouring).
-  const std::uint64_t budget =
-      options.memory_budget_bytes ? options.memory_budget_bytes : PhysicalMemoryBytes() / 4 * 3;
-  const double pixels = double(reduced.width) * reduced.height;
-  const double fixed = double(carving::BrickOccupancy::TableBytes(grid)) + double(posed.size()) * pixels * 1.3 +
-                       pixels * 16.0 + 2.0 * pixels * 12.0;
-  if (fixed > double(budget)) {
-    ThrowInputError("--grid-dims/--voxel-mm: this grid and {} views need about {:.1f} GiB, more than the {:.1f} GiB "
-                    "available; use a coarser --voxel-mm, a smaller --grid-dims or a higher --decode-reduction",
-                    posed.size(), GiB(fixed), GiB(double(budget)));
-  }
-  carving::SfsOptions sfs = options.sfs;
-  if (sfs.max_voxels == 0) sfs.max_voxels = std::uint64_t((double(budget) - fixed) / 24.0);
+  result.decode_reduction = ResolveDecodeReduction(options, result.rig, posed, &result.warnings);
+  const carving::SfsOptions sfs =
+      BudgetCarving(options, carving::ReduceCamera(result.rig.camera, result.decode_reduction), posed.size());
 
   auto start = Clock::now();
   LoadedViews loaded = LoadViews(options, result.rig, posed, result.decode_reduction, progress);
   result.stages.push_back({"decode", SecondsSince(start)});
-  int empty_views = 0;
-  for (const carving::CarvingView& view : loaded.views) {
-    if (view.foreground_pixels() == 0) {
-      ++empty_views;
-      result.warnings.push_back(fmt::format("{}: no silhouette pixel; this view carves everything it sees", view.name()));
-    }
-  }
-  if (empty_views == int(loaded.views.size())) {
-    ThrowInputError("{}: no view has a silhouette pixel; check the images, --method/--min-sum or --silhouettes",
-                    options.images_dir.string());
-  }
-  // A view that does not see the grid carves nothing (voxels outside an image survive it by
-  // default) or, with --outside-image-carves, everything: with none seeing it, SFS would
-  // return the whole grid as the plant, or nothing.
-  int blind_views = 0;
-  for (const carving::CarvingView& view : loaded.views) {
-    if (SeesGrid(view, sfs.grid)) continue;
-    ++blind_views;
-    if (sfs.outside_image_carves) {
-      ThrowInputError("{}: the grid is outside this view, which with --outside-image-carves carves every voxel; check "
-                      "the rig ({}) and --grid-origin/--grid-dims/--voxel-mm",
-                      view.name(), options.rig_path.string());
-    }
-    result.warnings.push_back(fmt::format("{}: the grid is outside this view, which therefore carves nothing; check "
-                                          "the rig and the grid",
-                                          view.name()));
-  }
-  if (blind_views == int(loaded.views.size())) {
-    ThrowInputError("{}: no view sees the voxel grid; check the camera pose in {} and --grid-origin/--grid-dims/"
-                    "--voxel-mm",
-                    options.images_dir.string(), options.rig_path.string());
-  }
+  CheckSilhouettesFound(options, loaded.views, &result.warnings);
+  CheckGridSeen(options, loaded.views, &result.warnings);
 
   start = Clock::now();
   result.srm = carving::CarveHierarchical(loaded.views, sfs, progress);
   result.stages.push_back({"sfs", SecondsSince(start)});
-  // Legitimate for a region of interest inside the plant, but more often a rig or grid
-  // that does not frame the plant.
-  if (result.srm.indices.size() == sfs.grid.VoxelCount()) {
-    result.warnings.push_back(fmt::format("the silhouettes carve no voxel of the grid: either it lies inside the plant "
-                                          "or the rig ({}) and the grid do not frame the plant; check "
-                                          "--grid-origin/--grid-dims/--voxel-mm",
-                                          options.rig_path.string()));
-  }
-  if (result.srm.indices.empty()) {
-    ThrowInputError("{}: the silhouettes carve away every voxel; check the masks (--min-sum, --method), the rig, and "
-                    "that the grid (--grid-origin/--grid-dims/--voxel-mm) contains the plant",
-                    options.images_dir.string());
-  }
-  std::uint64_t border = 0;
-  for (const std::uint64_t index : result.srm.indices) {
-    const Eigen::Vector3i v = grid.Coordinates(index);
-    if ((v.array() == 0).any() || (v.array() == grid.dims.array() - 1).any()) ++border;
-  }
-  if (border > 0) {
-    result.warnings.push_back(fmt::format("{} SRM voxels touch the grid border: the plant may extend outside the grid; "
-                                          "enlarge --grid-dims or move --grid-origin",
-                                          border));
-  }
+  CheckCarvedModel(options, result.srm, &result.warnings);
 
   start = Clock::now();
   result.ssrm = surface::ColourSurface(loaded.views, loaded.colours, result.srm, on_view_hits, progress);
@@ -289,33 +348,57 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
   return result;
 }
 
-void WriteReconstruction(const fs::path& out_dir, bool overwrite, const ReconstructResult& result,
-                         const std::string& command, const nlohmann::json& parameters,
-                         const std::vector<fs::path>& inputs) {
-  StagingDirectory staging(out_dir, overwrite, inputs);
+void ReconstructCommandOptions::Declare(OptionSet& set) {
+  reconstruct.Declare(set);
+  set.Path("out", &out_dir, PathRole::kOutput, "output folder (created)").NoEffectOnOutput();
+  set.Flag("overwrite", &overwrite, "replace an existing output folder").NoEffectOnOutput();
+}
 
+void ReconstructCommandOptions::Check() const {
+  reconstruct.Check();
+  CheckDeclaredRanges(*this);
+  if (out_dir.empty()) ThrowOptionError("out", "give an output folder");
+}
+
+ReconstructResult ReconstructAndWrite(const ReconstructCommandOptions& options, const ProgressCallback& progress) {
+  options.Check();
+  ReconstructCommandOptions copy = options;
+  const OptionSet set = OptionSet::Declared(&copy);
+  // Before the work, not only when writing the result.
+  StagingDirectory::CheckDestination(options.out_dir, options.overwrite, InputPaths(set));
+  ReconstructResult result = Reconstruct(options.reconstruct, progress);
+  StagingDirectory staging(options.out_dir, options.overwrite, InputPaths(set));
   const auto start = Clock::now();
   WritePly(staging.path() / "SRM.ply", VoxelCentresCloud(result.srm.grid, result.srm.indices));
   PointCloud ssrm = VoxelCentresCloud(result.ssrm.grid, result.ssrm.indices);
   ssrm.colors = result.ssrm.colours;
   WritePly(staging.path() / "SSRM.ply", ssrm);
+  result.stages.push_back({"write", SecondsSince(start)});
 
-  nlohmann::json report;
-  report["version"] = PANICLE3D_VERSION;
-  report["command"] = command;
-  report["parameters"] = parameters;
-  report["parameters"]["decode_reduction_used"] = result.decode_reduction;
-  nlohmann::json stages = nlohmann::json::array();
-  for (const StageTime& s : result.stages) stages.push_back({{"name", s.name}, {"seconds", s.seconds}});
-  stages.push_back({{"name", "write"}, {"seconds", SecondsSince(start)}});
-  report["stages"] = stages;
+  nlohmann::json report = CommandReport("reconstruct", set);
+  report["stages"] = StagesJson(result.stages);
   report["peak_rss_bytes"] = PeakRssBytes();
+  report["decode_reduction"] = result.decode_reduction;
   report["counts"] = {{"views", result.view_names.size()},
                       {"SRM", result.srm.indices.size()},
                       {"SSRM", result.ssrm.indices.size()}};
   report["warnings"] = result.warnings;
   WriteBytesAtomically(staging.path() / "report.json", JsonText(report));
   staging.Commit();
+  return result;
+}
+
+nlohmann::json CommandReport(const std::string& command, const OptionSet& set) {
+  return {{"version", PANICLE3D_VERSION},
+          {"command", command},
+          {"options", ResolvedOptions(set)},
+          {"inputs", ChecksumInputs(set)}};
+}
+
+nlohmann::json StagesJson(const std::vector<StageTime>& stages) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const StageTime& s : stages) j.push_back({{"name", s.name}, {"seconds", s.seconds}});
+  return j;
 }
 
 }  // namespace panicle3d::pipeline

@@ -13,6 +13,7 @@
 #include "panicle3d/carving/carving_view.h"
 #include "panicle3d/carving/occupancy.h"
 #include "panicle3d/carving/sfs.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/core/progress.h"
 #include "panicle3d/core/rig.h"
 #include "panicle3d/core/view_source.h"
@@ -22,25 +23,26 @@
 namespace panicle3d::pipeline {
 
 struct ReconstructOptions {
-  std::filesystem::path images_dir;        // --images
-  std::filesystem::path rig_path;          // --rig rig.yml (DESIGN.md)
-  ViewSourceOptions views;                 // --timestamps | --angles-file | --views-evenly
-  // --silhouettes: masks <stem>.png at the images' full size; empty (default): computed
-  // from the images with `segmentation`.
+  std::filesystem::path images_dir;
+  std::filesystem::path rig_path;  // rig.yml (docs/formats.md)
+  ViewSourceOptions views;         // timestamps, angles file or views evenly spaced
+  // Masks <stem>.png at the images' full size; empty (default): computed from the images
+  // with `segmentation`.
   std::filesystem::path silhouettes_dir;
   silhouette::SilhouetteOptions segmentation;  // default eq1 with m = 80 (paper)
   // When silhouettes are computed: also write each view's full-resolution mask here as
   // <stem>.png (what `run` delivers), from the same decode that feeds SFS and SSRM
-  // (empty = do not write).
+  // (empty = do not write). Set by `run`, not an option.
   std::filesystem::path write_silhouettes_dir;
-  std::filesystem::path background;            // --background, for --method background
-  // --decode-reduction: 1, 2, 4 or 8; 0 (default) picks the largest one at which a voxel
-  // still spans sqrt(2) px at the far side of the grid (surface::ChooseDecodeReduction).
+  std::filesystem::path background;  // photo of the empty booth, for the background method
+  // 1, 2, 4 or 8; 0 (default) picks the largest one at which a voxel still spans sqrt(2) px
+  // at the far side of the grid (surface::ChooseDecodeReduction).
   int decode_reduction = 0;
-  carving::SfsOptions sfs;   // grid (DESIGN.md default 1 mm) and carving details
-  // Memory the stage may use; 0 (default) = 3/4 of the machine's physical memory.
-  std::uint64_t memory_budget_bytes = 0;
+  carving::SfsOptions sfs;  // grid (default 1 mm voxels) and carving details
+  // Memory the stage may use, GiB; 0 (default) = 3/4 of the machine's physical memory.
+  double memory_gb = 0;
 
+  void Declare(OptionSet& set);
   void Check() const;
   // The files and folders the stage reads, which no output may replace.
   std::vector<std::filesystem::path> InputPaths() const;
@@ -78,11 +80,24 @@ struct LoadedViews {
 LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const std::vector<PosedView>& posed,
                       int reduction, const ProgressCallback& progress = {});
 
-// Writes SRM.ply, SSRM.ply and report.json into a temporary sibling of out_dir, then
-// renames it to out_dir (replacing an existing folder only when overwrite is set).
-// `inputs` (ReconstructOptions::InputPaths) must not be out_dir or inside it.
-void WriteReconstruction(const std::filesystem::path& out_dir, bool overwrite, const ReconstructResult& result,
-                         const std::string& command, const nlohmann::json& parameters,
-                         const std::vector<std::filesystem::path>& inputs);
+// `panicle3d reconstruct`: the stage and where its outputs go.
+struct ReconstructCommandOptions {
+  ReconstructOptions reconstruct;
+  std::filesystem::path out_dir;
+  bool overwrite = false;  // replace an existing out_dir
+
+  void Declare(OptionSet& set);
+  void Check() const;
+};
+
+// Reconstruct, then SRM.ply, SSRM.ply and report.json written into a temporary sibling of
+// out_dir, renamed to out_dir when complete (replacing an existing folder only when
+// overwrite is set). out_dir must not be or hold an input.
+ReconstructResult ReconstructAndWrite(const ReconstructCommandOptions& options, const ProgressCallback& progress = {});
+
+// The head of a command's report.json: version, command, the resolved options and the
+// checksums of the inputs they name (core/provenance.h).
+nlohmann::json CommandReport(const std::string& command, const OptionSet& set);
+nlohmann::json StagesJson(const std::vector<StageTime>& stages);
 
 }  // namespace panicle3d::pipeline

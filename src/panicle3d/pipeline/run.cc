@@ -18,6 +18,7 @@
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/json_text.h"
 #include "panicle3d/core/ply.h"
+#include "panicle3d/core/provenance.h"
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/staging_directory.h"
 #include "panicle3d/core/view_source.h"
@@ -54,7 +55,8 @@ std::vector<std::size_t> VotingViews(const RunOptions& options, const std::vecto
       std::size_t i = 0;
       while (i < posed.size() && posed[i].file_name != name) ++i;
       if (i == posed.size()) {
-        ThrowInputError("--panicle-view-list: {} is not one of the {} views; use image file names", name, posed.size());
+        ThrowOptionError("panicle_view_list", "{} is not one of the {} views; use image file names", name,
+                         posed.size());
       }
       chosen.push_back(i);
     }
@@ -64,97 +66,42 @@ std::vector<std::size_t> VotingViews(const RunOptions& options, const std::vecto
   }
   const std::size_t n = options.panicle_views == 0 ? posed.size() : std::size_t(options.panicle_views);
   if (n > posed.size()) {
-    ThrowInputError("--panicle-views {}: only {} views are available", options.panicle_views, posed.size());
+    ThrowOptionError("panicle_views", "{}: only {} views are available", options.panicle_views, posed.size());
   }
   return EvenlySpacedViews(posed.size(), n);
 }
 
-}  // namespace
-
-std::vector<std::size_t> EvenlySpacedViews(std::size_t views, std::size_t n) {
-  std::vector<std::size_t> chosen;
-  for (std::size_t k = 0; k < n; ++k) chosen.push_back(std::size_t(std::llround(double(k) * views / n)) % views);
-  std::sort(chosen.begin(), chosen.end());
-  chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
-  return chosen;
+// The 2D panicle masks of the voting views by the model, written to OUT/masks/panicle and
+// kept in memory by stem; none when ready-made masks were given.
+std::map<std::string, cv::Mat> SegmentVotingViews(const RunOptions& options, const ReconstructOptions& reconstruct,
+                                                  const std::vector<PosedView>& posed,
+                                                  const std::vector<std::size_t>& voting, const fs::path& out_dir,
+                                                  const ProgressCallback& progress) {
+  std::map<std::string, cv::Mat> segmented;
+  if (!options.panicle_masks_dir.empty()) return segmented;
+  segmentation2d::SegmentOptions s;
+  s.model_path = options.model_path;
+  s.panicle_threshold = options.panicle_threshold;
+  for (std::size_t i : voting) s.image_paths.push_back(posed[i].image_path);
+  s.out_dir = out_dir;
+  s.silhouettes_dir = reconstruct.silhouettes_dir;
+  if (s.silhouettes_dir.empty() && reconstruct.segmentation.method != silhouette::SilhouetteMethod::kBackground) {
+    s.skip_by_colour = reconstruct.segmentation;
+  }
+  s.keep_masks = true;
+  segmentation2d::SegmentResult segment = segmentation2d::Segment(s, progress);
+  for (auto& [stem, mask] : segment.masks) segmented[stem] = std::move(mask);
+  return segmented;
 }
 
-void RunOptions::Check() const {
-  reconstruct.Check();
-  segmentation.Check();
-  // Before decode, SFS and SSRM rather than when the supervoxel stage is reached.
-  segmentation.supervoxels.CheckForGrid(reconstruct.sfs.grid.voxel_mm);
-  segmentation2d::CheckPanicleThreshold(panicle_threshold);
-  if (out_dir.empty()) ThrowInputError("--out: give an output folder");
-  if (model_path.empty() == panicle_masks_dir.empty()) {
-    ThrowInputError("give exactly one of --model model.pt (SegNet) or --panicle-masks DIR (ready-made masks)");
-  }
-  if (panicle_views < 0) ThrowInputError("--panicle-views {}: use at least 1 (0 = all views)", panicle_views);
-  if (panicle_views != 0 && !panicle_view_list.empty()) {
-    ThrowInputError("give --panicle-views or --panicle-view-list, not both");
-  }
-}
-
-RunResult RunPipeline(const RunOptions& options, const std::string& command, const nlohmann::json& parameters,
-                      const ProgressCallback& progress) {
-  options.Check();
-  RunResult result;
-  const Rig rig = ReadRigYaml(options.reconstruct.rig_path);
-  const std::vector<PosedView> posed = ResolveViews(options.reconstruct.images_dir, options.reconstruct.views, rig);
-  const std::vector<std::size_t> voting = VotingViews(options, posed);
-  result.views = posed.size();
-  result.voting_views = voting.size();
-  std::vector<fs::path> inputs = options.reconstruct.InputPaths();
-  inputs.push_back(options.model_path);
-  inputs.push_back(options.panicle_masks_dir);
-  inputs.insert(inputs.end(), options.other_inputs.begin(), options.other_inputs.end());
-  StagingDirectory staging(options.out_dir, options.overwrite, inputs);
-  ReconstructOptions reconstruct = options.reconstruct;
-
-  // Silhouettes at full resolution are written as part of the output by the
-  // reconstruction's own decode (one pass over the images), so `segment` below must
-  // not need them first: it gets the masks only when they were given.
-  if (reconstruct.silhouettes_dir.empty()) reconstruct.write_silhouettes_dir = staging.path() / "masks" / "silhouette";
-
-  // 2D panicle masks of the voting views only.
-  auto t0 = Clock::now();
-  fs::path masks_dir = options.panicle_masks_dir;
-  std::map<std::string, cv::Mat> segmented;  // stem -> mask just written by the segmentation
-  if (masks_dir.empty()) {
-    segmentation2d::SegmentOptions s;
-    s.model_path = options.model_path;
-    s.panicle_threshold = options.panicle_threshold;
-    for (std::size_t i : voting) s.image_paths.push_back(posed[i].image_path);
-    s.out_dir = staging.path() / "masks" / "panicle";
-    s.silhouettes_dir = reconstruct.silhouettes_dir;
-    if (s.silhouettes_dir.empty() && reconstruct.segmentation.method != silhouette::SilhouetteMethod::kBackground) {
-      s.skip_by_colour = reconstruct.segmentation;
-    }
-    s.keep_masks = true;
-    segmentation2d::SegmentResult segment = segmentation2d::Segment(s, progress);
-    for (auto& [stem, mask] : segment.masks) segmented[stem] = std::move(mask);
-    masks_dir = s.out_dir;
-  }
-  result.stages.push_back({"segment2d", SecondsSince(t0)});
-
-  // Votes are cast from the SSRM's first hits, with each voting view's mask brought to
-  // the resolution the views are decoded at.
-  if (reconstruct.decode_reduction == 0) {
-    reconstruct.decode_reduction = surface::ChooseDecodeReduction(
-        std::max(rig.camera.fx, rig.camera.fy), reconstruct.sfs.grid.voxel_mm,
-        MaxGridDepth(rig, posed, reconstruct.sfs.grid));
-  }
-  t0 = Clock::now();
-  const Camera reduced = carving::ReduceCamera(rig.camera, reconstruct.decode_reduction);
-  std::vector<cv::Mat> voting_masks(posed.size());
+// Every voting view has a mask, kept or on disk, of the camera's size.
+void CheckVotingMasks(const Rig& rig, const std::vector<PosedView>& posed, const std::vector<std::size_t>& voting,
+                      const fs::path& masks_dir, const std::map<std::string, cv::Mat>& segmented) {
   const cv::Size camera_size(rig.camera.width, rig.camera.height);
-  // One stem per view (ResolveViews rejects a.jpg beside a.png), so each kept mask has one reader.
-  std::vector<std::string> stems(posed.size());
   for (std::size_t i : voting) {
-    const std::string& stem = stems[i] = fs::path(posed[i].file_name).stem().string();
-    const fs::path mask_path = masks_dir / (stem + ".png");
+    const std::string stem = fs::path(posed[i].file_name).stem().string();
     const auto kept = segmented.find(stem);
-    if (kept == segmented.end() && !fs::exists(mask_path)) {
+    if (kept == segmented.end() && !fs::exists(masks_dir / (stem + ".png"))) {
       ThrowInputError("{}: no panicle mask for view {}; give one <stem>.png per voting view", masks_dir.string(),
                       posed[i].file_name);
     }
@@ -164,13 +111,26 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
                       camera_size.height);
     }
   }
-  // Masks given as files are decoded in parallel (a 6000x4000 PNG takes ~0.15 s).
+}
+
+// Each voting view's mask at the resolution the views are decoded at (empty for the
+// other views), taking the kept masks (one copy of each at a time) or reading the files
+// in parallel.
+std::vector<cv::Mat> VotingMasksAtDecodeSize(const RunOptions& options, const Rig& rig,
+                                             const std::vector<PosedView>& posed,
+                                             const std::vector<std::size_t>& voting, const fs::path& masks_dir,
+                                             std::map<std::string, cv::Mat>* segmented, int decode_reduction) {
+  CheckVotingMasks(rig, posed, voting, masks_dir, *segmented);
+  const Camera reduced = carving::ReduceCamera(rig.camera, decode_reduction);
+  const cv::Size camera_size(rig.camera.width, rig.camera.height);
+  // One stem per view (ResolveViews rejects a.jpg beside a.png), so each kept mask has one reader.
+  std::vector<cv::Mat> voting_masks(posed.size());
   tbb::parallel_for(std::size_t(0), voting.size(), [&](std::size_t n) {
     const std::size_t i = voting[n];
-    const std::string& stem = stems[i];
+    const std::string stem = fs::path(posed[i].file_name).stem().string();
     cv::Mat full;  // 0/255, at the camera's size
-    if (auto it = segmented.find(stem); it != segmented.end()) {
-      std::swap(full, it->second);  // one copy of each mask at a time (2.2 GB for 90 x 24 MP)
+    if (auto it = segmented->find(stem); it != segmented->end()) {
+      std::swap(full, it->second);
     } else {
       const fs::path mask_path = masks_dir / (stem + ".png");
       full = ReadMask(mask_path);
@@ -189,12 +149,158 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
     cv::resize(full, small, cv::Size(reduced.width, reduced.height), 0, 0, cv::INTER_AREA);
     voting_masks[i] = small >= 128;
   });
-  segmented.clear();
+  segmented->clear();
+  return voting_masks;
+}
+
+struct RunClouds {
+  PointCloud srm, ssrm, pm, spm;
+};
+
+// SRM (with each voxel's votes), SSRM (coloured), PM, and SPM (the SSRM's rows in PM).
+RunClouds BuildClouds(const ReconstructResult& model, const segmentation3d::VoxelVotes& tally,
+                      const segmentation3d::PanicleSegmentation& panicles) {
+  const VoxelGrid& grid = model.srm.grid;
+  RunClouds c;
+  c.srm = VoxelCentresCloud(grid, model.srm.indices);
+  c.srm.scalars.push_back({"score", PlyScalarType::kInt, std::vector<double>(tally.score.begin(), tally.score.end())});
+  c.srm.scalars.push_back({"votes", PlyScalarType::kInt, std::vector<double>(tally.votes.begin(), tally.votes.end())});
+  c.ssrm = VoxelCentresCloud(grid, model.ssrm.indices);
+  c.ssrm.colors = model.ssrm.colours;
+  c.pm = VoxelCentresCloud(grid, panicles.pm_indices);
+  for (std::size_t row : panicles.spm_ssrm_rows) {
+    c.spm.points.push_back(c.ssrm.points[row]);
+    c.spm.colors.push_back(c.ssrm.colors[row]);
+  }
+  return c;
+}
+
+void WriteClouds(const RunClouds& clouds, const fs::path& dir, bool write_xyz) {
+  const std::vector<std::pair<std::string, const PointCloud*>> named{
+      {"SRM", &clouds.srm}, {"SSRM", &clouds.ssrm}, {"PM", &clouds.pm}, {"SPM", &clouds.spm}};
+  for (const auto& [name, cloud] : named) {
+    WritePly(dir / (name + ".ply"), *cloud);
+    if (write_xyz) WriteXyz(dir / (name + ".xyz"), *cloud);
+  }
+}
+
+// The SRM's vertical extent (bottom face of its lowest voxel to top face of its highest)
+// and the PM's volume.
+void MeasurePlant(const carving::Occupancy& srm, const segmentation3d::PanicleSegmentation& panicles,
+                  RunResult* result) {
+  const VoxelGrid& grid = srm.grid;
+  if (!srm.indices.empty()) {
+    int z_min = std::numeric_limits<int>::max(), z_max = std::numeric_limits<int>::min();
+    for (const std::uint64_t index : srm.indices) {
+      const int z = grid.Coordinates(index).z();
+      z_min = std::min(z_min, z);
+      z_max = std::max(z_max, z);
+    }
+    result->height_mm = double(z_max - z_min + 1) * grid.voxel_mm;
+  }
+  result->panicle_volume_mm3 = double(panicles.pm_indices.size()) * std::pow(grid.voxel_mm, 3);
+}
+
+nlohmann::json RunReport(const OptionSet& set, const RunResult& r, const segmentation3d::PanicleSegmentation& panicles,
+                         int decode_reduction, const std::vector<std::string>& voting_names) {
+  nlohmann::json report = CommandReport("run", set);
+  report["stages"] = StagesJson(r.stages);
+  report["peak_rss_bytes"] = PeakRssBytes();
+  report["counts"] = {{"views", r.views}, {"voting_views", r.voting_views}, {"SRM", r.srm}, {"SSRM", r.ssrm},
+                      {"PM", r.pm}, {"SPM", r.spm}, {"mask_points", r.mask_points}, {"supervoxels", r.supervoxels},
+                      {"coarse_supervoxels", panicles.coarse_supervoxels},
+                      {"internal_supervoxels", panicles.internal_supervoxels}};
+  report["traits"] = {{"height_mm", r.height_mm}, {"panicle_volume_mm3", r.panicle_volume_mm3}};
+  report["decode_reduction"] = decode_reduction;
+  report["voting_view_names"] = voting_names;
+  report["warnings"] = r.warnings;
+  return report;
+}
+
+}  // namespace
+
+std::vector<std::size_t> EvenlySpacedViews(std::size_t views, std::size_t n) {
+  std::vector<std::size_t> chosen;
+  for (std::size_t k = 0; k < n; ++k) chosen.push_back(std::size_t(std::llround(double(k) * views / n)) % views);
+  std::sort(chosen.begin(), chosen.end());
+  chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+  return chosen;
+}
+
+void RunOptions::Declare(OptionSet& set) {
+  reconstruct.Declare(set);
+  set.Path("model", &model_path, PathRole::kInputFile, "SegNet model for the 2D panicle masks (models/segnet-lite.pt)");
+  set.Path("panicle_masks", &panicle_masks_dir, PathRole::kInputFolder,
+           "ready-made 2D panicle masks <stem>.png instead of the model");
+  set.Number("panicle_threshold", &panicle_threshold,
+             "with a model: panicle probability above which a pixel votes panicle (0.5: the arg-max)")
+      .Min(0, true)
+      .Max(1, true);
+  set.Int("panicle_views", &panicle_views, "N evenly spaced views vote (0: all)").Min(0);
+  set.TextList("panicle_view_list", &panicle_view_list, "voting views by image file name, comma-separated");
+  segmentation.Declare(set);
+  set.Flag("xyz", &write_xyz, "also write SRM.xyz, SSRM.xyz, PM.xyz, SPM.xyz text lists");
+  set.Path("out", &out_dir, PathRole::kOutput, "output folder (created)").NoEffectOnOutput();
+  set.Flag("overwrite", &overwrite, "replace an existing output folder").NoEffectOnOutput();
+}
+
+void RunOptions::Check() const {
+  reconstruct.Check();
+  segmentation.Check();
+  CheckDeclaredRanges(*this);
+  // Before decode, SFS and SSRM rather than when the supervoxel stage is reached.
+  segmentation.supervoxels.CheckForGrid(reconstruct.sfs.grid.voxel_mm);
+  if (out_dir.empty()) ThrowOptionError("out", "give an output folder");
+  if (model_path.empty() == panicle_masks_dir.empty()) {
+    ThrowOptionError("model", "give exactly one of `model` model.pt (SegNet) or `panicle_masks` DIR (ready-made masks)");
+  }
+  if (panicle_views != 0 && !panicle_view_list.empty()) {
+    ThrowOptionError("panicle_views", "give `panicle_views` or `panicle_view_list`, not both");
+  }
+}
+
+RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progress) {
+  options.Check();
+  RunOptions declared = options;
+  const OptionSet set = OptionSet::Declared(&declared);
+  RunResult result;
+  const Rig rig = ReadRigYaml(options.reconstruct.rig_path);
+  const std::vector<PosedView> posed = ResolveViews(options.reconstruct.images_dir, options.reconstruct.views, rig);
+  const std::vector<std::size_t> voting = VotingViews(options, posed);
+  result.views = posed.size();
+  result.voting_views = voting.size();
+  std::vector<fs::path> inputs = InputPaths(set);
+  inputs.insert(inputs.end(), options.other_inputs.begin(), options.other_inputs.end());
+  StagingDirectory staging(options.out_dir, options.overwrite, inputs);
+  ReconstructOptions reconstruct = options.reconstruct;
+  // Silhouettes at full resolution are written as part of the output by the
+  // reconstruction's own decode (one pass over the images), so the 2D segmentation must
+  // not need them first: it gets the masks only when they were given.
+  if (reconstruct.silhouettes_dir.empty()) reconstruct.write_silhouettes_dir = staging.path() / "masks" / "silhouette";
+  // Votes are cast from the SSRM's first hits, with each voting view's mask brought to
+  // the resolution the views are decoded at.
+  if (reconstruct.decode_reduction == 0) {
+    reconstruct.decode_reduction = surface::ChooseDecodeReduction(
+        std::max(rig.camera.fx, rig.camera.fy), reconstruct.sfs.grid.voxel_mm,
+        MaxGridDepth(rig, posed, reconstruct.sfs.grid));
+  }
+
+  auto t0 = Clock::now();
+  const fs::path segmented_dir = staging.path() / "masks" / "panicle";
+  std::map<std::string, cv::Mat> segmented =
+      SegmentVotingViews(options, reconstruct, posed, voting, segmented_dir, progress);
+  const fs::path masks_dir = options.panicle_masks_dir.empty() ? segmented_dir : options.panicle_masks_dir;
+  result.stages.push_back({"segment2d", SecondsSince(t0)});
+
+  t0 = Clock::now();
+  const std::vector<cv::Mat> voting_masks =
+      VotingMasksAtDecodeSize(options, rig, posed, voting, masks_dir, &segmented, reconstruct.decode_reduction);
   result.stages.push_back({"voting_masks", SecondsSince(t0)});
   segmentation3d::VoteAccumulator votes;
-  const ReconstructResult model = Reconstruct(reconstruct, progress, [&](int view, const std::vector<surface::FirstHit>& hits) {
-    if (!voting_masks[std::size_t(view)].empty()) votes.AddView(hits, voting_masks[std::size_t(view)]);
-  });
+  const ReconstructResult model =
+      Reconstruct(reconstruct, progress, [&](int view, const std::vector<surface::FirstHit>& hits) {
+        if (!voting_masks[std::size_t(view)].empty()) votes.AddView(hits, voting_masks[std::size_t(view)]);
+      });
   result.stages.insert(result.stages.end(), model.stages.begin(), model.stages.end());
   result.warnings.insert(result.warnings.end(), model.warnings.begin(), model.warnings.end());
 
@@ -208,61 +314,19 @@ RunResult RunPipeline(const RunOptions& options, const std::string& command, con
   }
 
   t0 = Clock::now();
-  const VoxelGrid& grid = model.srm.grid;
-  PointCloud srm = VoxelCentresCloud(grid, model.srm.indices);
-  srm.scalars.push_back({"score", PlyScalarType::kInt, std::vector<double>(tally.score.begin(), tally.score.end())});
-  srm.scalars.push_back({"votes", PlyScalarType::kInt, std::vector<double>(tally.votes.begin(), tally.votes.end())});
-  PointCloud ssrm = VoxelCentresCloud(grid, model.ssrm.indices);
-  ssrm.colors = model.ssrm.colours;
-  const PointCloud pm = VoxelCentresCloud(grid, panicles.pm_indices);
-  PointCloud spm;
-  for (std::size_t row : panicles.spm_ssrm_rows) {
-    spm.points.push_back(ssrm.points[row]);
-    spm.colors.push_back(ssrm.colors[row]);
-  }
-  const std::vector<std::pair<std::string, const PointCloud*>> clouds{
-      {"SRM", &srm}, {"SSRM", &ssrm}, {"PM", &pm}, {"SPM", &spm}};
-  for (const auto& [name, cloud] : clouds) {
-    WritePly(staging.path() / (name + ".ply"), *cloud);
-    if (options.write_xyz) WriteXyz(staging.path() / (name + ".xyz"), *cloud);
-  }
+  const RunClouds clouds = BuildClouds(model, tally, panicles);
+  WriteClouds(clouds, staging.path(), options.write_xyz);
   result.stages.push_back({"write", SecondsSince(t0)});
-
-  result.srm = srm.points.size();
-  result.ssrm = ssrm.points.size();
-  result.pm = pm.points.size();
-  result.spm = spm.points.size();
+  result.srm = clouds.srm.points.size();
+  result.ssrm = clouds.ssrm.points.size();
+  result.pm = clouds.pm.points.size();
+  result.spm = clouds.spm.points.size();
   result.mask_points = panicles.mask_points;
-  if (!model.srm.indices.empty()) {
-    int z_min = std::numeric_limits<int>::max(), z_max = std::numeric_limits<int>::min();
-    for (const std::uint64_t index : model.srm.indices) {
-      const int z = grid.Coordinates(index).z();
-      z_min = std::min(z_min, z);
-      z_max = std::max(z_max, z);
-    }
-    result.height_mm = double(z_max - z_min + 1) * grid.voxel_mm;
-  }
-  result.panicle_volume_mm3 = double(panicles.pm_indices.size()) * std::pow(grid.voxel_mm, 3);
   result.supervoxels = panicles.supervoxels;
-  nlohmann::json stages = nlohmann::json::array();
-  for (const StageTime& s : result.stages) stages.push_back({{"name", s.name}, {"seconds", s.seconds}});
+  MeasurePlant(model.srm, panicles, &result);
   std::vector<std::string> voting_names;
   for (std::size_t i : voting) voting_names.push_back(posed[i].file_name);
-  result.report = {{"version", PANICLE3D_VERSION},
-                   {"command", command},
-                   {"parameters", parameters},
-                   {"stages", stages},
-                   {"peak_rss_bytes", PeakRssBytes()},
-                   {"counts",
-                    {{"views", result.views}, {"voting_views", result.voting_views}, {"SRM", result.srm},
-                     {"SSRM", result.ssrm}, {"PM", result.pm}, {"SPM", result.spm},
-                     {"mask_points", result.mask_points}, {"supervoxels", result.supervoxels},
-                     {"coarse_supervoxels", panicles.coarse_supervoxels},
-                     {"internal_supervoxels", panicles.internal_supervoxels}}},
-                   {"traits", {{"height_mm", result.height_mm}, {"panicle_volume_mm3", result.panicle_volume_mm3}}},
-                   {"decode_reduction", model.decode_reduction},
-                   {"voting_view_names", voting_names},
-                   {"warnings", result.warnings}};
+  result.report = RunReport(set, result, panicles, model.decode_reduction, voting_names);
   WriteBytesAtomically(staging.path() / "report.json", JsonText(result.report));
   staging.Commit();
   return result;

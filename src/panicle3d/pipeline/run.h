@@ -18,25 +18,23 @@ namespace panicle3d::pipeline {
 
 struct RunOptions {
   ReconstructOptions reconstruct;            // images, rig, views, silhouettes, grid (SFS always uses all views)
-  std::filesystem::path model_path;          // --model: SegNet for the 2D panicle masks
-  std::filesystem::path panicle_masks_dir;   // --panicle-masks: ready-made <stem>.png masks instead of the model
-  // --panicle-threshold: SegmentOptions::panicle_threshold for the voting masks; 0.5 is
-  // the net's arg-max. The paper's mask-point rule wanted precise masks (0.7 was best with
-  // it and the 0.2.0 model), the default majority rule pools votes: shipped model,
-  // paper-scale plant, 0.5 / 0.7: IoU 0.947 / 0.947 (48-plant model 0.932 / 0.932; 0.2.0
-  // model, majority rule: Table 1 plants 0.918 / 0.911, paper-scale plant 0.922 / 0.885;
-  // README, "The whole method on one plant").
+  std::filesystem::path model_path;          // SegNet for the 2D panicle masks
+  std::filesystem::path panicle_masks_dir;   // ready-made <stem>.png masks instead of the model
+  // SegmentOptions::panicle_threshold for the voting masks; 0.5 is the net's arg-max. The
+  // paper's mask-point rule wants precise masks (a higher threshold helps it); the default
+  // majority rule pools votes and weighs both kinds of error alike (docs/benchmarks.md).
   double panicle_threshold = 0.5;
-  int panicle_views = 0;                     // --panicle-views N: N evenly spaced voting views; 0 = all (paper: 90)
-  std::vector<std::string> panicle_view_list;  // --panicle-view-list: voting views by image file name
+  int panicle_views = 0;                       // N evenly spaced voting views; 0 = all (paper: 90)
+  std::vector<std::string> panicle_view_list;  // voting views by image file name
   segmentation3d::PanicleSegmentationOptions segmentation;  // VCCS + classification
   bool write_xyz = false;                    // also SRM.xyz ... SPM.xyz text coordinate lists
-  std::filesystem::path out_dir;             // --out
-  bool overwrite = false;                    // replace an existing --out
-  // Other files the caller reads around the run (the CLI's --truth): --out must not be or
-  // hold them, as for the inputs above.
+  std::filesystem::path out_dir;
+  bool overwrite = false;                    // replace an existing out_dir
+  // Other files the caller reads around the run (the CLI's --truth): out_dir must not be
+  // or hold them, as for the inputs above. Not an option: it changes no output.
   std::vector<std::filesystem::path> other_inputs;
 
+  void Declare(OptionSet& set);
   void Check() const;
 };
 
@@ -56,7 +54,7 @@ struct RunResult {
 // Evenly spaced voting views: indices round(k * views / n), k = 0..n-1.
 std::vector<std::size_t> EvenlySpacedViews(std::size_t views, std::size_t n);
 
-RunResult RunPipeline(const RunOptions& options, const std::string& command, const nlohmann::json& parameters,
-                      const ProgressCallback& progress = {});
+// Writes OUT/report.json with the resolved options and input checksums (CommandReport).
+RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progress = {});
 
 }  // namespace panicle3d::pipeline

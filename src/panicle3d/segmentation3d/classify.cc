@@ -3,18 +3,23 @@
 #include <cmath>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/options.h"
 
 namespace panicle3d::segmentation3d {
 
-void ClassifyOptions::Check() const {
-  if (min_directions < 1 || min_directions > 6) {
-    ThrowInputError("--min-directions {}: use 1 to 6 (of +-x, +-y, +-z)", min_directions);
-  }
-  if (!(majority_margin > -1.0 && majority_margin < 1.0)) {
-    ThrowInputError("--majority-margin {}: use a value in (-1, 1); 0 is a strict majority", majority_margin);
-  }
-  if (internal_passes < 0) ThrowInputError("--internal-passes {}: use 0 (until stable) or more", internal_passes);
+void ClassifyOptions::Declare(OptionSet& set) {
+  set.Enum("coarse_rule", &coarse_rule, {{CoarseRule::kMajority, "majority"}, {CoarseRule::kMaskPoint, "mask-point"}},
+           "coarse step: majority (a supervoxel's pooled votes are mostly panicle) or mask-point (the paper's: any "
+           "voxel with score > 0)");
+  set.Number("majority_margin", &majority_margin, "majority rule: score sum > margin x votes (0: a strict majority)")
+      .Min(-1, true)
+      .Max(1, true);
+  set.Int("min_directions", &min_directions, "internal rule: panicle neighbours in at least this many of +-x +-y +-z")
+      .Range(1, 6);
+  set.Int("internal_passes", &internal_passes, "internal rule passes (0: until stable; the paper: 1)").Min(0);
 }
+
+void ClassifyOptions::Check() const { CheckDeclaredRanges(*this); }
 
 int DominantDirection(const Eigen::Vector3d& offset) {
   int axis = 0;

@@ -13,6 +13,10 @@
 #include "panicle3d/segmentation3d/supervoxels.h"
 #include "panicle3d/segmentation3d/voxel_votes.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::segmentation3d {
 
 // Which supervoxels the coarse step makes panicle.
@@ -34,6 +38,7 @@ struct ClassifyOptions {
   // Repeat the internal rule until nothing changes (0 = as often as needed); the paper
   // applies it once (default 1).
   int internal_passes = 1;
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

@@ -4,6 +4,11 @@
 
 namespace panicle3d::segmentation3d {
 
+void PanicleSegmentationOptions::Declare(OptionSet& set) {
+  supervoxels.Declare(set);
+  classify.Declare(set);
+}
+
 void PanicleSegmentationOptions::Check() const {
   supervoxels.Check();
   classify.Check();

@@ -12,11 +12,16 @@
 #include "panicle3d/segmentation3d/voxel_votes.h"
 #include "panicle3d/surface/ssrm.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::segmentation3d {
 
 struct PanicleSegmentationOptions {
   SupervoxelOptions supervoxels;  // VCCS, spatial importance only
   ClassifyOptions classify;       // majority coarse rule, >= 3 directions, one internal pass (paper)
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

@@ -4,29 +4,32 @@
 #include <map>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/options.h"
 
 namespace panicle3d::segmentation3d {
 
-void SupervoxelOptions::Check() const {
-  if (!(voxel_resolution_mm >= 0) || voxel_resolution_mm > 100) {
-    ThrowInputError("--vccs-voxel-mm {}: use 0 (the grid's voxel size) or a positive size in mm", voxel_resolution_mm);
-  }
-  if (!(seed_resolution_mm > 0) || seed_resolution_mm > 1000) {
-    ThrowInputError("--seed-mm {}: the supervoxel seed spacing must be a positive size in mm", seed_resolution_mm);
-  }
+void SupervoxelOptions::Declare(OptionSet& set) {
+  set.Enum("vccs", &backend, {{SupervoxelBackend::kGrid, "grid"}, {SupervoxelBackend::kPcl, "pcl"}},
+           "supervoxel implementation: grid (fast) or pcl (PCL's, the reference)");
+  set.Number("vccs_voxel_mm", &voxel_resolution_mm, "VCCS voxel resolution in mm (0: the grid's voxel size)")
+      .Range(0, 100);
+  set.Number("seed_mm", &seed_resolution_mm, "VCCS seed spacing in mm").Positive().Max(1000);
 }
+
+void SupervoxelOptions::Check() const { CheckDeclaredRanges(*this); }
 
 double SupervoxelOptions::CheckForGrid(double grid_voxel_mm) const {
   Check();
   const double voxel_resolution = voxel_resolution_mm > 0 ? voxel_resolution_mm : grid_voxel_mm;
   if (seed_resolution_mm < voxel_resolution) {
-    ThrowInputError("--seed-mm {}: must be at least the voxel resolution ({} mm)", seed_resolution_mm,
-                    voxel_resolution);
+    ThrowOptionError("seed_mm", "{} must be at least the voxel resolution ({} mm)", seed_resolution_mm,
+                     voxel_resolution);
   }
   if (backend == SupervoxelBackend::kGrid && voxel_resolution != grid_voxel_mm) {
-    ThrowInputError("--vccs-voxel-mm {}: the grid implementation clusters the SRM's own {} mm voxels; use --vccs pcl "
-                    "for another resolution",
-                    voxel_resolution, grid_voxel_mm);
+    ThrowOptionError("vccs_voxel_mm",
+                     "{}: the grid implementation clusters the SRM's own {} mm voxels; use `vccs` pcl for another "
+                     "resolution",
+                     voxel_resolution, grid_voxel_mm);
   }
   return voxel_resolution;
 }

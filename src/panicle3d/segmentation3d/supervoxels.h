@@ -26,6 +26,10 @@
 #include "panicle3d/core/progress.h"
 #include "panicle3d/segmentation3d/voxel_neighbours.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::segmentation3d {
 
 enum class SupervoxelBackend { kGrid, kPcl };
@@ -40,6 +44,7 @@ struct SupervoxelOptions {
   // 12 mm on a simulated flowering plant (18 views, 1 mm grid, truth masks); 6 mm keeps
   // the precision of the smaller seeds at the recall of the larger ones.
   double seed_resolution_mm = 6.0;
+  void Declare(OptionSet& set);
   void Check() const;
   // Check() plus what depends on the SRM's grid (seed spacing >= voxel resolution, the grid
   // backend only at the grid's own voxel size); returns the voxel resolution used. `run`

@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/options.h"
 
 namespace panicle3d::silhouette {
 
@@ -22,23 +23,36 @@ std::string ToString(SilhouetteMethod method) {
   return "?";
 }
 
+void SilhouetteOptions::Declare(OptionSet& set) {
+  set.Enum("method", &method,
+           {{SilhouetteMethod::kEq1, "eq1"}, {SilhouetteMethod::kHsv, "hsv"}, {SilhouetteMethod::kBackground, "background"}},
+           "plant/background segmentation: eq1 (paper eq. 1), hsv or background (empty-booth photo)");
+  set.Int("min_sum", &min_sum, "eq1: b+g+r must exceed this (paper: 80)").Range(0, 765);
+  set.Int("min_blob_px", &min_blob_px, "drop silhouette blobs smaller than this many pixels (0: off)").Min(0);
+  set.Int("hsv_low_h", &hsv_low_h, "hsv: lowest hue, OpenCV 0..180").Range(0, 180);
+  set.Int("hsv_high_h", &hsv_high_h, "hsv: highest hue").Range(0, 180);
+  set.Int("hsv_low_s", &hsv_low_s, "hsv: lowest saturation").Range(0, 255);
+  set.Int("hsv_high_s", &hsv_high_s, "hsv: highest saturation").Range(0, 255);
+  set.Int("hsv_low_v", &hsv_low_v, "hsv: lowest value").Range(0, 255);
+  set.Int("hsv_high_v", &hsv_high_v, "hsv: highest value").Range(0, 255);
+  set.Number("background_threshold", &background_threshold,
+             "background: BGR distance to the empty booth above which a pixel is plant")
+      .Range(0, 442);
+  set.Int("cleanup_radius", &cleanup_radius_px, "background: radius of the morphological opening, px (0: off)")
+      .Range(0, 10);
+}
+
 void SilhouetteOptions::Check() const {
-  if (min_sum < 0 || min_sum > 765) ThrowInputError("--min-sum: {} is out of range; give 0..765 (paper: 80)", min_sum);
-  auto check_range = [](const char* name, int low, int high, int max) {
-    if (low < 0 || high > max || low > high) {
-      ThrowInputError("--hsv-{}: range {}..{} is invalid; give 0 <= low <= high <= {}", name, low, high, max);
+  CheckDeclaredRanges(*this);
+  auto check_order = [](const char* channel, int low, int high) {
+    if (low > high) {
+      ThrowOptionError(fmt::format("hsv_low_{}", channel), "{} is above `hsv_high_{}` {}; give low <= high", low,
+                       channel, high);
     }
   };
-  check_range("h", hsv_low_h, hsv_high_h, 180);
-  check_range("s", hsv_low_s, hsv_high_s, 255);
-  check_range("v", hsv_low_v, hsv_high_v, 255);
-  if (!(background_threshold >= 0 && background_threshold <= 442)) {
-    ThrowInputError("--background-threshold: {} is out of range; give 0..442", background_threshold);
-  }
-  if (cleanup_radius_px < 0 || cleanup_radius_px > 10) {
-    ThrowInputError("--cleanup-radius: {} is out of range; give 0..10 pixels", cleanup_radius_px);
-  }
-  if (min_blob_px < 0) ThrowInputError("--min-blob-px: {} is negative; give 0 (off) or a pixel count", min_blob_px);
+  check_order("h", hsv_low_h, hsv_high_h);
+  check_order("s", hsv_low_s, hsv_high_s);
+  check_order("v", hsv_low_v, hsv_high_v);
 }
 
 namespace {

@@ -8,6 +8,10 @@
 
 #include <opencv2/core.hpp>
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::silhouette {
 
 enum class SilhouetteMethod { kEq1, kHsv, kBackground };
@@ -34,6 +38,7 @@ struct SilhouetteOptions {
   // dropped; 0 (default, as in the paper) keeps everything.
   int min_blob_px = 0;
 
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

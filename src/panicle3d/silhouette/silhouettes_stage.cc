@@ -9,15 +9,24 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/core/staging_directory.h"
 
 namespace panicle3d::silhouette {
 
+void SilhouettesOptions::Declare(OptionSet& set) {
+  set.Path("images", &images_dir, PathRole::kInputFolder, "folder of images");
+  set.Path("out", &out_dir, PathRole::kOutput, "folder for the masks <stem>.png (created)").NoEffectOnOutput();
+  segmentation.Declare(set);
+  set.Path("background", &background, PathRole::kInputFile,
+           "background: photo of the empty booth (same size as the images)");
+}
+
 void SilhouettesOptions::Check() const {
-  if (images_dir.empty()) ThrowInputError("--images: give the folder of turntable images");
-  if (out_dir.empty()) ThrowInputError("--out: give the folder for the masks");
+  if (images_dir.empty()) ThrowOptionError("images", "give the folder of turntable images");
+  if (out_dir.empty()) ThrowOptionError("out", "give the folder for the masks");
   if (segmentation.method == SilhouetteMethod::kBackground && background.empty()) {
-    ThrowInputError("--background: --method background needs a photo of the empty booth");
+    ThrowOptionError("background", "`method` background needs a photo of the empty booth");
   }
   segmentation.Check();
 }

@@ -16,6 +16,8 @@ struct SilhouettesOptions {
   std::filesystem::path background;  // --background: empty-booth photo (background method only)
   SilhouetteOptions segmentation;    // method and thresholds (default eq1, m = 80)
 
+  void Declare(OptionSet& set);
+
   void Check() const;
 };
 

@@ -1,4 +1,4 @@
-#include "panicle3d/batch/checksum.h"
+#include "panicle3d/core/checksum.h"
 
 #include <fstream>
 #include <memory>
@@ -8,7 +8,7 @@
 
 #include "panicle3d/core/error.h"
 
-namespace panicle3d::batch {
+namespace panicle3d {
 namespace {
 
 struct DigestContext {
@@ -56,4 +56,4 @@ std::string Sha256OfBytes(std::string_view bytes) {
   return digest.HexDigest();
 }
 
-}  // namespace panicle3d::batch
+}  // namespace panicle3d

@@ -1,0 +1,263 @@
+#include "panicle3d/core/options.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+
+namespace panicle3d {
+namespace {
+
+std::vector<std::string> SplitCommas(const std::string& text) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    parts.push_back(text.substr(start, comma - start));
+    if (comma == std::string::npos) return parts;
+    start = comma + 1;
+  }
+}
+
+double ParseDouble(const std::string& option, const std::string& text) {
+  errno = 0;
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(value)) {
+    ThrowOptionError(option, "{} is not a number", text);
+  }
+  return value;
+}
+
+long long ParseInteger(const std::string& option, const std::string& text) {
+  errno = 0;
+  char* end = nullptr;
+  const long long value = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) {
+    ThrowOptionError(option, "{} is not a whole number", text);
+  }
+  return value;
+}
+
+int ToInt(const std::string& option, const nlohmann::json& j) {
+  if (j.is_number_integer() && j.get<long long>() >= std::numeric_limits<int>::min() &&
+      j.get<long long>() <= std::numeric_limits<int>::max()) {
+    return j.get<int>();
+  }
+  ThrowOptionError(option, "{} is not a whole number", j.dump());
+}
+
+double ToDouble(const std::string& option, const nlohmann::json& j) {
+  if (j.is_number()) return j.get<double>();
+  ThrowOptionError(option, "{} is not a number", j.dump());
+}
+
+std::string ToText(const std::string& option, const nlohmann::json& j) {
+  if (j.is_string()) return j.get<std::string>();
+  ThrowOptionError(option, "{} is not a text", j.dump());
+}
+
+std::string FormatNumber(double value) {
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return fmt::format("{}", value);
+}
+
+}  // namespace
+
+OptionError::OptionError(std::string option, std::string detail)
+    : InputError(option + ": " + detail), option_(std::move(option)), detail_(std::move(detail)) {}
+
+std::string Option::RangeText() const {
+  if (kind == OptionKind::kEnum) {
+    std::string list;
+    for (const std::string& c : choices) list += (list.empty() ? "" : "|") + c;
+    return list;
+  }
+  if (std::isinf(min) && std::isinf(max)) return "";
+  return fmt::format("{}{}, {}{}", min_open || std::isinf(min) ? "(" : "[", FormatNumber(min), FormatNumber(max),
+                     max_open || std::isinf(max) ? ")" : "]");
+}
+
+std::string Option::Problem() const {
+  std::vector<double> values;
+  const nlohmann::json value = get();
+  if (kind == OptionKind::kInt || kind == OptionKind::kDouble) values.push_back(value.get<double>());
+  if (kind == OptionKind::kVector3d || kind == OptionKind::kVector3i) {
+    for (const auto& v : value) values.push_back(v.get<double>());
+  }
+  for (const double v : values) {
+    const bool low = min_open ? !(v > min) : !(v >= min);
+    const bool high = max_open ? !(v < max) : !(v <= max);
+    if (low || high || !std::isfinite(v)) {
+      return fmt::format("{} is out of range; give a value in {}", value.dump(), RangeText());
+    }
+  }
+  return "";
+}
+
+void Option::Parse(const std::string& text) {
+  switch (kind) {
+    case OptionKind::kBool:
+      if (text != "true" && text != "false" && text != "1" && text != "0") {
+        ThrowOptionError(name, "{} is not true or false", text);
+      }
+      set(text == "true" || text == "1");
+      return;
+    case OptionKind::kInt: {
+      const long long v = ParseInteger(name, text);
+      set(nlohmann::json(v));
+      return;
+    }
+    case OptionKind::kDouble: set(ParseDouble(name, text)); return;
+    case OptionKind::kText:
+    case OptionKind::kPath:
+    case OptionKind::kEnum: set(text); return;
+    case OptionKind::kTextList: set(text.empty() ? std::vector<std::string>{} : SplitCommas(text)); return;
+    case OptionKind::kVector3d:
+    case OptionKind::kVector3i: {
+      const std::vector<std::string> parts = SplitCommas(text);
+      if (parts.size() != 3) ThrowOptionError(name, "{}: give three comma-separated values x,y,z", text);
+      nlohmann::json array = nlohmann::json::array();
+      for (const std::string& p : parts) {
+        if (kind == OptionKind::kVector3i) {
+          array.push_back(ParseInteger(name, p));
+        } else {
+          array.push_back(ParseDouble(name, p));
+        }
+      }
+      set(array);
+      return;
+    }
+  }
+}
+
+OptionBuilder& OptionBuilder::Min(double value, bool open) {
+  option_->min = value;
+  option_->min_open = open;
+  return *this;
+}
+
+OptionBuilder& OptionBuilder::Max(double value, bool open) {
+  option_->max = value;
+  option_->max_open = open;
+  return *this;
+}
+
+OptionBuilder& OptionBuilder::NoEffectOnOutput() {
+  option_->affects_output = false;
+  return *this;
+}
+
+Option& OptionSet::Add(const std::string& name, OptionKind kind, const std::string& help) {
+  if (Find(name) != nullptr) ThrowInternalError("option {} is declared twice", name);
+  Option& o = options_.emplace_back();
+  o.name = name;
+  o.kind = kind;
+  o.help = help;
+  return o;
+}
+
+OptionBuilder OptionSet::Flag(const std::string& name, bool* field, const std::string& help) {
+  Option& o = Add(name, OptionKind::kBool, help);
+  o.get = [field] { return nlohmann::json(*field); };
+  o.set = [field, name](const nlohmann::json& j) {
+    if (!j.is_boolean()) ThrowOptionError(name, "{} is not true or false", j.dump());
+    *field = j.get<bool>();
+  };
+  return OptionBuilder(&o);
+}
+
+OptionBuilder OptionSet::Int(const std::string& name, int* field, const std::string& help) {
+  Option& o = Add(name, OptionKind::kInt, help);
+  o.get = [field] { return nlohmann::json(*field); };
+  o.set = [field, name](const nlohmann::json& j) { *field = ToInt(name, j); };
+  return OptionBuilder(&o);
+}
+
+OptionBuilder OptionSet::Number(const std::string& name, double* field, const std::string& help) {
+  Option& o = Add(name, OptionKind::kDouble, help);
+  o.get = [field] { return nlohmann::json(*field); };
+  o.set = [field, name](const nlohmann::json& j) { *field = ToDouble(name, j); };
+  return OptionBuilder(&o);
+}
+
+OptionBuilder OptionSet::Text(const std::string& name, std::string* field, const std::string& help) {
+  Option& o = Add(name, OptionKind::kText, help);
+  o.get = [field] { return nlohmann::json(*field); };
+  o.set = [field, name](const nlohmann::json& j) { *field = ToText(name, j); };
+  return OptionBuilder(&o);
+}
+
+OptionBuilder OptionSet::Path(const std::string& name, std::filesystem::path* field, PathRole role,
+                              const std::string& help) {
+  Option& o = Add(name, OptionKind::kPath, help);
+  o.path_role = role;
+  o.get = [field] { return nlohmann::json(field->string()); };
+  o.set = [field, name](const nlohmann::json& j) { *field = ToText(name, j); };
+  return OptionBuilder(&o);
+}
+
+OptionBuilder OptionSet::TextList(const std::string& name, std::vector<std::string>* field,
+                                  const std::string& help) {
+  Option& o = Add(name, OptionKind::kTextList, help);
+  o.get = [field] { return nlohmann::json(*field); };
+  o.set = [field, name](const nlohmann::json& j) {
+    if (!j.is_array()) ThrowOptionError(name, "{} is not a list of texts", j.dump());
+    std::vector<std::string> values;
+    for (const auto& item : j) values.push_back(ToText(name, item));
+    *field = values;
+  };
+  return OptionBuilder(&o);
+}
+
+OptionBuilder OptionSet::Vector(const std::string& name, Eigen::Vector3d* field, const std::string& help) {
+  Option& o = Add(name, OptionKind::kVector3d, help);
+  o.get = [field] { return nlohmann::json{field->x(), field->y(), field->z()}; };
+  o.set = [field, name](const nlohmann::json& j) {
+    if (!j.is_array() || j.size() != 3) ThrowOptionError(name, "{} is not three numbers x,y,z", j.dump());
+    for (int i = 0; i < 3; ++i) (*field)[i] = ToDouble(name, j[i]);
+  };
+  return OptionBuilder(&o);
+}
+
+OptionBuilder OptionSet::Vector(const std::string& name, Eigen::Vector3i* field, const std::string& help) {
+  Option& o = Add(name, OptionKind::kVector3i, help);
+  o.get = [field] { return nlohmann::json{field->x(), field->y(), field->z()}; };
+  o.set = [field, name](const nlohmann::json& j) {
+    if (!j.is_array() || j.size() != 3) ThrowOptionError(name, "{} is not three whole numbers x,y,z", j.dump());
+    for (int i = 0; i < 3; ++i) (*field)[i] = ToInt(name, j[i]);
+  };
+  return OptionBuilder(&o);
+}
+
+const Option* OptionSet::Find(const std::string& name) const {
+  for (const Option& o : options_) {
+    if (o.name == name) return &o;
+  }
+  return nullptr;
+}
+
+void OptionSet::CheckRanges() const {
+  for (const Option& o : options_) {
+    if (const std::string problem = o.Problem(); !problem.empty()) throw OptionError(o.name, problem);
+  }
+}
+
+nlohmann::json OptionSet::ToJson() const {
+  nlohmann::json j = nlohmann::json::object();
+  for (const Option& o : options_) j[o.name] = o.get();
+  return j;
+}
+
+void OptionSet::FromJson(const nlohmann::json& object, const std::string& source) {
+  if (!object.is_object()) ThrowInputError("{}: options must be a JSON object of name: value", source);
+  for (const auto& [name, value] : object.items()) {
+    const auto it = std::find_if(options_.begin(), options_.end(), [&](const Option& o) { return o.name == name; });
+    if (it == options_.end()) {
+      ThrowInputError("{}: '{}' is not an option of this command; remove it (docs/formats.md#options)", source, name);
+    }
+    it->set(value);
+  }
+}
+
+}  // namespace panicle3d
