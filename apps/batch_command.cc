@@ -84,60 +84,63 @@ void RegisterBatch(CLI::App& app, const GlobalFlags& flags, Action* action) {
       // Parsed by `run`'s own flags first, so that a typo fails the batch at once instead
       // of failing every plant.
       options->run = ParseRunOptions(options->run_arguments);
-      WithFlagErrors(OptionSet::Declared(&options->run), [&] { options->Check(); });
-      if (*use_slurm) {
-        slurm->submit = !*no_submit;
-        const batch::SlurmSubmission s = batch::SubmitSlurmBatch(*options, *slurm);
-        if (s.plants.empty()) {
-          fmt::print("every plant under {} is complete in {}; nothing to submit\n", options->plants_root.string(),
-                     options->out_dir.string());
-        } else if (s.job_id.empty()) {
-          fmt::print("wrote {} ({} array tasks); submit it with: sbatch {}\n", s.script.string(), s.plants.size(),
-                     s.script.string());
-        } else {
-          fmt::print("submitted job {} ({} array tasks, script {}); when it finishes run the same command with "
-                     "--collect instead of --slurm\n",
-                     s.job_id, s.plants.size(), s.script.string());
+      const OptionSet run_set = OptionSet::Declared(&options->run);
+      WithFlagErrors(run_set, [&] { options->Check(); });
+      WithFlagErrors(run_set, [&] {
+        if (*use_slurm) {
+          slurm->submit = !*no_submit;
+          const batch::SlurmSubmission s = batch::SubmitSlurmBatch(*options, *slurm);
+          if (s.plants.empty()) {
+            fmt::print("every plant under {} is complete in {}; nothing to submit\n", options->plants_root.string(),
+                       options->out_dir.string());
+          } else if (s.job_id.empty()) {
+            fmt::print("wrote {} ({} array tasks); submit it with: sbatch {}\n", s.script.string(), s.plants.size(),
+                       s.script.string());
+          } else {
+            fmt::print("submitted job {} ({} array tasks, script {}); when it finishes run the same command with "
+                       "--collect instead of --slurm\n",
+                       s.job_id, s.plants.size(), s.script.string());
+          }
+          return;
         }
-        return;
-      }
-      if (*collect) {
-        const batch::BatchResult r = batch::CollectBatch(*options);
-        batch::WriteSummary(*options, r);
+        if (*collect) {
+          const batch::BatchResult r = batch::CollectBatch(*options);
+          batch::WriteSummary(*options, r);
+          PrintTable(r);
+          fmt::print("{} done, {} failed, {} pending -> {}/summary.csv\n", r.skipped_complete, r.failed,
+                     r.rows.size() - r.skipped_complete - r.failed, options->out_dir.string());
+          return;
+        }
+        const auto start = std::chrono::steady_clock::now();
+        const batch::BatchResult r = batch::RunBatch(
+            *options, [&](const batch::PlantRow& row, const batch::BatchResult& so_far, std::size_t total) {
+              if (flags.quiet) return;
+              const std::size_t finished = so_far.computed + so_far.skipped_complete + so_far.failed;
+              const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              const std::string eta =
+                  so_far.computed > 0 && finished < total
+                      ? ", ETA " + Eta(elapsed / double(so_far.computed + so_far.failed) * double(total - finished))
+                      : "";
+              fmt::print(stderr, "plant {} {}{}: {} done, {} failed, {} left{}\n", row.plant,
+                         row.status == batch::PlantStatus::kDone && !row.computed_now ? "already complete"
+                                                                                      : batch::ToString(row.status),
+                         row.reason.empty() ? "" : " (" + row.reason + ")", so_far.computed + so_far.skipped_complete,
+                         so_far.failed, total - finished, eta);
+            });
+        if (!options->only_plant.empty()) {
+          if (r.failed > 0) ThrowInputError("plant {} failed: {}", options->only_plant, r.rows.front().reason);
+          return;
+        }
         PrintTable(r);
-        fmt::print("{} done, {} failed, {} pending -> {}/summary.csv\n", r.skipped_complete, r.failed,
-                   r.rows.size() - r.skipped_complete - r.failed, options->out_dir.string());
-        return;
-      }
-      const auto start = std::chrono::steady_clock::now();
-      const batch::BatchResult r = batch::RunBatch(
-          *options, [&](const batch::PlantRow& row, const batch::BatchResult& so_far, std::size_t total) {
-            if (flags.quiet) return;
-            const std::size_t finished = so_far.computed + so_far.skipped_complete + so_far.failed;
-            const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            const std::string eta =
-                so_far.computed > 0 && finished < total
-                    ? ", ETA " + Eta(elapsed / double(so_far.computed + so_far.failed) * double(total - finished))
-                    : "";
-            fmt::print(stderr, "plant {} {}{}: {} done, {} failed, {} left{}\n", row.plant,
-                       row.status == batch::PlantStatus::kDone && !row.computed_now ? "already complete"
-                                                                                    : batch::ToString(row.status),
-                       row.reason.empty() ? "" : " (" + row.reason + ")", so_far.computed + so_far.skipped_complete,
-                       so_far.failed, total - finished, eta);
-          });
-      if (!options->only_plant.empty()) {
-        if (r.failed > 0) ThrowInputError("plant {} failed: {}", options->only_plant, r.rows.front().reason);
-        return;
-      }
-      PrintTable(r);
-      fmt::print("{} computed, {} already complete, {} failed in {:.1f} s -> {}/summary.csv\n", r.computed,
-                 r.skipped_complete, r.failed, r.seconds, options->out_dir.string());
-      if (!r.ignored.empty()) spdlog::warn("not plants (no images): {}", fmt::join(r.ignored, ", "));
-      if (r.failed > 0) {
-        ThrowInputError("{} of {} plants failed (reasons in {}/summary.csv); fix them and re-run: complete plants "
-                        "are skipped",
-                        r.failed, r.rows.size(), options->out_dir.string());
-      }
+        fmt::print("{} computed, {} already complete, {} failed in {:.1f} s -> {}/summary.csv\n", r.computed,
+                   r.skipped_complete, r.failed, r.seconds, options->out_dir.string());
+        if (!r.ignored.empty()) spdlog::warn("not plants (no images): {}", fmt::join(r.ignored, ", "));
+        if (r.failed > 0) {
+          ThrowInputError("{} of {} plants failed (reasons in {}/summary.csv); fix them and re-run: complete plants "
+                          "are skipped",
+                          r.failed, r.rows.size(), options->out_dir.string());
+        }
+      });
     };
   });
 }

@@ -1,6 +1,5 @@
 // panicle3d: one subcommand per pipeline stage. Commands only parse arguments and call
-// the library; every failure ends here as a one-line message and an exit code
-// (DESIGN.md: 1 bad input or usage, 2 internal error).
+// the library; every failure ends here as a one-line message and an exit code.
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -18,34 +17,12 @@
 #include "panicle3d/core/process_memory.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
 
-int main(int argc, char** argv) {
-  using namespace panicle3d;
-  KeepFreedMemoryForReuse();
-  InstallInterruptHandler();
-  CLI::App app{"panicle3d " PANICLE3D_VERSION ": 3D rice panicle models from turntable images (Panicle-3D)"};
-  app.require_subcommand(1);
-  app.fallthrough();
-  app.set_version_flag("--version", PANICLE3D_VERSION);
-  cli::GlobalFlags flags;
-  app.add_flag("-q,--quiet", flags.quiet, "no progress output on stderr");
-  int threads = 0;
-  app.add_option("--threads", threads, "worker threads for every stage (default: one per core)")
-      ->check(CLI::Range(1, 1024));
-  app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error or off")
-      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
-  cli::Action action;
-  cli::RegisterSimulate(app, flags, &action);
-  cli::RegisterCalibrate(app, flags, &action);
-  cli::RegisterTrain(app, flags, &action);
-  cli::RegisterSegment(app, flags, &action);
-  cli::RegisterEvaluate(app, flags, &action);
-  cli::RegisterSilhouettes(app, flags, &action);
-  cli::RegisterReconstruct(app, flags, &action);
-  cli::RegisterRun(app, flags, &action);
-  cli::RegisterBatch(app, flags, &action);
-  cli::RegisterEvaluate3d(app, flags, &action);
+namespace {
 
-  // CLI11 reports a mistyped command as "a subcommand is required"; name it instead.
+using namespace panicle3d;
+
+// CLI11 reports a mistyped command as "a subcommand is required"; name it instead.
+bool ReportUnknownCommand(const CLI::App& app, int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--log-level" || arg == "--threads") {
@@ -59,12 +36,16 @@ int main(int argc, char** argv) {
       names += (names.empty() ? "" : ", ") + sub->get_name();
       known = known || sub->get_name() == arg;
     }
-    if (!known) {
-      std::fprintf(stderr, "panicle3d: error: unknown command '%s'; commands are: %s\n", arg.c_str(), names.c_str());
-      return 1;
-    }
-    break;
+    if (known) return false;
+    std::fprintf(stderr, "panicle3d: error: unknown command '%s'; commands are: %s\n", arg.c_str(), names.c_str());
+    return true;
   }
+  return false;
+}
+
+// Parses the command line; returns the exit code when the program must end here (help,
+// version, a usage error), or -1 to go on.
+int Parse(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -80,18 +61,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "panicle3d: error: %s\n", e.what());
     return 1;
   }
+  return -1;
+}
 
-  auto logger = spdlog::stderr_color_mt("panicle3d");
-  logger->set_pattern("panicle3d: %l: %v");
-  logger->set_level(spdlog::level::from_str(flags.log_level));
-  spdlog::set_default_logger(logger);
-  // Limits TBB (every parallel stage) and torch (SegNet) for this process, e.g. for
-  // plants computed side by side by `batch --jobs`.
-  std::unique_ptr<tbb::global_control> thread_limit;
-  if (threads > 0) {
-    thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
-    segmentation2d::SegNetModel::SetThreads(threads);
-  }
+// Runs the command's action; every failure ends here as one line and an exit code
+// (docs/formats.md#exit-codes: 1 bad input or usage, 2 internal error).
+int RunAction(const cli::Action& action) {
   try {
     if (action) action();
     return 0;
@@ -118,4 +93,48 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "panicle3d: internal error: %s (please report it)\n", e.what());
     return 2;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  KeepFreedMemoryForReuse();
+  InstallInterruptHandler();
+  CLI::App app{"panicle3d " PANICLE3D_VERSION ": 3D rice panicle models from turntable images (Panicle-3D)"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  app.set_version_flag("--version", PANICLE3D_VERSION);
+  cli::GlobalFlags flags;
+  app.add_flag("-q,--quiet", flags.quiet, "no progress output on stderr");
+  int threads = 0;
+  app.add_option("--threads", threads, "worker threads for every stage (default: one per core)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error or off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  cli::Action action;
+  cli::RegisterSimulate(app, flags, &action);
+  cli::RegisterCalibrate(app, flags, &action);
+  cli::RegisterTrain(app, flags, &action);
+  cli::RegisterSegment(app, flags, &action);
+  cli::RegisterEvaluate(app, flags, &action);
+  cli::RegisterSilhouettes(app, flags, &action);
+  cli::RegisterReconstruct(app, flags, &action);
+  cli::RegisterRun(app, flags, &action);
+  cli::RegisterBatch(app, flags, &action);
+  cli::RegisterEvaluate3d(app, flags, &action);
+  if (ReportUnknownCommand(app, argc, argv)) return 1;
+  if (const int code = Parse(app, argc, argv); code >= 0) return code;
+
+  auto logger = spdlog::stderr_color_mt("panicle3d");
+  logger->set_pattern("panicle3d: %l: %v");
+  logger->set_level(spdlog::level::from_str(flags.log_level));
+  spdlog::set_default_logger(logger);
+  // Limits TBB (every parallel stage) and torch (SegNet) for this process, e.g. for
+  // plants computed side by side by `batch --jobs`.
+  std::unique_ptr<tbb::global_control> thread_limit;
+  if (threads > 0) {
+    thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+    segmentation2d::SegNetModel::SetThreads(threads);
+  }
+  return RunAction(action);
 }

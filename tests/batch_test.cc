@@ -131,10 +131,10 @@ TEST(Batch, ComputesResumesAndRecordsFailuresWithoutStopping) {
   EXPECT_NE(r.stdout_text.find("3 computed, 0 already complete"), std::string::npos) << r.stdout_text;
   // The manifests hash resolved options: defaults spelled out, or a value spelled
   // differently, recompute nothing.
-  r = testing::RunCli(BatchArguments(root, rig, out) + " --min-directions 4.0 --seed-mm 12.0 --min-sum 80 "
+  r = testing::RunCli(BatchArguments(root, rig, out) + " --min-directions 4 --seed-mm 12.0 --min-sum 80 "
                           "--coarse-rule majority --memory-gb 2",
                       scratch.path());
-  EXPECT_NE(r.stdout_text.find("0 computed, 3 already complete"), std::string::npos) << r.stdout_text;
+  EXPECT_NE(r.stdout_text.find("0 computed, 3 already complete"), std::string::npos) << r.stdout_text << r.stderr_text;
   // A changed mask recomputes just its plant.
   {
     cv::Mat mask = cv::imread((root / "plant01" / "masks" / "panicle" / "view_003.png").string(), cv::IMREAD_GRAYSCALE);

@@ -215,7 +215,7 @@ TEST_F(CoreTimestampsTest, ViewsEvenlyCountMustMatch) {
     ViewsEvenly({"a.jpg", "b.jpg", "c.jpg"}, 4);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--views-evenly 4: the folder holds 3 images"),
+    EXPECT_NE(std::string(e.what()).find("`views_evenly` 4: the folder holds 3 images"),
               std::string::npos) << e.what();
   }
   EXPECT_THROW(ViewsEvenly({"a.jpg"}, 0), InputError);

@@ -203,106 +203,150 @@ void BatchOptions::Check() const {
   CheckDeclaredRanges(run);
 }
 
-BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant) {
-  options.Check();
-  const auto start = Clock::now();
-  Population population = DiscoverPlants(options.plants_root, options.panicle_masks_subdir);
-  const std::vector<PlantInput> plants = SelectPlants(options, &population);
-  EnsureWritableDirectory(options.out_dir, "--out");
-  fs::create_directories(options.out_dir / "logs");
+namespace {
 
-  BatchResult result;
-  result.ignored = population.ignored;
-  result.rows.resize(plants.size());
-  struct Running {
+// The plants of one invocation: a queue of plants to start, the children running, and
+// the rows as plants finish. Each step below is one thing the batch loop does.
+class Scheduler {
+ public:
+  Scheduler(const BatchOptions& options, std::vector<PlantInput> plants, const PlantCallback& on_plant,
+            BatchResult* result)
+      : o_(options), plants_(std::move(plants)), on_plant_(on_plant), result_(result) {
+    result_->rows.resize(plants_.size());
+    for (std::size_t i = 0; i < plants_.size(); ++i) {
+      result_->rows[i].plant = plants_[i].name;
+      queue_.push_back(i);
+    }
+  }
+
+  bool Busy() const { return !queue_.empty() || !running_.empty(); }
+
+  // Ctrl-C / SIGTERM: start nothing more, pass the signal on to the plants running (a
+  // terminal's Ctrl-C reached them already), wait for them and keep none of their work;
+  // completed plants stay published and a rerun resumes.
+  void StopOnInterrupt() {
+    const int signal_number = InterruptSignal();
+    if (signal_number == 0) return;
+    for (const auto& [pid, plant] : running_) ::kill(pid, signal_number);
+    for (auto& [pid, plant] : running_) {
+      ::waitpid(pid, nullptr, 0);
+      RemoveLeftovers(o_, plants_[plant.plant].name);
+    }
+    running_.clear();
+    ThrowIfInterrupted();
+  }
+
+  // Starts queued plants up to --jobs, skipping those found complete; false when every
+  // queued plant was locked by another batch (nothing could be started or skipped).
+  bool StartPlants() {
+    bool progressed = false;
+    for (std::size_t n = queue_.size(); n > 0 && int(running_.size()) < o_.jobs; --n) {
+      const std::size_t i = queue_.front();
+      queue_.pop_front();
+      auto lock = std::make_unique<PlantLock>(o_.out_dir, plants_[i].name);
+      if (!lock->TryLock()) {  // another batch or Slurm task is on it: come back later
+        queue_.push_back(i);
+        continue;
+      }
+      progressed = true;
+      StartPlant(i, std::move(lock));
+    }
+    return progressed;
+  }
+
+  // Waits for one child and publishes or records its plant.
+  void FinishOneChild() {
+    const ChildExit exit = WaitForAnyChild();
+    if (exit.pid < 0) return;  // interrupted: StopOnInterrupt stops the batch
+    auto it = running_.find(exit.pid);
+    if (it == running_.end()) return;  // not one of ours
+    if (InterruptSignal() != 0) {      // stopped by the same Ctrl-C: not a failure of the plant
+      RemoveLeftovers(o_, plants_[it->second.plant].name);
+      running_.erase(it);
+      return;
+    }
+    const std::size_t i = it->second.plant;
+    PlantRow& row = result_->rows[i];
+    const std::string& name = plants_[i].name;
+    row.computed_now = true;
+    try {
+      if (exit.signal == 0 && exit.exit_code == 0 && fs::exists(PartialOut(o_, name) / "report.json")) {
+        Publish(o_, it->second.manifest, &row);
+      } else {
+        RemoveLeftovers(o_, name);
+        RecordFailure(o_, &row, DescribeFailedChild(exit, LogPath(o_, name)));
+      }
+    } catch (const InputError& e) {
+      RecordFailure(o_, &row, e.what());
+    }
+    running_.erase(it);  // releases the plant's lock
+    Finished(i);
+  }
+
+  bool Running() const { return !running_.empty(); }
+
+ private:
+  struct Child {
     std::size_t plant;
     std::unique_ptr<PlantLock> lock;
     nlohmann::json manifest;
   };
-  std::map<pid_t, Running> running;
-  std::deque<std::size_t> queue;
-  for (std::size_t i = 0; i < plants.size(); ++i) {
-    result.rows[i].plant = plants[i].name;
-    queue.push_back(i);
-  }
-  auto finished = [&](std::size_t i) {
-    PlantRow& row = result.rows[i];
-    if (row.status == PlantStatus::kFailed) ++result.failed;
-    if (row.status == PlantStatus::kDone) (row.computed_now ? result.computed : result.skipped_complete)++;
-    if (on_plant) on_plant(row, result, plants.size());
-  };
-  while (!queue.empty() || !running.empty()) {
-    if (const int signal_number = InterruptSignal()) {
-      // Ctrl-C / SIGTERM: start nothing more, pass the signal on to the plants running
-      // (a terminal's Ctrl-C reached them already), wait for them and keep none of their
-      // work; completed plants stay published and a rerun resumes.
-      for (const auto& [pid, plant] : running) ::kill(pid, signal_number);
-      for (auto& [pid, plant] : running) {
-        ::waitpid(pid, nullptr, 0);
-        RemoveLeftovers(options, plants[plant.plant].name);
-      }
-      running.clear();
-      ThrowIfInterrupted();
-    }
-    bool started_or_skipped = false;
-    for (std::size_t n = queue.size(); n > 0 && int(running.size()) < options.jobs; --n) {
-      const std::size_t i = queue.front();
-      queue.pop_front();
-      const PlantInput& plant = plants[i];
-      PlantRow& row = result.rows[i];
-      auto lock = std::make_unique<PlantLock>(options.out_dir, plant.name);
-      if (!lock->TryLock()) {  // another batch or Slurm task is on it: come back later
-        queue.push_back(i);
-        continue;
-      }
-      started_or_skipped = true;
-      RemoveLeftovers(options, plant.name);
-      try {
-        nlohmann::json manifest = BuildManifest(options, plant);
-        row.parameters_hash = manifest.at("parameters_hash");
-        if (FoundComplete(options, plant.name, manifest, &row)) {
-          finished(i);
-          continue;
-        }
-        const pid_t pid = StartChild(ChildArguments(options, plant), LogPath(options, plant.name), lock->fd());
-        running.emplace(pid, Running{i, std::move(lock), std::move(manifest)});
-      } catch (const InputError& e) {
-        RecordFailure(options, &row, e.what());
-        finished(i);
-      }
-    }
-    if (running.empty()) {
-      if (!queue.empty() && !started_or_skipped) {
-        // Every remaining plant is locked by another batch or Slurm task: wait for it.
-        std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      }
-      continue;
-    }
-    const ChildExit exit = WaitForAnyChild();
-    if (exit.pid < 0) continue;  // interrupted: the loop's top stops the batch
-    auto it = running.find(exit.pid);
-    if (it == running.end()) continue;  // not one of ours
-    if (InterruptSignal() != 0) {  // stopped by the same Ctrl-C: not a failure of the plant
-      RemoveLeftovers(options, plants[it->second.plant].name);
-      running.erase(it);
-      continue;
-    }
-    const std::size_t i = it->second.plant;
-    PlantRow& row = result.rows[i];
-    const std::string& name = plants[i].name;
-    row.computed_now = true;
+
+  void StartPlant(std::size_t i, std::unique_ptr<PlantLock> lock) {
+    const PlantInput& plant = plants_[i];
+    PlantRow& row = result_->rows[i];
+    RemoveLeftovers(o_, plant.name);
     try {
-      if (exit.signal == 0 && exit.exit_code == 0 && fs::exists(PartialOut(options, name) / "report.json")) {
-        Publish(options, it->second.manifest, &row);
-      } else {
-        RemoveLeftovers(options, name);
-        RecordFailure(options, &row, DescribeFailedChild(exit, LogPath(options, name)));
+      nlohmann::json manifest = BuildManifest(o_, plant);
+      row.parameters_hash = manifest.at("parameters_hash");
+      if (FoundComplete(o_, plant.name, manifest, &row)) {
+        Finished(i);
+        return;
       }
+      const pid_t pid = StartChild(ChildArguments(o_, plant), LogPath(o_, plant.name), lock->fd());
+      running_.emplace(pid, Child{i, std::move(lock), std::move(manifest)});
     } catch (const InputError& e) {
-      RecordFailure(options, &row, e.what());
+      RecordFailure(o_, &row, e.what());
+      Finished(i);
     }
-    running.erase(it);  // releases the plant's lock
-    finished(i);
+  }
+
+  void Finished(std::size_t i) {
+    const PlantRow& row = result_->rows[i];
+    if (row.status == PlantStatus::kFailed) ++result_->failed;
+    if (row.status == PlantStatus::kDone) (row.computed_now ? result_->computed : result_->skipped_complete)++;
+    if (on_plant_) on_plant_(row, *result_, plants_.size());
+  }
+
+  const BatchOptions& o_;
+  const std::vector<PlantInput> plants_;
+  const PlantCallback& on_plant_;
+  BatchResult* result_;
+  std::map<pid_t, Child> running_;
+  std::deque<std::size_t> queue_;
+};
+
+}  // namespace
+
+BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant) {
+  options.Check();
+  const auto start = Clock::now();
+  Population population = DiscoverPlants(options.plants_root, options.panicle_masks_subdir);
+  std::vector<PlantInput> plants = SelectPlants(options, &population);
+  EnsureWritableDirectory(options.out_dir, "--out");
+  fs::create_directories(options.out_dir / "logs");
+  BatchResult result;
+  result.ignored = population.ignored;
+  Scheduler scheduler(options, std::move(plants), on_plant, &result);
+  while (scheduler.Busy()) {
+    scheduler.StopOnInterrupt();
+    const bool progressed = scheduler.StartPlants();
+    if (scheduler.Running()) {
+      scheduler.FinishOneChild();
+    } else if (!progressed && scheduler.Busy()) {
+      // Every remaining plant is locked by another batch or Slurm task: wait for it.
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
   }
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   if (options.only_plant.empty()) WriteSummary(options, result);

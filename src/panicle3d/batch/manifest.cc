@@ -16,7 +16,7 @@ pipeline::RunOptions PlantRunOptions(const BatchOptions& options, const PlantInp
   const ViewSourceOptions& views = run.reconstruct.views;
   if (views.timestamps.empty() && views.angles_file.empty() && views.views_evenly == 0) {
     if (!plant.timestamps) {
-      ThrowInputError("{}: no timestamps.txt; add one, or give the views with --views-evenly N or --angles-file",
+      ThrowInputError("{}: no timestamps.txt; add one, or give the views with `views_evenly` N or `angles_file` FILE",
                       plant.dir.string());
     }
     run.reconstruct.views.timestamps = fs::absolute(*plant.timestamps);

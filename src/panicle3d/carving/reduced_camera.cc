@@ -5,7 +5,7 @@
 namespace panicle3d::carving {
 
 Camera ReduceCamera(const Camera& camera, int reduction) {
-  if (reduction < 1) ThrowInputError("--decode-reduction: {} is invalid; give 1, 2, 4 or 8", reduction);
+  if (reduction < 1) ThrowInputError("`decode_reduction`: {} is invalid; give 1, 2, 4 or 8", reduction);
   if (reduction == 1) return camera;
   const double r = reduction;
   Camera out = camera;

@@ -435,8 +435,8 @@ Occupancy CarveHierarchical(const std::vector<CarvingView>& views, const SfsOpti
       carver.Carve(cell, order, 0, &scratch, &per_cell[c]);
       const std::uint64_t total = survivors += per_cell[c].size();
       if (options.max_voxels && total > options.max_voxels) {
-        ThrowInputError("--grid-dims/--voxel-mm: more than {} voxels survive carving, more than memory allows; use a "
-                        "coarser --voxel-mm, a smaller grid or tighter silhouettes",
+        ThrowInputError("`grid_dims`/`voxel_mm`: more than {} voxels survive carving, more than memory allows; use a "
+                        "coarser `voxel_mm`, a smaller grid or tighter silhouettes",
                         options.max_voxels);
       }
       ReportProgress(progress, "sfs", ++done, cell_count);

@@ -130,7 +130,7 @@ OptionBuilder OptionSet::Enum(const std::string& name, E* field, std::vector<std
     for (const auto& [value, text] : names) {
       if (value == *field) return text;
     }
-    ThrowInternalError("option {}: value {} has no name", name, int(*field));
+    ThrowOptionError(name, "{} is not one of its named values", int(*field));
   };
   o.set = [field, names, name](const nlohmann::json& j) {
     if (j.is_string()) {

@@ -104,7 +104,7 @@ void StagingDirectory::CheckDestination(const fs::path& destination, bool overwr
     ThrowInputError("{} {}: exists and is not a folder; choose another path", option, resolved.string());
   }
   if (fs::exists(resolved) && !overwrite && !fs::is_empty(resolved)) {
-    ThrowInputError("{} {}: already exists and is not empty; remove it, choose another folder or pass --overwrite",
+    ThrowInputError("{} {}: already exists and is not empty; remove it, choose another folder or pass `overwrite`",
                     option, resolved.string());
   }
 }
@@ -134,7 +134,7 @@ void StagingDirectory::Commit() {
   fs::path old;
   if (fs::exists(destination_)) {
     if (!overwrite_ && !fs::is_empty(destination_)) {
-      ThrowInputError("{} {}: already exists and is not empty; remove it, choose another folder or pass --overwrite",
+      ThrowInputError("{} {}: already exists and is not empty; remove it, choose another folder or pass `overwrite`",
                       option_, destination_.string());
     }
     old = destination_;

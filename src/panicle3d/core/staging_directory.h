@@ -14,7 +14,7 @@ namespace panicle3d {
 // the folder, as StagingDirectory with --overwrite does), when it holds one: either would
 // overwrite or delete what the command reads.
 void CheckOutputSparesInputs(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs,
-                             bool whole_folder, const std::string& option = "--out");
+                             bool whole_folder, const std::string& option = "`out`");
 
 class StagingDirectory {
  public:
@@ -23,7 +23,7 @@ class StagingDirectory {
   // naming `option` otherwise. Removes staging and replaced folders that interrupted runs
   // (processes no longer alive) left beside `destination`, then creates the staging folder.
   StagingDirectory(const std::filesystem::path& destination, bool overwrite,
-                   const std::vector<std::filesystem::path>& inputs = {}, const std::string& option = "--out");
+                   const std::vector<std::filesystem::path>& inputs = {}, const std::string& option = "`out`");
   ~StagingDirectory();
   StagingDirectory(const StagingDirectory&) = delete;
   StagingDirectory& operator=(const StagingDirectory&) = delete;
@@ -32,7 +32,7 @@ class StagingDirectory {
   // constructor would): for commands that refuse a bad --out before their work.
   static void CheckDestination(const std::filesystem::path& destination, bool overwrite,
                                const std::vector<std::filesystem::path>& inputs = {},
-                               const std::string& option = "--out");
+                               const std::string& option = "`out`");
 
   const std::filesystem::path& path() const { return path_; }
   // Renames the staging folder to the destination (replacing an old one when allowed).
@@ -58,7 +58,7 @@ class OutputFolder {
   // Throws InputError when `dir` is one of `inputs` (CheckOutputSparesInputs): the files
   // written would land among, or over, what the command reads.
   OutputFolder(const std::filesystem::path& dir, const std::vector<std::filesystem::path>& inputs = {},
-               const std::string& option = "--out");
+               const std::string& option = "`out`");
   ~OutputFolder();
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;

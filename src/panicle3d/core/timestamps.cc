@@ -188,7 +188,7 @@ std::vector<ViewPose> ViewsFromTimestamps(const std::vector<TimedImage>& images,
 }
 
 std::vector<ViewPose> ViewsFromAngles(const std::vector<ImageAngle>& angles) {
-  if (angles.empty()) ThrowInputError("--angles-file: no images; list one line per image");
+  if (angles.empty()) ThrowInputError("`angles_file`: no images; list one line per image");
   std::vector<ViewPose> views;
   views.reserve(angles.size());
   for (const ImageAngle& angle : angles) {
@@ -203,10 +203,10 @@ std::vector<ViewPose> ViewsEvenly(std::vector<std::string> file_names, int n) {
   std::sort(file_names.begin(), file_names.end());
   file_names.erase(std::unique(file_names.begin(), file_names.end()), file_names.end());
   if (n <= 0) {
-    ThrowInputError("--views-evenly {}: give the number of images, {} in this folder", n, file_names.size());
+    ThrowInputError("`views_evenly` {}: give the number of images, {} in this folder", n, file_names.size());
   }
   if (static_cast<std::size_t>(n) != file_names.size()) {
-    ThrowInputError("--views-evenly {}: the folder holds {} images; pass --views-evenly {} or {} images", n,
+    ThrowInputError("`views_evenly` {}: the folder holds {} images; pass `views_evenly` {} or {} images", n,
                     file_names.size(), file_names.size(),
                     static_cast<std::size_t>(n) > file_names.size() ? "add the missing" : "remove the extra");
   }

@@ -41,7 +41,7 @@ std::vector<PosedView> ResolveViews(const std::filesystem::path& images_dir, con
     std::vector<std::string> names;
     for (const auto& image : images) names.push_back(image.filename().string());
     poses = ViewsEvenly(names, source.views_evenly);
-    listing = "--views-evenly";
+    listing = "`views_evenly`";
   }
   std::set<std::string> present;
   for (const auto& image : images) present.insert(image.filename().string());

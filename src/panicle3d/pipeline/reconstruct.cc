@@ -144,7 +144,7 @@ LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const s
   // shrink image and mask, instead of a second, separate silhouette pass over the images.
   const bool write_masks = options.silhouettes_dir.empty() && !options.write_silhouettes_dir.empty();
   const int decode_reduction = write_masks ? 1 : reduction;
-  if (write_masks) EnsureWritableDirectory(options.write_silhouettes_dir, "--out");
+  if (write_masks) EnsureWritableDirectory(options.write_silhouettes_dir, "`out`");
   cv::Mat background;
   if (options.silhouettes_dir.empty() && options.segmentation.method == silhouette::SilhouetteMethod::kBackground) {
     background = ReadImage(options.background, decode_reduction);
@@ -375,7 +375,7 @@ ReconstructResult ReconstructAndWrite(const ReconstructCommandOptions& options, 
   WritePly(staging.path() / "SSRM.ply", ssrm);
   result.stages.push_back({"write", SecondsSince(start)});
 
-  nlohmann::json report = CommandReport("reconstruct", set);
+  nlohmann::json report = CommandReport("reconstruct", set, &result.stages);
   report["stages"] = StagesJson(result.stages);
   report["peak_rss_bytes"] = PeakRssBytes();
   report["decode_reduction"] = result.decode_reduction;
@@ -388,11 +388,14 @@ ReconstructResult ReconstructAndWrite(const ReconstructCommandOptions& options, 
   return result;
 }
 
-nlohmann::json CommandReport(const std::string& command, const OptionSet& set) {
-  return {{"version", PANICLE3D_VERSION},
-          {"command", command},
-          {"options", ResolvedOptions(set)},
-          {"inputs", ChecksumInputs(set)}};
+nlohmann::json CommandReport(const std::string& command, const OptionSet& set, std::vector<StageTime>* stages) {
+  const auto start = Clock::now();
+  nlohmann::json report = {{"version", PANICLE3D_VERSION},
+                           {"command", command},
+                           {"options", ResolvedOptions(set)},
+                           {"inputs", ChecksumInputs(set)}};
+  stages->push_back({"checksums", SecondsSince(start)});
+  return report;
 }
 
 nlohmann::json StagesJson(const std::vector<StageTime>& stages) {

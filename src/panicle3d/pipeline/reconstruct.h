@@ -96,8 +96,9 @@ struct ReconstructCommandOptions {
 ReconstructResult ReconstructAndWrite(const ReconstructCommandOptions& options, const ProgressCallback& progress = {});
 
 // The head of a command's report.json: version, command, the resolved options and the
-// checksums of the inputs they name (core/provenance.h).
-nlohmann::json CommandReport(const std::string& command, const OptionSet& set);
+// checksums of the inputs they name (core/provenance.h); the checksumming's time is
+// added to `stages`.
+nlohmann::json CommandReport(const std::string& command, const OptionSet& set, std::vector<StageTime>* stages);
 nlohmann::json StagesJson(const std::vector<StageTime>& stages);
 
 }  // namespace panicle3d::pipeline

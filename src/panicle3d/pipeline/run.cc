@@ -201,9 +201,10 @@ void MeasurePlant(const carving::Occupancy& srm, const segmentation3d::PanicleSe
   result->panicle_volume_mm3 = double(panicles.pm_indices.size()) * std::pow(grid.voxel_mm, 3);
 }
 
-nlohmann::json RunReport(const OptionSet& set, const RunResult& r, const segmentation3d::PanicleSegmentation& panicles,
+nlohmann::json RunReport(const OptionSet& set, RunResult* result, const segmentation3d::PanicleSegmentation& panicles,
                          int decode_reduction, const std::vector<std::string>& voting_names) {
-  nlohmann::json report = CommandReport("run", set);
+  nlohmann::json report = CommandReport("run", set, &result->stages);
+  const RunResult& r = *result;
   report["stages"] = StagesJson(r.stages);
   report["peak_rss_bytes"] = PeakRssBytes();
   report["counts"] = {{"views", r.views}, {"voting_views", r.voting_views}, {"SRM", r.srm}, {"SSRM", r.ssrm},
@@ -326,7 +327,7 @@ RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progres
   MeasurePlant(model.srm, panicles, &result);
   std::vector<std::string> voting_names;
   for (std::size_t i : voting) voting_names.push_back(posed[i].file_name);
-  result.report = RunReport(set, result, panicles, model.decode_reduction, voting_names);
+  result.report = RunReport(set, &result, panicles, model.decode_reduction, voting_names);
   WriteBytesAtomically(staging.path() / "report.json", JsonText(result.report));
   staging.Commit();
   return result;

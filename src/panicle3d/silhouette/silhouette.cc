@@ -124,7 +124,7 @@ cv::Mat ComputeSilhouette(const cv::Mat& bgr, const SilhouetteOptions& options, 
     case SilhouetteMethod::kEq1: mask = Eq1Mask(bgr, options.min_sum); break;
     case SilhouetteMethod::kHsv: mask = HsvMask(bgr, options); break;
     case SilhouetteMethod::kBackground:
-      if (background.empty()) ThrowInputError("--background: the background method needs a photo of the empty booth");
+      if (background.empty()) ThrowOptionError("background", "the background method needs a photo of the empty booth");
       if (background.size() != bgr.size() || background.type() != CV_8UC3) {
         ThrowInputError("{}: is {}x{} but the background photo is {}x{}; give a background of the same size", source,
                         bgr.cols, bgr.rows, background.cols, background.rows);

@@ -52,7 +52,7 @@ SilhouettesResult ComputeSilhouettes(const SilhouettesOptions& options, const Pr
   out.Commit();
   for (std::size_t i = 0; i < images.size(); ++i) {
     if (result.plant_pixels[i] == 0) {
-      result.warnings.push_back(fmt::format("{}: no plant pixel (check --method and its thresholds)",
+      result.warnings.push_back(fmt::format("{}: no plant pixel (check `method` and its thresholds)",
                                             images[i].filename().string()));
     }
   }
