@@ -17,9 +17,9 @@
 //     Segmentation2dModel.BadModelFilesAreInputErrors / BadLabelsAreInputErrorsNamingTheFile;
 //   - simulate's option checks and an unwritable --out: CliSimulate.*;
 //   - every malformed PLY / YAML / timestamps syntax: core_*_test.cc and fuzz_corpus_test.cc.
-// "Non-monotonic" times are not an error by design (DESIGN.md: lines may come in any order,
-// views are ordered by time); the time-related cases are equal times, a duplicate file,
-// and times that do not parse.
+// "Non-monotonic" times are not an error by design (docs/formats.md#timestamps-file: lines
+// may come in any order, views are ordered by time); the time-related cases are equal
+// times, a duplicate file, and times that do not parse.
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -147,7 +147,7 @@ std::vector<Case> Cases() {
     };
   };
   return {
-      // --- views and poses (issue 3 "Bad input", DESIGN.md image sequences) -----------------
+      // --- views and poses (issue 3 "Bad input", docs/formats.md#image-sequences) ------------
       {true, "MissingImageFolder", Nothing, Replace(kReconstruct, "{d}/images", "{d}/absent"), "absent"},
       {true, "CorruptJpeg",
        [](const fs::path& d) {

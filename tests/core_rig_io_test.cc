@@ -203,6 +203,8 @@ TEST_F(CoreRigIoTest, MissingFileIsInputError) {
 TEST_F(CoreRigIoTest, UnparsableYamlIsOneLineInputError) {
   ExpectCameraError("%YAML:1.0\n---\nimage_width: [1, 2\n", "line 4: file ends inside [ ]");
   ExpectCameraError("image_width: {a: \n  - : ]]\n", "line 2: unexpected '-' where a value belongs");
+  // The subset is documented in the repository, and the message says where.
+  ExpectRigError("a: [1, 2\n", "(see docs/formats.md#yaml-subset)");
 }
 
 TEST_F(CoreRigIoTest, MissingKeysAreNamed) {
@@ -212,6 +214,8 @@ TEST_F(CoreRigIoTest, MissingKeysAreNamed) {
   for (const char* key : {"R_camera_from_world", "t_camera_from_world_mm", "angular_speed_deg_per_s"}) {
     ExpectRigError(RigText(key), std::string("missing key '") + key + "'");
   }
+  ExpectCameraError(CameraText("image_width"), "add it (see docs/formats.md#camera-and-rig-yml)");
+  ExpectRigError(RigText("angular_speed_deg_per_s"), "add it (see docs/formats.md#camera-and-rig-yml)");
 }
 
 TEST_F(CoreRigIoTest, WrongMatrixSizesAreNamed) {
@@ -292,7 +296,7 @@ TEST_F(CoreRigIoTest, MatrixHeadersAreCheckedBeforeAllocating) {
   ExpectCameraError(with("dt: d", "dt: [d]"), "one-channel 'dt'");
   ExpectCameraError(with(", 0, 0, 1]", ", 0, 0]"), "'data' as a list of rows x cols = 9 numbers");
   ExpectCameraError(with("200, 0", "200, \"x\""), "camera_matrix data entry 7 is not a number");
-  // What OpenCV and DESIGN.md write (block style, dt f or d) is still read.
+  // What OpenCV and docs/formats.md write (block style, dt f or d) is still read.
   const fs::path ok = WriteText("ok.yml", with("dt: d", "dt: f"));
   EXPECT_EQ(ReadCameraYaml(ok).fx, 500);
 }

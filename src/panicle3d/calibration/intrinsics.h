@@ -46,12 +46,12 @@ struct IntrinsicsResult {
 
 // Throws InputError for fewer than min_views usable images (naming how many and which
 // failed), boards that are never tilted apart (min_tilt_spread_deg), images of different
-// sizes, or a missing/unreadable folder. Writes options.out
-// atomically (camera.yml of DESIGN.md plus per-view errors) only on success.
+// sizes, or a missing/unreadable folder. Writes options.out atomically (camera.yml,
+// docs/formats.md#camera-keys, plus per-view errors) only on success.
 IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const ProgressCallback& progress = {});
 
-// camera.yml of DESIGN.md with the RMS, and per_view_errors: a list of {image, rms_px,
-// used[, reason]}; written atomically.
+// camera.yml (docs/formats.md#camera-keys) with the RMS, and per_view_errors: a list of
+// {image, rms_px, used[, reason]}; written atomically.
 void WriteCalibratedCameraYaml(const std::filesystem::path& path, const IntrinsicsResult& result);
 
 }  // namespace panicle3d::calibration

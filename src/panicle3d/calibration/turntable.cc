@@ -121,8 +121,8 @@ TurntableModel ModelFromAxis(const Camera& camera, const std::vector<BoardView>&
   return model;
 }
 
-// Re-expresses a model in the DESIGN.md frame: Z up the image, X towards the camera, the
-// origin table_offset_mm below the lowest inner corner's height along the axis.
+// Re-expresses a model in the frame of docs/formats.md#units-and-frames: Z up the image,
+// X towards the camera, the origin table_offset_mm below the lowest inner corner's height.
 TurntableModel Normalize(const TurntableModel& m, const ChessboardPattern& pattern, double table_offset_mm) {
   Eigen::Vector3d axis = m.rig.R_camera_from_world.col(2);
   const Eigen::Vector3d point = m.rig.t_camera_from_world_mm;

@@ -1,6 +1,7 @@
 #pragma once
 // `panicle3d calibrate turntable`: the rotation axis and the camera-from-world transform
-// of DESIGN.md from a chessboard standing on the turntable over (part of) a turn.
+// (docs/formats.md#units-and-frames) from a chessboard standing on the turntable over
+// (part of) a turn.
 //
 // Two estimates are made from the per-image board poses (solvePnP) and the better one by
 // corner reprojection RMS is kept:
@@ -50,7 +51,7 @@ struct TurntableOptions {
 
 struct AxisEstimate {
   std::string method;                        // "paper" or "least-squares"
-  Rig rig;                                   // DESIGN.md rig with this estimate's axis and speed
+  Rig rig;                                   // rig (docs/formats.md#rig-keys) with this estimate's axis and speed
   std::vector<double> view_angles_deg;       // per usable view, turn angle since the first usable view
   double rms_px = 0;                         // corner reprojection RMS over all usable views
   double max_px = 0;                         // largest corner error

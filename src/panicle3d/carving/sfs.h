@@ -32,7 +32,7 @@ VoxelTestKernel FastestVoxelTestKernel();               // on this CPU
 const char* VoxelTestKernelName(VoxelTestKernel kernel);
 
 struct SfsOptions {
-  VoxelGrid grid;                     // DESIGN.md default: 1024 x 1024 x 1000 of 1 mm
+  VoxelGrid grid;                     // default (docs/formats.md#voxel-grid): 1024 x 1024 x 1000 of 1 mm
   bool outside_image_carves = false;  // default false: a view only carves what it sees
   // Side of the top-level cells (the parallel tasks), halved down to leaves: cells at most
   // leaf_cell_voxels a side test their voxels one by one. Paper scale, 1 mm, AVX-512

@@ -1,7 +1,7 @@
 #pragma once
-// Point clouds in the PLY layout of DESIGN.md, read and written here rather than via PCL
-// so the library stays light and the exact header (which CloudCompare, MeshLab, Open3D
-// and PCL all accept) is under our control.
+// Point clouds in the PLY layout of docs/formats.md#ply, read and written here rather than
+// via PCL so the library stays light and the exact header (which CloudCompare, MeshLab,
+// Open3D and PCL all accept) is under our control.
 #include <array>
 #include <cstdint>
 #include <filesystem>

@@ -1,7 +1,7 @@
 #pragma once
-// The turntable rig of DESIGN.md: a fixed camera, the world frame W on the turntable
-// (origin on the axis at the table top, +Z up the axis) and the plant frame P = W at
-// the first view. At turn angle theta a plant point p is at Rz(theta)*p in W and at
+// The turntable rig of docs/formats.md#units-and-frames: a fixed camera, the world frame
+// W on the turntable (origin on the axis at the table top, +Z up the axis) and the plant
+// frame P = W at the first view. At turn angle theta a plant point p is at Rz(theta)*p in W and at
 // R_cw*Rz(theta)*p + t_cw in the camera.
 #include <string>
 

@@ -89,7 +89,7 @@ cv::FileNode RequireKey(const cv::FileStorage& storage, const std::string& key,
                         const std::string& source) {
   cv::FileNode node = storage[key];
   if (node.empty() || node.isNone()) {
-    ThrowInputError("{}: missing key '{}'; add it (see DESIGN.md)", source, key);
+    ThrowInputError("{}: missing key '{}'; add it (see docs/formats.md#camera-and-rig-yml)", source, key);
   }
   return node;
 }

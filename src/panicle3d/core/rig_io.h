@@ -1,6 +1,7 @@
 #pragma once
-// camera.yml and rig.yml of DESIGN.md, in OpenCV FileStorage YAML so that files written
-// by OpenCV's own calibration samples (and by hand) are read as they are.
+// camera.yml and rig.yml (docs/formats.md#camera-and-rig-yml), in OpenCV FileStorage YAML
+// so that files written by OpenCV's own calibration samples (and by hand) are read as
+// they are.
 #include <filesystem>
 #include <optional>
 

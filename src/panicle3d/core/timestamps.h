@@ -1,5 +1,5 @@
 #pragma once
-// The per-view turn angles of an image sequence (DESIGN.md "Image sequences"): from
+// The per-view turn angles of an image sequence (docs/formats.md#image-sequences): from
 // timestamps.txt and the rig's angular speed, from an --angles-file, or spaced evenly.
 #include <filesystem>
 #include <string>

@@ -1,6 +1,6 @@
 #pragma once
-// The regular voxel grid of DESIGN.md, in the plant frame P. Default: the paper's
-// 1024 x 1024 x 1000 voxels of 1 mm with origin (-512, -512, 0) mm.
+// The regular voxel grid of docs/formats.md#voxel-grid, in the plant frame P. Default:
+// the paper's 1024 x 1024 x 1000 voxels of 1 mm with origin (-512, -512, 0) mm.
 #include <cmath>
 #include <cstdint>
 #include <string>

@@ -214,8 +214,9 @@ class SubsetChecker {
   }
 
   [[noreturn]] void Fail(const std::string& what) const {
-    ThrowInputError("{}: line {}: {}; camera.yml/rig.yml use a small OpenCV YAML subset (DESIGN.md)", source_, line_,
-                    what);
+    ThrowInputError("{}: line {}: {}; camera.yml/rig.yml use a small OpenCV YAML subset "
+                    "(see docs/formats.md#yaml-subset)",
+                    source_, line_, what);
   }
 
   const std::string& text_;

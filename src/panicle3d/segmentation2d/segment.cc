@@ -73,8 +73,9 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   const std::vector<fs::path> images = options.image_paths.empty() ? ListImages(options.images_dir) : options.image_paths;
   OutputFolder out(options.out_dir, {options.images_dir, options.silhouettes_dir, options.model_path});
   SegmentResult result;
-  // Views of a plant share one size (DESIGN.md): the first view gives the full size and,
-  // when automatic, the reduction that matches the model's training scale.
+  // Views of a plant share one size (docs/formats.md#image-sequences): the first view
+  // gives the full size and, when automatic, the reduction that matches the model's
+  // training scale.
   const cv::Size full_size = ReadImage(images.front()).size();
   const int reduction = options.reduction != 0
                             ? options.reduction

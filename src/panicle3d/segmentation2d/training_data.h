@@ -1,6 +1,6 @@
 #pragma once
 // Training data for SegNet: every image paired with its panicle label mask (same stem,
-// DESIGN.md mask format), padded and cut into tiles like the paper.
+// the mask format of docs/formats.md#masks), padded and cut into tiles like the paper.
 #include <cstdint>
 #include <filesystem>
 #include <random>
@@ -33,7 +33,7 @@ struct TrainingSet {
 struct TrainingSetOptions {
   std::filesystem::path images_dir;  // JPEG/PNG/TIFF images
   std::filesystem::path labels_dir;  // <stem>.png per image: 0 = not panicle, 255 or 1 = panicle
-  // <stem>.png plant silhouettes (DESIGN.md masks); empty = the loss covers every pixel
+  // <stem>.png plant silhouettes (docs/formats.md#masks); empty = the loss covers every pixel
   // (paper). With silhouettes, tiles without a plant pixel are dropped and "background
   // tiles" are the plant tiles without panicle.
   std::filesystem::path silhouettes_dir;

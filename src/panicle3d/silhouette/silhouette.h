@@ -2,7 +2,7 @@
 // Plant/background segmentation of one turntable image (paper section 2.5, eq. 1), plus
 // two alternatives for booths where eq. 1 does not apply (white walls): an HSV range and
 // the colour difference to a photo of the empty booth. Every method returns the same
-// mask layout (DESIGN.md: CV_8UC1, 0 background, 255 plant).
+// mask layout (docs/formats.md#masks: CV_8UC1, 0 background, 255 plant).
 #include <cstdint>
 #include <string>
 

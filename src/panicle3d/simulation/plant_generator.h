@@ -1,7 +1,7 @@
 #pragma once
 // A procedural potted rice plant built from convex primitives (see primitives.h), in
-// the plant frame P of DESIGN.md (mm, z up the turntable axis, origin on the axis at
-// the table top).
+// the plant frame P of docs/formats.md#units-and-frames (mm, z up the turntable axis,
+// origin on the axis at the table top).
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -29,7 +29,7 @@ struct SimulateOptions {
   std::string image_format = "jpg";   // jpg or png
   int jpeg_quality = 95;
   bool write_truth_voxels = true;     // truth/voxels.ply on `grid`
-  VoxelGrid grid;                     // DESIGN.md default grid
+  VoxelGrid grid;                     // default grid (docs/formats.md#voxel-grid)
   bool calibration = false;           // also write calib/intrinsics and calib/turntable
   int calibration_intrinsic_views = 20;
   ChessboardSpec board;               // 15x10 squares (14x9 inner corners) of 30 mm
