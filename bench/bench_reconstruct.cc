@@ -8,7 +8,7 @@
 // --voxel-mm 1 (comma-separated) restricts the rows; --dense-slices N times the dense
 // reference on N slices spread evenly over z (0 skips it); the default is the whole grid
 // up to 2^30 voxels (1 and 2 mm), 64 slices beyond. A block of slices through the middle
-// of the plant is no sample of the grid: at 1 mm its slices cost ~1.3x the mean slice.
+// of the plant is no sample of the grid: its slices cost more than the mean slice.
 // --decode-sweep 0 skips the pure-decode timings; --sfs-runs N (default 3) carves N times and
 // reports the median.
 #include <sys/resource.h>
@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
       row.decode_s = Since(t);
       std::fprintf(stderr, "%.1f mm: views loaded at 1/%d in %.1f s\n", voxel_mm, row.reduction, row.decode_s);
 
-      // The median of sfs_runs carvings: on a shared VM one run can be 30 % off.
+      // The median of sfs_runs carvings: on a shared VM a single run can be far off.
       std::vector<double> sfs_times;
       carving::Occupancy srm;
       for (int run = 0; run < sfs_runs; ++run) {

@@ -30,10 +30,9 @@ class CarvingView {
   CarvingView() = default;
   // mask: CV_8UC1 of camera.width x camera.height, non-zero = silhouette. block_px, a
   // power of two, is the integral image's cell: counts are only asked for block-aligned
-  // rectangles enclosing the query (block_px = 1 is exact). The default 8 (one entry
-  // per bit tile) measured ~5 % faster SFS at paper scale than 4 (4 of 5 interleaved
-  // pairs): the cell tests wait on integral-image cache misses, and this integral is a
-  // quarter of the size.
+  // rectangles enclosing the query (block_px = 1 is exact). The default 8 gives one entry
+  // per bit tile: the cell tests wait on integral-image cache misses, and this integral is
+  // a quarter of the size that blocks of 4 would need.
   CarvingView(std::string name, const Camera& camera, const Eigen::Isometry3d& camera_from_plant, const cv::Mat& mask,
               int block_px = 8);
 
@@ -122,7 +121,7 @@ class CarvingView {
   cv::Mat mask_;      // CV_8UC1 0/1 over box_
   // The same mask as 8x8-pixel tiles of one bit per pixel (bit 8 * row + column), tiles
   // row-major: a carved cell's few-pixel footprint then spans a few cache lines instead of
-  // one line per image row (measured at paper scale: SFS 3.7 s with the byte mask, 3.1 s).
+  // one line per image row.
   std::vector<std::uint64_t> tiles_;
   int tiles_per_row_ = 0;
   int block_shift_ = 3;  // block side = 1 << block_shift_ pixels

@@ -118,8 +118,8 @@ class HierarchicalCarver {
     const Eigen::Matrix3d& r = view.rotation();
     const Eigen::Vector3d ex = r.col(0) * (hi.x() - lo.x()), ey = r.col(1) * (hi.y() - lo.y()),
                           ez = r.col(2) * (hi.z() - lo.z());
-    // Eight corners in one AVX2 pass where available (paper scale, 1 mm: SFS ~6 % faster,
-    // interleaved carvings); its box is widened by its rounding bound, so it holds the
+    // Eight corners in one AVX2 pass where available, instead of eight double-precision
+    // projections; its box is widened by its rounding bound, so it holds the
     // double-precision box the loop below computes otherwise.
     const bool single = options_.voxel_test != VoxelTestKernel::kScalar &&
                         ProjectedCornerBounds(view.camera(), q0, ex, ey, ez, &x0, &y0, &x1, &y1);
@@ -193,19 +193,17 @@ class HierarchicalCarver {
   // A leaf cell, view by view (in its parent's order) over its live voxels: consecutive
   // tests of one view land in a few pixels of one mask. The cell as a whole is tested
   // against a view only while many voxels live: a cell test costs about nine voxel tests
-  // and rarely decides anything once the voxels left lie on the surface. Measured at paper
-  // scale, 1 mm, leaves of 8, against testing every view's cell first: 2.8 M cell tests
-  // instead of 10.4 M, 211 M voxel tests instead of 147 M, SFS 12 % faster (best of 12
-  // interleaved); with leaves of 12 and AVX-512, thresholds of 64-512 voxels were within 3 %.
-  // The live voxels are kept as coordinate arrays for KeepSurvivors' SIMD tests.
+  // and rarely decides anything once the voxels left lie on the surface, so skipping it
+  // then saves more than the voxel tests it adds (the exact threshold matters little:
+  // docs/benchmarks.md#carver-design-choices). The live voxels are kept as coordinate
+  // arrays for KeepSurvivors' SIMD tests.
   void CarveLeaf(const Cell& cell, const std::vector<int>& active, std::vector<std::uint64_t>* out) const {
     const VoxelGrid& g = options_.grid;
     thread_local LeafVoxels alive;  // leaves do not recurse: one per thread suffices
     const Eigen::Vector3i size = cell.hi - cell.lo;
     alive.Resize(std::size_t(size.x()) * std::size_t(size.y()) * std::size_t(size.z()));
     // Bounds in locals and restrict pointers: the stores cannot alias them, so each row is
-    // a few vector stores (paper scale, 1 mm: the scalar loop held ~10 % of the carving's
-    // perf samples; filling rows made SFS 3-5 % faster in interleaved runs).
+    // a few vector stores instead of a scalar loop, which every leaf runs.
     // (The pointers live in their own block: the arrays are read through others below.)
     int n = 0;
     {
@@ -233,8 +231,8 @@ class HierarchicalCarver {
         if (verdict == Verdict::kCarved) return;
         if (verdict == Verdict::kPass) continue;
       }
-      // The next view's tiles load while this view is tested: measured at paper scale, 1 mm,
-      // SFS 3-6 % faster (best and mean of 5-8 carvings, interleaved in one process).
+      // The next view's tiles load while this view is tested, so their cache misses overlap
+      // the tests instead of stalling them.
       if (a + 1 < active.size()) PrefetchLeafTiles(active[a + 1], cell);
       n = KeepSurvivors(view, grid_in_views_[v], options_.outside_image_carves, options_.voxel_test, alive.i.data(),
                         alive.j.data(), alive.k.data(), n, nullptr, near_first);
@@ -256,7 +254,8 @@ class HierarchicalCarver {
     const Eigen::Vector2d pixel = cam.Project(q);
     const double u = pixel.x() - box.x, w = pixel.y() - box.y;
     if (!(u > -1e6 && u < 1e6 && w > -1e6 && w < 1e6)) return;
-    // Tiles each side of the centre's (paper scale, 1 mm, leaves of 12: 1 and 3 no faster).
+    // Tiles each side of the centre's: a leaf's footprint spans a few tiles (a smaller or
+    // larger radius was no faster, docs/benchmarks.md#carver-design-choices).
     const int r = 2;
     const int tx = int(std::floor(u)) >> 3, ty = int(std::floor(w)) >> 3;
     const int rows = (box.height + 7) / 8, cols = view.tiles_per_row();
@@ -299,10 +298,9 @@ class HierarchicalCarver {
       }
     }
     // Emptiest views first, here and in the children: a voxel or child cell is then
-    // usually carved by the first view that looks at it (measured at paper scale, 1 mm,
-    // with every leaf tested whole against each view: 147 M voxel tests instead of 265 M
-    // with the global order, 10.4 M cell tests instead of 11.7 M). The set carved does not
-    // depend on the order; ties keep the parent's order, so the work is deterministic.
+    // usually carved by the first view that looks at it, which spares the other views'
+    // tests. The set carved does not depend on the order; ties keep the parent's order, so
+    // the work is deterministic.
     // (std::sort on (fill, position) is that order without stable_sort's buffer allocation.)
     std::sort(level.by_fill.begin(), level.by_fill.end());
     std::vector<int>& remaining = level.views;

@@ -35,9 +35,8 @@ struct SfsOptions {
   VoxelGrid grid;                     // default (docs/formats.md#voxel-grid): 1024 x 1024 x 1000 of 1 mm
   bool outside_image_carves = false;  // default false: a view only carves what it sees
   // Side of the top-level cells (the parallel tasks), halved down to leaves: cells at most
-  // leaf_cell_voxels a side test their voxels one by one. Paper scale, 1 mm, AVX-512
-  // (medians of 7 interleaved with 32/8, 2026-12-22): 48/12 0.44 s, 32/8 0.51 s, 32/16
-  // 0.46 s, 56/14 0.44 s, 24/12 0.46 s; with AVX2 48/12 and 32/8 both 0.60 s.
+  // leaf_cell_voxels a side test their voxels one by one. 48/12 was among the fastest sizes
+  // measured at paper scale (docs/benchmarks.md#cell-sizes).
   int top_cell_voxels = 48;
   int leaf_cell_voxels = 12;
   // Padding of a projected cell rectangle, on each side: pad_px plus pad_fraction of the
@@ -47,10 +46,10 @@ struct SfsOptions {
   double pad_px = 0.5;
   double pad_fraction = 0.02;
   // The leaves' voxel test (same answer bit for bit with every kernel): by default the
-  // widest this CPU has, the fastest where measured: paper scale, 1 mm, 2 cores of an AMD
-  // EPYC (Zen 5), cells 48/12, bench_reconstruct 2026-12-22: SFS 0.46 s with AVX-512 (median
-  // of 5), 0.59 s with AVX2, 1.58 s scalar. (Not measured on CPUs that slow their clock for
-  // AVX-512.) kScalar also projects the cells' corners in double precision.
+  // widest this CPU has, as a wider kernel tests more voxels per instruction and was the
+  // fastest where measured (docs/benchmarks.md#sfs-and-ssrm; not measured on CPUs that
+  // slow their clock for AVX-512). kScalar also projects the cells' corners in double
+  // precision.
   VoxelTestKernel voxel_test = FastestVoxelTestKernel();
   // Stop with InputError when more voxels than this survive (0 = no limit); callers
   // derive it from the memory they may use.

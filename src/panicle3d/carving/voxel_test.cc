@@ -252,8 +252,8 @@ __attribute__((always_inline)) inline bool KernelScalarsFor(const CarvingView& v
 // relative to the anchor voxel (i[0], j[0], k[0]) whose camera-frame centre and normalised
 // coordinates are computed in double. Lanes the filter is sure of are decided from the
 // float pixel, which is then the double one (see MakeSinglePrecisionFilter); lanes unsure
-// of one pixel coordinate only, by the two pixels it may be when they agree (paper scale,
-// 1 mm: ~3 % faster SFS); the rest run Survives.
+// of one pixel coordinate only, by the two pixels it may be when they agree (sparing them
+// the double-precision test); the rest run Survives.
 // Survives (the scalar path's FMA-free double operations, -ffp-contract=off) is inlined
 // here for the unsure lanes and must round as KeepSurvivorsScalar does.
 template <bool kNearFirst>

@@ -80,9 +80,8 @@ struct VoxelTestStats {
 // dense reference keeps the scalar test. The shortcut is for leaves: voxels within
 // filter.max_offset of the first one; the others take the exact test. near_first promises
 // that every voxel is within filter.max_offset of the first on each axis (a leaf of at most
-// max_offset + 1 voxels a side), which spares the kernel that check per lane (paper scale,
-// 1 mm: with the lazy in-image check, the eight-wide kernel ~7 % faster on a leaf in cache);
-// a false promise would run the shortcut outside its error bound (debug builds check it).
+// max_offset + 1 voxels a side), which spares the kernel that check per lane; a false
+// promise would run the shortcut outside its error bound (debug builds check it).
 int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
                   VoxelTestKernel kernel, std::int32_t* i, std::int32_t* j, std::int32_t* k, int n,
                   VoxelTestStats* stats = nullptr, bool near_first = false);
