@@ -1,6 +1,6 @@
 # One folder per pipeline stage; every .cc in a stage folder belongs to libpanicle3d.
 file(GLOB_RECURSE PANICLE3D_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/panicle3d/*.cc)
-# Files named *_torch.cc include <torch/torch.h> (19 s and 1.1 GB each): only they get torch's
+# Files named *_torch.cc include <torch/torch.h> (slow and memory-hungry): only they get torch's
 # include flags, via an object library folded into libpanicle3d.
 find_package(Torch REQUIRED)
 set(PANICLE3D_TORCH_SOURCES ${PANICLE3D_SOURCES})

@@ -89,12 +89,11 @@ DetectedBoard DetectChessboard(const cv::Mat& gray, const ChessboardPattern& pat
   const cv::Size size(pattern.inner_x, pattern.inner_y);
   std::vector<cv::Point2f> corners;
   // Cascade, cheapest first. The classic detector without adaptive thresholding finds a
-  // frontal board in ~10 ms and copes with small squares; its corners are refined with
+  // frontal board quickly and copes with small squares; its corners are refined with
   // cornerSubPix in a window scaled to the square size. Adaptive thresholding is not used:
-  // on oblique boards (the turntable board seen nearly edge-on) its quad linking took 20-26 s
-  // per image and still failed (measured on 1500x1000 simulator views). Those go to
-  // findChessboardCornersSB (~0.25 s), but only when the
-  // millisecond checkChessboard sees a board, because SB is slow on board-less images (the
+  // on oblique boards (the turntable board seen nearly edge-on) its quad linking is very
+  // slow and still fails. Those go to the slower findChessboardCornersSB, but only when the
+  // cheap checkChessboard sees a board, because SB is slow on board-less images (the
   // board's back on the turntable).
   bool found = cv::findChessboardCorners(gray, size, corners, cv::CALIB_CB_FAST_CHECK | cv::CALIB_CB_NORMALIZE_IMAGE) &&
                int(corners.size()) == pattern.CornerCount();

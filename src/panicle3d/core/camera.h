@@ -19,8 +19,8 @@ struct Camera {
   void Check(const std::string& source = "camera") const;
 
   // Normalised image coordinates (x/z, y/z) -> distorted normalised coordinates.
-  // Inline with Project: carving and splatting call them per voxel and view (measured:
-  // the out-of-line calls were 27 % of the SFS time).
+  // Inline with Project: carving and splatting call them per voxel and view, where an
+  // out-of-line call costs a large share of the work.
   Eigen::Vector2d Distort(const Eigen::Vector2d& undistorted) const {
     const double x = undistorted.x(), y = undistorted.y();
     const double r2 = x * x + y * y;

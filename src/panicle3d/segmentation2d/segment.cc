@@ -139,7 +139,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     if (silhouette.empty() && !reduced_silhouette.empty()) spliced.setTo(0, reduced_silhouette == 0);
     result.seconds_infer += SecondsSince(phase);
 
-    // Scaling to the full size and the PNG encoding (~0.5 s for 6000x4000) overlap with
+    // Scaling to the full size and the PNG encoding, costly at 6000x4000, overlap with
     // the next view's inference.
     const fs::path out_path = out.Track(stem + ".png");
     // Probabilities are stored as 0..255: p > t  <=>  value > floor(255 t) (0.5 -> 127).

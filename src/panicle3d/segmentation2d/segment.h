@@ -31,14 +31,15 @@ struct SegmentOptions {
   std::optional<silhouette::SilhouetteOptions> skip_by_colour;
   // A pixel is panicle when the net's probability exceeds this. 0.5 is the arg-max of the
   // two classes (SegNet's rule); the training's class weighting shifts the net towards
-  // panicle, so a higher value trades 2D recall for precision (README, "3D segmentation").
+  // panicle, so a higher value trades 2D recall for precision
+  // (docs/benchmarks.md#coarse-rules-and-voting-threshold).
   double panicle_threshold = 0.5;
   int batch_size = 8;                      // tiles per forward pass
   int reduction = 0;                       // decode at 1/reduction (1, 2, 4, 8); 0 = the one whose width
                                            // is nearest the model's training images
   int threads = 0;                         // torch CPU threads, 0 = one per core
   // Also return the masks written (SegmentResult::masks), so a caller that votes with them
-  // need not decode the PNGs again (`run`: ~11 s of wall time for 90 masks of 6000x4000).
+  // need not decode the PNGs again (`run` votes with up to 90 masks of 24 MP).
   bool keep_masks = false;
 
   void Check() const;

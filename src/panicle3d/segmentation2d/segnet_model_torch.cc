@@ -10,8 +10,8 @@ namespace panicle3d::segmentation2d {
 namespace {
 
 constexpr const char* kFormatKey = "panicle3d_format";
-// -2: segnet-lite became {32,32}-64-64-64 (measured on held-out plants, models/README.md);
-// -1 files hold the older 16-32-64-64 layout.
+// -2: segnet-lite is {32,32}-64-64-64 (models/README.md); -1 files hold an older
+// 16-32-64-64 layout, which this code cannot load.
 constexpr const char* kFormat = "panicle3d-segnet-2";
 
 torch::nn::Conv2d MakeConv(int in, int out, bool bias, int stride = 1) {

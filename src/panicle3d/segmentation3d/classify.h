@@ -21,9 +21,8 @@ namespace panicle3d::segmentation3d {
 //   background pixels). One mistaken mask point no longer claims a whole supervoxel, and
 //   a panicle voxel outvoted in its own views is rescued by its neighbours.
 // - kMaskPoint: the paper's rule, at least one mask point (voxel with score > 0).
-// Measured on the Table 1 plants (6 simulated plants, 90 views of 1500x1000, README "The
-// whole method on one plant"): 3D IoU with truth masks 0.987 / 0.985 at 90 / 9 views
-// against the paper rule's 0.958 / 0.923.
+// The majority is the default: it needs no tuned constant, scored best with truth masks and
+// as well as tuned rules with the model (docs/benchmarks.md#coarse-rules-and-voting-threshold).
 enum class CoarseRule { kMajority, kMaskPoint };
 
 struct ClassifyOptions {

@@ -12,7 +12,8 @@
 //   measures distances from the seed voxel (PCL 1.13 uses the origin, as its helper's
 //   centroid is only set after round one), and voxels are visited in index order (PCL
 //   iterates a std::set of pointers, hence its reported non-determinism). Linear in the
-//   voxels, flat arrays: seconds at paper scale where PCL takes ~40 s and its octrees.
+//   voxels and on flat arrays instead of PCL's octrees, so several times faster than PCL
+//   (docs/benchmarks.md#supervoxels).
 // - kPcl (supervoxels_pcl.cc): pcl::SupervoxelClustering, kept as the reference the
 //   tests compare the grid version with. PCL stays inside that file.
 #include <cstdint>
@@ -35,10 +36,9 @@ struct SupervoxelOptions {
   // PCL's voxel resolution; 0 (default) = the grid's voxel size, as the SRM is already a
   // voxel cloud.
   double voxel_resolution_mm = 0.0;
-  // Seed spacing, i.e. the typical supervoxel diameter. The paper gives none. Sweep (README,
-  // "3D segmentation"): 3D IoU 0.763 / 0.817 / 0.855 / 0.857 / 0.847 at 3 / 4 / 6 / 8 /
-  // 12 mm on a simulated flowering plant (18 views, 1 mm grid, truth masks); 6 mm keeps
-  // the precision of the smaller seeds at the recall of the larger ones.
+  // Seed spacing, i.e. the typical supervoxel diameter. The paper gives none; 6 mm keeps
+  // the precision of smaller seeds at the recall of larger ones
+  // (docs/benchmarks.md#supervoxels).
   double seed_resolution_mm = 6.0;
   void Check() const;
   // Check() plus what depends on the SRM's grid (seed spacing >= voxel resolution, the grid

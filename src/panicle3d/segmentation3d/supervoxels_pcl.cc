@@ -1,5 +1,5 @@
-// The only translation unit that includes PCL's supervoxel clustering (7 s, 650 MB to
-// compile): everything else sees supervoxels.h.
+// The only translation unit that includes PCL's supervoxel clustering (slow and
+// memory-hungry to compile): everything else sees supervoxels.h.
 #include <map>
 
 #include <pcl/point_cloud.h>

@@ -73,7 +73,7 @@ class ViewSampler {
 };
 
 // Unit-variance noise as the sum of four uniforms (Irwin-Hall): close enough to Gaussian
-// for sensor noise and without the log/cos of Box-Muller, which cost 10 % of a render.
+// for sensor noise and without the log/cos of Box-Muller, costly per pixel and channel.
 double SensorNoise(std::uint64_t seed, std::uint64_t view, std::uint64_t pixel, std::uint64_t channel) {
   double sum = 0;
   for (std::uint64_t k = 0; k < 4; ++k) sum += HashUniform(seed, view, pixel, 4 * channel + k);
