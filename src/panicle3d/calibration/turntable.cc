@@ -122,7 +122,7 @@ TurntableModel ModelFromAxis(const Camera& camera, const std::vector<BoardView>&
 }
 
 // Re-expresses a model in the frame of docs/formats.md#units-and-frames: Z up the image,
-// X towards the camera, the origin table_offset_mm below the lowest inner corner's height.
+// X towards the camera, the origin table_offset_mm below the lowest inner corner's height along the axis.
 TurntableModel Normalize(const TurntableModel& m, const ChessboardPattern& pattern, double table_offset_mm) {
   Eigen::Vector3d axis = m.rig.R_camera_from_world.col(2);
   const Eigen::Vector3d point = m.rig.t_camera_from_world_mm;
