@@ -73,8 +73,9 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   const std::vector<fs::path> images = options.image_paths.empty() ? ListImages(options.images_dir) : options.image_paths;
   OutputFolder out(options.out_dir, {options.images_dir, options.silhouettes_dir, options.model_path});
   SegmentResult result;
-  // Views of a plant share one size (DESIGN.md): the first view gives the full size and,
-  // when automatic, the reduction that matches the model's training scale.
+  // Views of a plant share one size (docs/formats.md#image-sequences): the first view
+  // gives the full size and, when automatic, the reduction that matches the model's
+  // training scale.
   const cv::Size full_size = ReadImage(images.front()).size();
   const int reduction = options.reduction != 0
                             ? options.reduction
@@ -138,7 +139,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     if (silhouette.empty() && !reduced_silhouette.empty()) spliced.setTo(0, reduced_silhouette == 0);
     result.seconds_infer += SecondsSince(phase);
 
-    // Scaling to the full size and the PNG encoding (~0.5 s for 6000x4000) overlap with
+    // Scaling to the full size and the PNG encoding, costly at 6000x4000, overlap with
     // the next view's inference.
     const fs::path out_path = out.Track(stem + ".png");
     // Probabilities are stored as 0..255: p > t  <=>  value > floor(255 t) (0.5 -> 127).
