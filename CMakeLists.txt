@@ -1,9 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 # C is enabled on purpose: PCL's io component pulls VTK, whose config needs MPI::MPI_C.
-# The version is part of every batch manifest (batch/manifest.cc): bump it whenever a
-# default changes what run writes, so that `batch` recomputes plants made with the old
-# one. 0.2.0: the majority coarse rule and the voting threshold 0.5 became the defaults.
-project(panicle3d VERSION 0.2.0 LANGUAGES C CXX)
+project(panicle3d VERSION 0.3.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
