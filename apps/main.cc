@@ -12,6 +12,7 @@
 #include <tbb/global_control.h>
 
 #include "cli_common.h"
+#include "option_flags.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/interrupt.h"
 #include "panicle3d/core/process_memory.h"
@@ -64,14 +65,30 @@ int Parse(CLI::App& app, int argc, char** argv) {
   return -1;
 }
 
+// Whether `--name` (with '_' as '-') is a flag of the command that was given.
+bool IsFlagOfCommand(const CLI::App& app, const std::string& name) {
+  const CLI::App* command = &app;
+  while (!command->get_subcommands().empty()) command = command->get_subcommands().front();
+  const std::string flag = cli::FlagName(name);
+  for (const CLI::Option* option : command->get_options()) {
+    for (const std::string& long_name : option->get_lnames()) {
+      if ("--" + long_name == flag) return true;
+    }
+  }
+  return false;
+}
+
 // Runs the command's action; every failure ends here as one line and an exit code
-// (docs/formats.md#exit-codes: 1 bad input or usage, 2 internal error).
-int RunAction(const cli::Action& action) {
+// (docs/formats.md#exit-codes: 1 bad input or usage, 2 internal error). Options the
+// library names in backquotes are shown as the command's flags.
+int RunAction(const CLI::App& app, const cli::Action& action) {
   try {
     if (action) action();
     return 0;
   } catch (const InputError& e) {
-    std::fprintf(stderr, "panicle3d: error: %s\n", e.what());
+    const std::string message =
+        cli::WithFlagNames(e.what(), [&app](const std::string& name) { return IsFlagOfCommand(app, name); });
+    std::fprintf(stderr, "panicle3d: error: %s\n", message.c_str());
     return 1;
   } catch (const Interrupted& e) {
     std::fprintf(stderr, "\npanicle3d: %s: stopped without leaving half-written output\n", e.what());
@@ -136,5 +153,5 @@ int main(int argc, char** argv) {
     thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
     segmentation2d::SegNetModel::SetThreads(threads);
   }
-  return RunAction(action);
+  return RunAction(app, action);
 }

@@ -103,6 +103,10 @@ void DeclaredFlags::Apply(OptionSet& target, const std::string& command) const {
 }
 
 std::string WithFlagNames(const std::string& message, const OptionSet& set) {
+  return WithFlagNames(message, [&set](const std::string& name) { return set.Find(name) != nullptr; });
+}
+
+std::string WithFlagNames(const std::string& message, const std::function<bool(const std::string&)>& is_option) {
   static const std::regex quoted("`([a-z0-9_]+)`");
   std::string out;
   auto begin = std::sregex_iterator(message.begin(), message.end(), quoted);
@@ -111,7 +115,7 @@ std::string WithFlagNames(const std::string& message, const OptionSet& set) {
     const std::smatch& m = *it;
     out += message.substr(last, std::size_t(m.position()) - last);
     const std::string name = m[1].str();
-    out += set.Find(name) != nullptr ? FlagName(name) : m.str();
+    out += is_option(name) ? FlagName(name) : m.str();
     last = std::size_t(m.position() + m.length());
   }
   return out + message.substr(last);

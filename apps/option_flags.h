@@ -5,6 +5,7 @@
 // recorded and lets the flags given override them.
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,8 @@ void ApplyFlags(const DeclaredFlags& flags, T* options, const std::string& comma
 // `message` with every `name` of an option of `set` written as its flag: how library
 // errors and warnings that name options read on the command line.
 std::string WithFlagNames(const std::string& message, const OptionSet& set);
+// The same for the options `is_option` accepts (e.g. those that are flags of a command).
+std::string WithFlagNames(const std::string& message, const std::function<bool(const std::string&)>& is_option);
 
 // The same InputError with options written as flags (an OptionError's subject too).
 [[noreturn]] void ThrowWithFlagNames(const InputError& e, const OptionSet& set);
