@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <type_traits>
 
 namespace panicle3d {
 namespace {
@@ -210,24 +211,29 @@ OptionBuilder OptionSet::TextList(const std::string& name, std::vector<std::stri
   return OptionBuilder(&o);
 }
 
-OptionBuilder OptionSet::Vector(const std::string& name, Eigen::Vector3d* field, const std::string& help) {
-  Option& o = Add(name, OptionKind::kVector3d, help);
-  o.get = [field] { return nlohmann::json{field->x(), field->y(), field->z()}; };
+template <typename V>
+OptionBuilder OptionSet::AddVector(const std::string& name, V* field, OptionKind kind, const std::string& help) {
+  Option& o = Add(name, kind, help);
+  o.get = [field] { return nlohmann::json{(*field)[0], (*field)[1], (*field)[2]}; };
   o.set = [field, name](const nlohmann::json& j) {
-    if (!j.is_array() || j.size() != 3) ThrowOptionError(name, "{} is not three numbers x,y,z", j.dump());
-    for (int i = 0; i < 3; ++i) (*field)[i] = ToDouble(name, j[i]);
+    if (!j.is_array() || j.size() != 3) ThrowOptionError(name, "{} is not three values x,y,z", j.dump());
+    for (int i = 0; i < 3; ++i) {
+      if constexpr (std::is_integral_v<typename V::Scalar>) {
+        (*field)[i] = ToInt(name, j[i]);
+      } else {
+        (*field)[i] = ToDouble(name, j[i]);
+      }
+    }
   };
   return OptionBuilder(&o);
 }
 
+OptionBuilder OptionSet::Vector(const std::string& name, Eigen::Vector3d* field, const std::string& help) {
+  return AddVector(name, field, OptionKind::kVector3d, help);
+}
+
 OptionBuilder OptionSet::Vector(const std::string& name, Eigen::Vector3i* field, const std::string& help) {
-  Option& o = Add(name, OptionKind::kVector3i, help);
-  o.get = [field] { return nlohmann::json{field->x(), field->y(), field->z()}; };
-  o.set = [field, name](const nlohmann::json& j) {
-    if (!j.is_array() || j.size() != 3) ThrowOptionError(name, "{} is not three whole numbers x,y,z", j.dump());
-    for (int i = 0; i < 3; ++i) (*field)[i] = ToInt(name, j[i]);
-  };
-  return OptionBuilder(&o);
+  return AddVector(name, field, OptionKind::kVector3i, help);
 }
 
 const Option* OptionSet::Find(const std::string& name) const {

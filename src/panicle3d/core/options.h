@@ -118,6 +118,8 @@ class OptionSet {
 
  private:
   Option& Add(const std::string& name, OptionKind kind, const std::string& help);
+  template <typename V>
+  OptionBuilder AddVector(const std::string& name, V* field, OptionKind kind, const std::string& help);
   std::vector<Option> options_;
 };
 
