@@ -15,7 +15,14 @@ option(PANICLE3D_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PANICLE3D_BUILD_BENCH "Build the benchmarks" ON)
 option(PANICLE3D_FUZZ "Build only the libFuzzer targets of fuzz/ (needs clang; see scripts/fuzz)" OFF)
 
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -march=x86-64-v2")
+# The SFS kernels choose AVX2 or AVX-512 at run time whatever this is, so the default
+# binary runs on any x86-64-v2 CPU; "native" tunes everything else to the build machine.
+set(PANICLE3D_MARCH "x86-64-v2" CACHE STRING
+  "-march of the release build: x86-64-v2 (default), native, or empty for the compiler's default")
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(PANICLE3D_MARCH)
+  string(APPEND CMAKE_CXX_FLAGS_RELEASE " -march=${PANICLE3D_MARCH}")
+endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 # Never fuse a*b+c: the exact double-precision voxel test, which the SIMD kernels inline
 # for the lanes its float shortcut is unsure of, must round as in the scalar and dense
