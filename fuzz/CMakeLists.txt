@@ -9,10 +9,10 @@ set(PANICLE3D_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover
 set(core ${PROJECT_SOURCE_DIR}/src/panicle3d/core)
 add_library(panicle3d_fuzz_core STATIC
   ${core}/atomic_file.cc ${core}/camera.cc ${core}/ply.cc ${core}/rig.cc ${core}/rig_io.cc ${core}/yaml_subset.cc
-  ${core}/timestamps.cc ${core}/voxel_grid.cc)
+  ${core}/timestamps.cc ${core}/voxel_grid.cc ${core}/options.cc ${core}/interrupt.cc)
 target_include_directories(panicle3d_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(panicle3d_fuzz_core PUBLIC ${PANICLE3D_FUZZ_SANITIZERS} PRIVATE -fsanitize=fuzzer-no-link)
-target_link_libraries(panicle3d_fuzz_core PUBLIC Eigen3::Eigen opencv_core fmt::fmt)
+target_link_libraries(panicle3d_fuzz_core PUBLIC Eigen3::Eigen opencv_core fmt::fmt nlohmann_json::nlohmann_json)
 
 foreach(target ply camera_yml rig_yml timestamps)
   add_executable(fuzz_${target} fuzz_${target}.cc)

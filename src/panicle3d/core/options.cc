@@ -257,12 +257,13 @@ nlohmann::json OptionSet::ToJson() const {
 
 void OptionSet::FromJson(const nlohmann::json& object, const std::string& source) {
   if (!object.is_object()) ThrowInputError("{}: options must be a JSON object of name: value", source);
-  for (const auto& [name, value] : object.items()) {
+  for (const auto& item : object.items()) {
+    const std::string name = item.key();
     const auto it = std::find_if(options_.begin(), options_.end(), [&](const Option& o) { return o.name == name; });
     if (it == options_.end()) {
       ThrowInputError("{}: '{}' is not an option of this command; remove it (docs/formats.md#options)", source, name);
     }
-    it->set(value);
+    it->set(item.value());
   }
 }
 
