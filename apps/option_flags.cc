@@ -27,7 +27,8 @@ const char* TypeName(const Option& o) {
     case OptionKind::kInt: return "INT";
     case OptionKind::kDouble: return "NUMBER";
     case OptionKind::kText: return "TEXT";
-    case OptionKind::kPath: return o.path_role == PathRole::kInputFile ? "FILE" : "DIR";
+    case OptionKind::kPath:
+      return o.path_role == PathRole::kInputFile ? "FILE" : o.path_role == PathRole::kInputFolder ? "DIR" : "PATH";
     case OptionKind::kEnum: return "NAME";
     case OptionKind::kTextList: return "A,B,...";
     case OptionKind::kVector3d:
@@ -36,9 +37,11 @@ const char* TypeName(const Option& o) {
   return "";
 }
 
-std::string HelpText(const Option& o) {
+// Other options the help mentions (`name`) are written as flags.
+std::string HelpText(const Option& o, const OptionSet& declared) {
   const std::string range = o.RangeText();
-  return fmt::format("{} [default {}{}]", o.help, DefaultText(o), range.empty() ? "" : "; " + range);
+  return fmt::format("{} [default {}{}]", WithFlagNames(o.help, declared), DefaultText(o),
+                     range.empty() ? "" : "; " + range);
 }
 
 }  // namespace
@@ -58,13 +61,13 @@ DeclaredFlags::DeclaredFlags(CLI::App* command, const OptionSet& declared, bool 
     const std::string flag = FlagName(o.name);
     if (o.kind == OptionKind::kBool) {
       g.is_flag = true;
-      g.flag = command->add_flag(flag, g.flag_value, HelpText(o));
+      g.flag = command->add_flag(flag, g.flag_value, HelpText(o, declared));
     } else if (o.kind == OptionKind::kVector3d || o.kind == OptionKind::kVector3i) {
-      g.flag = command->add_option(flag, g.values, HelpText(o))->delimiter(',')->expected(3);
+      g.flag = command->add_option(flag, g.values, HelpText(o, declared))->delimiter(',')->expected(3);
     } else if (o.kind == OptionKind::kTextList) {
-      g.flag = command->add_option(flag, g.values, HelpText(o))->delimiter(',');
+      g.flag = command->add_option(flag, g.values, HelpText(o, declared))->delimiter(',');
     } else {
-      g.flag = command->add_option(flag, g.values, HelpText(o))->expected(1);
+      g.flag = command->add_option(flag, g.values, HelpText(o, declared))->expected(1);
       if (o.kind == OptionKind::kEnum) g.flag->check(CLI::IsMember(o.choices));
     }
     if (!g.is_flag) g.flag->type_name(TypeName(o));

@@ -1,5 +1,7 @@
 // The declarative options layer: one declaration gives the default, the range check, the
 // JSON in both directions and the text parsing the CLI uses.
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include "panicle3d/core/options.h"
@@ -112,6 +114,41 @@ TEST(Options, ParsesCommandLineText) {
   EXPECT_THROW(option("count")->Parse("99999999999"), OptionError);
   EXPECT_THROW(option("share")->Parse("nan"), OptionError);
   EXPECT_THROW(option("origin")->Parse("1,2"), OptionError);
+}
+
+TEST(Options, SeedsTakeEvery64BitValue) {
+  std::uint64_t seed = 1;
+  int count = 0;
+  OptionSet set;
+  set.Int("seed", &seed, "a seed");
+  set.Int("count", &count, "a count");
+  set.options()[0].Parse("18446744073709551615");
+  EXPECT_EQ(seed, 18446744073709551615ull);
+  EXPECT_EQ(set.Find("seed")->get(), nlohmann::json(18446744073709551615ull));
+  EXPECT_THROW(set.options()[0].Parse("18446744073709551616"), OptionError);
+  EXPECT_THROW(set.options()[0].Parse("-1"), OptionError);
+  EXPECT_THROW(set.options()[1].Parse("18446744073709551615"), OptionError);
+  set.options()[1].Parse("-7");
+  EXPECT_EQ(count, -7);
+}
+
+TEST(Options, NegatedFlagsAndTextsKeptInOtherFields) {
+  bool write = true;
+  int x = 1, y = 2;
+  OptionSet set;
+  set.NegatedFlag("no_write", &write, "do not write");
+  set.Text(
+      "pair", [&] { return std::to_string(x) + ":" + std::to_string(y); },
+      [&](const std::string& text) {
+        if (std::sscanf(text.c_str(), "%d:%d", &x, &y) != 2) ThrowOptionError("pair", "{} is not x:y", text);
+      },
+      "two numbers");
+  EXPECT_EQ(set.ToJson(), nlohmann::json({{"no_write", false}, {"pair", "1:2"}}));
+  set.FromJson({{"no_write", true}, {"pair", "5:6"}}, "test");
+  EXPECT_FALSE(write);
+  EXPECT_EQ(x, 5);
+  EXPECT_EQ(y, 6);
+  EXPECT_THROW(set.FromJson({{"pair", "5-6"}}, "test"), OptionError);
 }
 
 TEST(Options, DeclaringANameTwiceIsABug) {

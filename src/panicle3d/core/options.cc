@@ -29,22 +29,35 @@ double ParseDouble(const std::string& option, const std::string& text) {
   return value;
 }
 
-long long ParseInteger(const std::string& option, const std::string& text) {
+// A signed whole number, or an unsigned one above the signed range (64-bit seeds).
+nlohmann::json ParseInteger(const std::string& option, const std::string& text) {
   errno = 0;
   char* end = nullptr;
   const long long value = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) {
-    ThrowOptionError(option, "{} is not a whole number", text);
+  if (!text.empty() && end == text.c_str() + text.size() && errno != ERANGE) return value;
+  if (!text.empty() && text[0] != '-' && errno == ERANGE) {
+    errno = 0;
+    const unsigned long long big = std::strtoull(text.c_str(), &end, 10);
+    if (end == text.c_str() + text.size() && errno != ERANGE) return big;
   }
-  return value;
+  ThrowOptionError(option, "{} is not a whole number", text);
 }
 
 int ToInt(const std::string& option, const nlohmann::json& j) {
-  if (j.is_number_integer() && j.get<long long>() >= std::numeric_limits<int>::min() &&
+  if (j.is_number_unsigned() && j.get<std::uint64_t>() <= std::uint64_t(std::numeric_limits<int>::max())) {
+    return j.get<int>();
+  }
+  if (j.is_number_integer() && !j.is_number_unsigned() && j.get<long long>() >= std::numeric_limits<int>::min() &&
       j.get<long long>() <= std::numeric_limits<int>::max()) {
     return j.get<int>();
   }
   ThrowOptionError(option, "{} is not a whole number", j.dump());
+}
+
+std::uint64_t ToUnsigned(const std::string& option, const nlohmann::json& j) {
+  if (j.is_number_unsigned()) return j.get<std::uint64_t>();
+  if (j.is_number_integer() && j.get<long long>() >= 0) return std::uint64_t(j.get<long long>());
+  ThrowOptionError(option, "{} is not a whole number of 0 or more", j.dump());
 }
 
 double ToDouble(const std::string& option, const nlohmann::json& j) {
@@ -103,11 +116,7 @@ void Option::Parse(const std::string& text) {
       }
       set(text == "true" || text == "1");
       return;
-    case OptionKind::kInt: {
-      const long long v = ParseInteger(name, text);
-      set(nlohmann::json(v));
-      return;
-    }
+    case OptionKind::kInt: set(ParseInteger(name, text)); return;
     case OptionKind::kDouble: set(ParseDouble(name, text)); return;
     case OptionKind::kText:
     case OptionKind::kPath:
@@ -167,10 +176,27 @@ OptionBuilder OptionSet::Flag(const std::string& name, bool* field, const std::s
   return OptionBuilder(&o);
 }
 
+OptionBuilder OptionSet::NegatedFlag(const std::string& name, bool* field, const std::string& help) {
+  Option& o = Add(name, OptionKind::kBool, help);
+  o.get = [field] { return nlohmann::json(!*field); };
+  o.set = [field, name](const nlohmann::json& j) {
+    if (!j.is_boolean()) ThrowOptionError(name, "{} is not true or false", j.dump());
+    *field = !j.get<bool>();
+  };
+  return OptionBuilder(&o);
+}
+
 OptionBuilder OptionSet::Int(const std::string& name, int* field, const std::string& help) {
   Option& o = Add(name, OptionKind::kInt, help);
   o.get = [field] { return nlohmann::json(*field); };
   o.set = [field, name](const nlohmann::json& j) { *field = ToInt(name, j); };
+  return OptionBuilder(&o);
+}
+
+OptionBuilder OptionSet::Int(const std::string& name, std::uint64_t* field, const std::string& help) {
+  Option& o = Add(name, OptionKind::kInt, help);
+  o.get = [field] { return nlohmann::json(*field); };
+  o.set = [field, name](const nlohmann::json& j) { *field = ToUnsigned(name, j); };
   return OptionBuilder(&o);
 }
 
@@ -185,6 +211,14 @@ OptionBuilder OptionSet::Text(const std::string& name, std::string* field, const
   Option& o = Add(name, OptionKind::kText, help);
   o.get = [field] { return nlohmann::json(*field); };
   o.set = [field, name](const nlohmann::json& j) { *field = ToText(name, j); };
+  return OptionBuilder(&o);
+}
+
+OptionBuilder OptionSet::Text(const std::string& name, std::function<std::string()> get,
+                              std::function<void(const std::string&)> set, const std::string& help) {
+  Option& o = Add(name, OptionKind::kText, help);
+  o.get = [get] { return nlohmann::json(get()); };
+  o.set = [set, name](const nlohmann::json& j) { set(ToText(name, j)); };
   return OptionBuilder(&o);
 }
 

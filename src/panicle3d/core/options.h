@@ -85,20 +85,41 @@ class OptionBuilder {
   Option* option_;
 };
 
+// An enum's names, in the order the help lists them: declared once, for the option and
+// for whatever else spells the enum (ToString, files that store it).
+template <typename E>
+using EnumNames = std::vector<std::pair<E, std::string>>;
+
+// The name of `value` in `names`; InternalError for a value without one.
+template <typename E>
+const std::string& NameOf(const EnumNames<E>& names, E value) {
+  for (const auto& [v, text] : names) {
+    if (v == value) return text;
+  }
+  ThrowInternalError("enum value {} has no name", int(value));
+}
+
 class OptionSet {
  public:
   OptionBuilder Flag(const std::string& name, bool* field, const std::string& help);
+  // A flag that is true when `field` is false ("no_truth_voxels" of write_truth_voxels).
+  OptionBuilder NegatedFlag(const std::string& name, bool* field, const std::string& help);
   OptionBuilder Int(const std::string& name, int* field, const std::string& help);
+  OptionBuilder Int(const std::string& name, std::uint64_t* field, const std::string& help);  // seeds
   OptionBuilder Number(const std::string& name, double* field, const std::string& help);
   OptionBuilder Text(const std::string& name, std::string* field, const std::string& help);
+  // A text option whose value lives in other fields (a chessboard "14x9" in two counts):
+  // `get` spells it, `set` parses a text into the fields, throwing OptionError naming
+  // the option for one it cannot read.
+  OptionBuilder Text(const std::string& name, std::function<std::string()> get,
+                     std::function<void(const std::string&)> set, const std::string& help);
   OptionBuilder Path(const std::string& name, std::filesystem::path* field, PathRole role, const std::string& help);
   OptionBuilder TextList(const std::string& name, std::vector<std::string>* field, const std::string& help);
   OptionBuilder Vector(const std::string& name, Eigen::Vector3d* field, const std::string& help);
   OptionBuilder Vector(const std::string& name, Eigen::Vector3i* field, const std::string& help);
   // An enum with its names, in the order the help lists them.
   template <typename E>
-  OptionBuilder Enum(const std::string& name, E* field, std::vector<std::pair<E, std::string>> names,
-                     const std::string& help);
+  OptionBuilder Enum(const std::string& name, E* field, EnumNames<E> names, const std::string& help);
 
   const std::vector<Option>& options() const { return options_; }
   std::vector<Option>& options() { return options_; }
@@ -122,8 +143,7 @@ class OptionSet {
 };
 
 template <typename E>
-OptionBuilder OptionSet::Enum(const std::string& name, E* field, std::vector<std::pair<E, std::string>> names,
-                              const std::string& help) {
+OptionBuilder OptionSet::Enum(const std::string& name, E* field, EnumNames<E> names, const std::string& help) {
   Option& o = Add(name, OptionKind::kEnum, help);
   for (const auto& entry : names) o.choices.push_back(entry.second);
   o.get = [field, names, name]() -> nlohmann::json {
