@@ -21,13 +21,6 @@ std::vector<Eigen::Vector3d> OuterCorners(const ChessboardSpec& b) {
 
 }  // namespace
 
-void ChessboardSpec::Check() const {
-  if (squares_x < 3 || squares_y < 3 || squares_x > 100 || squares_y > 100 || !(square_mm > 0)) {
-    ThrowInputError("chessboard {}x{} squares of {} mm: need 3..100 squares per side and a positive size", squares_x,
-                    squares_y, square_mm);
-  }
-}
-
 std::vector<BoardPose> SampleIntrinsicBoardPoses(const Camera& camera, const ChessboardSpec& board, int count,
                                                  std::uint64_t seed) {
   Random random(seed ^ 0xC0FFEEull);

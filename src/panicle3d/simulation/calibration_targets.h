@@ -10,6 +10,10 @@
 #include "panicle3d/core/rig.h"
 #include "panicle3d/simulation/primitives.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::simulation {
 
 struct ChessboardSpec {
@@ -18,6 +22,8 @@ struct ChessboardSpec {
   double square_mm = 30.0;
   int InnerCornersX() const { return squares_x - 1; }
   int InnerCornersY() const { return squares_y - 1; }
+
+  void Declare(OptionSet& set);  // board_squares_x, board_squares_y, board_square_mm
   void Check() const;
 };
 

@@ -307,26 +307,6 @@ class PlantBuilder {
 
 }  // namespace
 
-GrowthStage ParseGrowthStage(const std::string& text) {
-  if (text == "flowering") return GrowthStage::kFlowering;
-  if (text == "mature") return GrowthStage::kMature;
-  ThrowInputError("--stage {}: unknown growth stage; use flowering or mature", text);
-}
-
-std::string ToString(GrowthStage stage) { return stage == GrowthStage::kMature ? "mature" : "flowering"; }
-
-void PlantOptions::Check() const {
-  if (min_tillers < 1 || max_tillers < min_tillers || max_tillers > 200) {
-    ThrowInputError("tillers: need 1 <= min ({}) <= max ({}) <= 200", min_tillers, max_tillers);
-  }
-  if (!(pot_radius_mm > 0) || !(pot_height_mm > 0) || !(turntable_radius_mm > pot_radius_mm)) {
-    ThrowInputError("pot/turntable sizes must be positive and the turntable wider than the pot");
-  }
-  if (!(leaf_thickness_mm > 0) || !(branch_radius_mm > 0) || !(scale > 0.1 && scale < 5)) {
-    ThrowInputError("leaf thickness, branch radius must be positive and scale within (0.1, 5)");
-  }
-}
-
 PlantModel GeneratePlant(const PlantOptions& options) {
   options.Check();
   PlantModel model;

@@ -8,12 +8,15 @@
 
 #include "panicle3d/simulation/primitives.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::simulation {
 
 enum class GrowthStage { kFlowering, kMature };
 
-GrowthStage ParseGrowthStage(const std::string& text);  // "flowering" | "mature"
-std::string ToString(GrowthStage stage);
+std::string ToString(GrowthStage stage);  // "flowering" | "mature", as the `stage` option spells it
 
 struct PlantOptions {
   std::uint64_t seed = 1;
@@ -33,6 +36,8 @@ struct PlantOptions {
   // Whole plant scale (1 = a typical 0.7-0.8 m tall plant).
   double scale = 1.0;
 
+  // Everything but seed and stage, which `simulate` declares once for the whole data set.
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

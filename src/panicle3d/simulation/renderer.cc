@@ -82,19 +82,6 @@ double SensorNoise(std::uint64_t seed, std::uint64_t view, std::uint64_t pixel, 
 
 }  // namespace
 
-void RenderOptions::Check() const {
-  if (supersampling < 1 || supersampling > 16) {
-    ThrowInputError("--supersampling {}: use 1 to 16 samples per pixel side", supersampling);
-  }
-  if (!(noise_sigma >= 0 && noise_sigma < 100)) {
-    ThrowInputError("--noise-sigma {}: use a value in [0, 100) (8-bit units)", noise_sigma);
-  }
-  if (!(ambient >= 0) || !(diffuse >= 0) || !light_direction_camera.allFinite() ||
-      light_direction_camera.norm() < 1e-9) {
-    ThrowInputError("render lighting: ambient and diffuse must be >= 0 and the light direction non-zero");
-  }
-}
-
 RenderedView RenderView(const std::vector<Primitive>& primitives, const Bvh& bvh, const Rig& rig, double theta_deg,
                         const RenderOptions& options, std::uint64_t view_index) {
   const int width = rig.camera.width, height = rig.camera.height;

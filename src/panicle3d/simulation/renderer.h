@@ -12,6 +12,10 @@
 #include "panicle3d/core/rig.h"
 #include "panicle3d/simulation/bvh.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::simulation {
 
 struct RenderOptions {
@@ -30,6 +34,9 @@ struct RenderOptions {
   std::array<float, 3> background_rgb{0.035f, 0.04f, 0.075f};
   std::uint64_t noise_seed = 0;
 
+  // Supersampling, noise and lighting. The booth colour is the renderer's scene, not a
+  // setting, and `simulate` seeds the noise with its own seed.
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

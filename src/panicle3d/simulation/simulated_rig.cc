@@ -6,19 +6,6 @@
 
 namespace panicle3d::simulation {
 
-void SimulatedRigOptions::Check() const {
-  if (width < 16 || height < 16 || width > 20000 || height > 20000) {
-    ThrowInputError("--width {} --height {}: image size must be between 16 and 20000 pixels", width, height);
-  }
-  if (!(focal_mm > 0) || !(sensor_width_mm > 0)) ThrowInputError("focal length and sensor width must be positive");
-  if (!(camera_distance_mm > 100) || !std::isfinite(camera_height_mm) || !std::isfinite(target_height_mm)) {
-    ThrowInputError("camera distance must exceed 100 mm and heights must be finite");
-  }
-  if (!(std::abs(axis_tilt_deg) < 30) || !std::isfinite(angular_speed_deg_per_s) || angular_speed_deg_per_s == 0) {
-    ThrowInputError("axis tilt must be below 30 deg and the turntable speed non-zero");
-  }
-}
-
 Rig MakeSimulatedRig(const SimulatedRigOptions& o) {
   o.Check();
   Rig rig;

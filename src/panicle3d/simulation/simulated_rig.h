@@ -3,6 +3,10 @@
 // sensor) about 1.7 m from a turntable turning at 2 deg/s whose axis is slightly tilted.
 #include "panicle3d/core/rig.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::simulation {
 
 struct SimulatedRigOptions {
@@ -20,6 +24,7 @@ struct SimulatedRigOptions {
   double axis_tilt_azimuth_deg = 30.0;    // direction of that tilt
   double angular_speed_deg_per_s = 2.0;   // signed turntable speed
 
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

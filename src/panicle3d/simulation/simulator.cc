@@ -146,31 +146,6 @@ std::string ViewStem(int index, int views) {
   return fmt::format("view_{:0{}d}", index, digits);
 }
 
-void SimulateOptions::Check() const {
-  if (out_dir.empty()) ThrowInputError("--out: give an output folder");
-  if (views < 1 || views > 3600) ThrowInputError("--views {}: use 1 to 3600 views", views);
-  if (!(capture_interval_ms > 0) || !(timestamp_jitter_ms >= 0) || timestamp_jitter_ms >= 0.5 * capture_interval_ms) {
-    ThrowInputError("capture interval must be positive and the jitter below half of it");
-  }
-  if (image_format != "jpg" && image_format != "png") {
-    ThrowInputError("--format {}: use jpg or png", image_format);
-  }
-  if (jpeg_quality < 1 || jpeg_quality > 100) ThrowInputError("--jpeg-quality {}: use 1 to 100", jpeg_quality);
-  if (calibration_intrinsic_views < 5 || calibration_intrinsic_views > 200) {
-    ThrowInputError("--calibration-views {}: use 5 to 200 chessboard views", calibration_intrinsic_views);
-  }
-  grid.Check();
-  board.Check();
-  rig.Check();
-  plant.Check();
-  render.Check();
-  // Truth voxels are sparse, but each one costs ~16 bytes while being collected.
-  if (write_truth_voxels && grid.voxel_mm < 0.2) {
-    ThrowInputError("--voxel-mm {}: truth voxels below 0.2 mm would need tens of GB; use 0.2 mm or more",
-                    grid.voxel_mm);
-  }
-}
-
 SimulateResult Simulate(const SimulateOptions& options, const ProgressCallback& progress) {
   options.Check();
   const auto start = Clock::now();
@@ -226,7 +201,7 @@ SimulateResult Simulate(const SimulateOptions& options, const ProgressCallback& 
     result.truth_outside_grid = truth.outside_grid;
     if (truth.outside_grid > 0) {
       result.warnings.push_back(fmt::format("{} plant voxel samples fall outside the voxel grid and are not in "
-                                            "truth/voxels.ply; enlarge --grid-dims", truth.outside_grid));
+                                            "truth/voxels.ply; enlarge `grid_dims`", truth.outside_grid));
     }
     WritePly(root / "truth" / "voxels.ply", TruthCloud(truth, options.grid));
     ReportProgress(progress, "truth voxels", 1, 1);

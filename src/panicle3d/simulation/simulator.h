@@ -38,6 +38,9 @@ struct SimulateOptions {
   GrowthStage stage = GrowthStage::kFlowering;
   RenderOptions render;
 
+  // Every option of the data set, with those of the grid, board, rig, plant and renderer
+  // (see their Declare for the fields that are not options).
+  void Declare(OptionSet& set);
   void Check() const;
 };
 
