@@ -1,7 +1,6 @@
 #include "panicle3d/segmentation2d/colour_threshold.h"
 
 #include <array>
-#include <system_error>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -44,11 +43,6 @@ std::array<cv::Mat, 6> FeaturePlanes(const cv::Mat& bgr) {
 }
 
 }  // namespace
-
-void ColourThresholdFitOptions::Check() const {
-  if (images_dir.empty()) ThrowInputError("--fit-images: give the folder of labelled images to fit the threshold on");
-  if (labels_dir.empty()) ThrowInputError("--fit-labels: give the folder of their panicle masks");
-}
 
 ColourThreshold FitColourThreshold(const ColourThresholdFitOptions& options) {
   options.Check();

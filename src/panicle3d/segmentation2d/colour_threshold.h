@@ -7,6 +7,10 @@
 
 #include <opencv2/core.hpp>
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::segmentation2d {
 
 struct ColourThreshold {
@@ -20,6 +24,9 @@ struct ColourThresholdFitOptions {
   std::filesystem::path images_dir;       // required
   std::filesystem::path labels_dir;       // required: <stem>.png panicle masks
   std::filesystem::path silhouettes_dir;  // optional: only plant pixels are counted and classified
+
+  // As `segment` names them: fit_images, fit_labels, fit_silhouettes.
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <system_error>
 
 #include <opencv2/imgproc.hpp>
 #include <tbb/task_group.h>
@@ -24,32 +23,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 }  // namespace
-
-void SegmentOptions::Check() const {
-  if (model_path.empty()) ThrowInputError("--model: give the model file written by panicle3d train");
-  if (images_dir.empty() && image_paths.empty()) ThrowInputError("--images: give the folder of views");
-  if (out_dir.empty()) ThrowInputError("--out: give the folder for the panicle masks");
-  if (batch_size < 1 || batch_size > 1024) ThrowInputError("--batch {}: must be between 1 and 1024", batch_size);
-  if (reduction != 0 && reduction != 1 && reduction != 2 && reduction != 4 && reduction != 8) {
-    ThrowInputError("--reduction {}: use 1, 2, 4 or 8 (or 0 for the model's training scale)", reduction);
-  }
-  CheckPanicleThreshold(panicle_threshold);
-  if (threads < 0 || threads > 1024) ThrowInputError("--threads {}: must be between 0 and 1024", threads);
-  std::error_code ec;
-  if (skip_by_colour && skip_by_colour->method == silhouette::SilhouetteMethod::kBackground) {
-    ThrowInternalError("segment: tile skipping by colour cannot use the background method");
-  }
-  if (!silhouettes_dir.empty() && !fs::is_directory(silhouettes_dir, ec)) {
-    ThrowInputError("--silhouettes {}: folder not found; give the folder of <stem>.png silhouettes",
-                    silhouettes_dir.string());
-  }
-}
-
-void CheckPanicleThreshold(double threshold) {
-  if (!(threshold > 0.0 && threshold < 1.0)) {
-    ThrowInputError("--panicle-threshold {}: give a probability strictly between 0 and 1", threshold);
-  }
-}
 
 int MatchingReduction(int image_width, int training_width) {
   if (training_width <= 0) return 1;
@@ -98,7 +71,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
     if (!options.silhouettes_dir.empty()) {
       const fs::path path = options.silhouettes_dir / (stem + ".png");
       if (!fs::is_regular_file(path)) {
-        ThrowInputError("{}: no silhouette {} for this view; add it or drop --silhouettes", images[i].string(),
+        ThrowInputError("{}: no silhouette {} for this view; add it or drop `silhouettes`", images[i].string(),
                         path.string());
       }
       silhouette = ReadMask(path, full_size);

@@ -12,7 +12,12 @@
 #include <opencv2/core.hpp>
 
 #include "panicle3d/core/progress.h"
+#include "panicle3d/segmentation2d/colour_threshold.h"
 #include "panicle3d/silhouette/silhouette.h"
+
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
 
 namespace panicle3d::segmentation2d {
 
@@ -41,6 +46,9 @@ struct SegmentOptions {
   // need not decode the PNGs again (`run`: ~11 s of wall time for 90 masks of 6000x4000).
   bool keep_masks = false;
 
+  // model, images, out, silhouettes and the inference settings; image_paths,
+  // skip_by_colour and keep_masks are how `run` calls it.
+  void Declare(OptionSet& set);
   void Check() const;
 };
 
@@ -57,8 +65,17 @@ struct SegmentResult {
 // Throws InputError for a bad model, image or silhouette (naming the file).
 SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& progress = {});
 
-// Throws InputError unless 0 < threshold < 1 (for callers that check options early).
-void CheckPanicleThreshold(double threshold);
+// `panicle3d segment`: masks from a model, or with colour_baseline from the best single
+// colour threshold fitted on labelled images (FitColourThreshold, SegmentByColourThreshold)
+// into segment.out_dir.
+struct SegmentCommandOptions {
+  SegmentOptions segment;
+  bool colour_baseline = false;
+  ColourThresholdFitOptions fit;
+
+  void Declare(OptionSet& set);
+  void Check() const;
+};
 
 // The reduction in {1, 2, 4, 8} whose reduced width is nearest (in ratio) to training_width.
 int MatchingReduction(int image_width, int training_width);
