@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
 #include "panicle3d/segmentation2d/train.h"
@@ -237,7 +238,10 @@ TEST(Segmentation2dModel, PolyScheduleDecaysFromTheGivenRate) {
   EXPECT_EQ(LearningRateOfEpoch(options, 1), 0.02);
   EXPECT_NEAR(LearningRateOfEpoch(options, 6), 0.02 * std::pow(0.5, 0.9), 1e-15);
   EXPECT_NEAR(LearningRateOfEpoch(options, 10), 0.02 * std::pow(0.1, 0.9), 1e-15);
-  EXPECT_THROW(ParseLearningRateSchedule("cosine"), InputError);
+  OptionSet set = OptionSet::Declared(&options);
+  set.FromJson({{"lr_schedule", "constant"}}, "test");
+  EXPECT_EQ(options.learning_rate_schedule, LearningRateSchedule::kConstant);
+  EXPECT_THROW(set.FromJson({{"lr_schedule", "cosine"}}, "test"), OptionError);
 }
 
 TEST(Segmentation2dModel, BadLabelsAreInputErrorsNamingTheFile) {

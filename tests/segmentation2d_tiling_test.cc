@@ -61,8 +61,11 @@ TEST(Segmentation2dTiling, ArchitectureStatsFollowTheSpec) {
   EXPECT_GT(ComputeStats(Architecture::kSegNetLite).flops_per_tile, 2.0 * 9 * (3 + 32) * 32 * 180 * 240);
   // The paper's SegNet has ~29.4 M parameters (13 VGG16 convs and their mirror).
   EXPECT_NEAR(ComputeStats(Architecture::kSegNet).parameters / 1e6, 29.4, 0.1);
-  EXPECT_EQ(ParseArchitecture("segnet"), Architecture::kSegNet);
-  EXPECT_THROW(ParseArchitecture("unet"), InputError);
+  EXPECT_EQ(ParseArchitecture("segnet", "model.pt"), Architecture::kSegNet);
+  EXPECT_THROW(ParseArchitecture("unet", "model.pt"), InputError);
+  for (const auto& [architecture, name] : ArchitectureNames()) {
+    EXPECT_EQ(ParseArchitecture(ToString(architecture), "model.pt"), architecture) << name;
+  }
 }
 
 }  // namespace

@@ -117,7 +117,7 @@ TEST_F(Segmentation2dTrainingSetWidth, MixedSizesNeedTheWidthAndAWidthTheViewsRe
     LoadTrainingSet(Options(0));
     FAIL() << "mixed sizes were accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--image-width"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("`image_width`"), std::string::npos) << e.what();
   }
   try {
     LoadTrainingSet(Options(500));

@@ -4,14 +4,26 @@
 
 namespace panicle3d::segmentation2d {
 
-Architecture ParseArchitecture(const std::string& name, const std::string& option) {
-  if (name == "segnet") return Architecture::kSegNet;
-  if (name == "segnet-lite") return Architecture::kSegNetLite;
-  ThrowInputError("{}: unknown architecture '{}'; use segnet or segnet-lite", option, name);
+const std::vector<std::pair<Architecture, std::string>>& ArchitectureNames() {
+  static const std::vector<std::pair<Architecture, std::string>> names{{Architecture::kSegNet, "segnet"},
+                                                                       {Architecture::kSegNetLite, "segnet-lite"}};
+  return names;
+}
+
+Architecture ParseArchitecture(const std::string& name, const std::string& source) {
+  std::string known;
+  for (const auto& [architecture, text] : ArchitectureNames()) {
+    if (text == name) return architecture;
+    known += (known.empty() ? "" : " or ") + text;
+  }
+  ThrowInputError("{}: unknown architecture '{}'; use {}", source, name, known);
 }
 
 std::string ToString(Architecture architecture) {
-  return architecture == Architecture::kSegNet ? "segnet" : "segnet-lite";
+  for (const auto& [value, text] : ArchitectureNames()) {
+    if (value == architecture) return text;
+  }
+  ThrowInternalError("architecture {} has no name", int(architecture));
 }
 
 ArchitectureSpec SpecOf(Architecture architecture) {

@@ -3,6 +3,7 @@
 // code agree on one description and FLOPs/parameters are computed from it, not quoted.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace panicle3d::segmentation2d {
@@ -18,8 +19,10 @@ enum class Architecture {
   kSegNetLite,  // default: stride-2 stem, 4 levels, {32,32}-64-64-64 channels, for CPU throughput
 };
 
-// "segnet" or "segnet-lite"; anything else throws InputError naming `option`.
-Architecture ParseArchitecture(const std::string& name, const std::string& option = "--arch");
+// "segnet" and "segnet-lite": the names of `train`'s `arch` option and of model files.
+const std::vector<std::pair<Architecture, std::string>>& ArchitectureNames();
+// The architecture a model file `source` names; InputError naming `source` otherwise.
+Architecture ParseArchitecture(const std::string& name, const std::string& source);
 std::string ToString(Architecture architecture);
 
 // Encoder blocks, outermost first: each block is its conv output channels (3x3, pad 1,

@@ -12,15 +12,17 @@
 #include "panicle3d/core/progress.h"
 #include "panicle3d/segmentation2d/architecture.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::segmentation2d {
 
 enum class ClassWeighting { kNone, kMedianFrequency };
-ClassWeighting ParseClassWeighting(const std::string& name);  // "none" | "median-frequency"
 
 // kPoly: lr x (1 - (epoch - 1) / epochs)^0.9, set at the start of each epoch (the "poly"
 // decay of DeepLab/PSPNet); it lets a large initial rate settle into a minimum.
 enum class LearningRateSchedule { kConstant, kPoly };
-LearningRateSchedule ParseLearningRateSchedule(const std::string& name);  // "constant" | "poly"
 
 struct TrainOptions {
   std::filesystem::path images_dir;       // training images (required)
@@ -42,6 +44,7 @@ struct TrainOptions {
   std::filesystem::path resume_path;      // checkpoint to continue from (empty: start afresh)
   int threads = 0;                        // torch CPU threads, 0 = one per core
 
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

@@ -10,6 +10,7 @@
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/segmentation2d/segnet_module_torch.h"
 #include "panicle3d/segmentation2d/train.h"
 #include "panicle3d/segmentation2d/training_data.h"
@@ -92,7 +93,7 @@ std::array<double, 2> MedianFrequencyWeights(const std::vector<const LabelledTil
       }
     }
   }
-  if (class_pixels[1] == 0) ThrowInputError("--labels: no panicle pixel in the training tiles; check the masks");
+  if (class_pixels[1] == 0) ThrowOptionError("labels", "no panicle pixel in the training tiles; check the masks");
   const double f0 = class_pixels[0] / present_pixels[0], f1 = class_pixels[1] / present_pixels[1];
   const double median = 0.5 * (f0 + f1);  // the median of two values
   return {median / f0, median / f1};
@@ -118,39 +119,11 @@ void WriteCheckpoint(const fs::path& path, const SegNetModel::Impl& model, torch
 
 }  // namespace
 
-LearningRateSchedule ParseLearningRateSchedule(const std::string& name) {
-  if (name == "constant") return LearningRateSchedule::kConstant;
-  if (name == "poly") return LearningRateSchedule::kPoly;
-  ThrowInputError("--lr-schedule: unknown value '{}'; use constant or poly", name);
-}
-
 double LearningRateOfEpoch(const TrainOptions& options, int epoch) {
   if (options.learning_rate_schedule == LearningRateSchedule::kConstant) return options.learning_rate;
   // A function of the epoch alone keeps --resume exact.
   const double progress = static_cast<double>(epoch - 1) / static_cast<double>(options.epochs);
   return options.learning_rate * std::pow(1.0 - progress, 0.9);
-}
-
-ClassWeighting ParseClassWeighting(const std::string& name) {
-  if (name == "none") return ClassWeighting::kNone;
-  if (name == "median-frequency") return ClassWeighting::kMedianFrequency;
-  ThrowInputError("--class-weighting: unknown value '{}'; use median-frequency or none", name);
-}
-
-void TrainOptions::Check() const {
-  if (out_path.empty()) ThrowInputError("--out: give the model file to write, e.g. model.pt");
-  if (epochs < 1 || epochs > 100000) ThrowInputError("--epochs {}: must be between 1 and 100000", epochs);
-  if (!(learning_rate > 0 && learning_rate < 10)) ThrowInputError("--lr {}: must be in (0, 10)", learning_rate);
-  if (!(momentum >= 0 && momentum < 1)) ThrowInputError("--momentum {}: must be in [0, 1)", momentum);
-  if (!(validation_fraction >= 0 && validation_fraction < 1)) {
-    ThrowInputError("--val-fraction {}: must be in [0, 1)", validation_fraction);
-  }
-  if (batch_size < 1 || batch_size > 1024) ThrowInputError("--batch {}: must be between 1 and 1024", batch_size);
-  if (threads < 0 || threads > 1024) ThrowInputError("--threads {}: must be between 0 and 1024", threads);
-  if (!resume_path.empty() && !fs::is_regular_file(resume_path)) {
-    ThrowInputError("--resume {}: checkpoint not found; give the <model>.ckpt of an earlier run",
-                    resume_path.string());
-  }
 }
 
 TrainResult Train(const TrainOptions& options, const ProgressCallback& progress) {
@@ -206,7 +179,7 @@ TrainResult Train(const TrainOptions& options, const ProgressCallback& progress)
     try {
       std::unique_ptr<SegNetModel::Impl> resumed = ReadModel(archive, options.resume_path.string());
       if (resumed->architecture != options.architecture) {
-        ThrowInputError("--resume {}: checkpoint is a {} model but --arch is {}; use the same architecture",
+        ThrowOptionError("resume", "{}: checkpoint is a {} model but `arch` is {}; use the same architecture",
                         options.resume_path.string(), ToString(resumed->architecture), ToString(options.architecture));
       }
       torch::NoGradGuard no_grad;
@@ -217,7 +190,7 @@ TrainResult Train(const TrainOptions& options, const ProgressCallback& progress)
       torch::serialize::InputArchive optimizer_archive;
       torch::Tensor table;
       if (!archive.try_read("optimizer", optimizer_archive) || !archive.try_read("history", table, true)) {
-        ThrowInputError("--resume {}: not a training checkpoint (a plain model file?); give <model>.ckpt",
+        ThrowOptionError("resume", "{}: not a training checkpoint (a plain model file?); give <model>.ckpt",
                         options.resume_path.string());
       }
       optimizer.load(optimizer_archive);
@@ -226,7 +199,7 @@ TrainResult Train(const TrainOptions& options, const ProgressCallback& progress)
                                  table[i][2].item<double>(), table[i][3].item<double>()});
       }
     } catch (const c10::Error&) {
-      ThrowInputError("--resume {}: the checkpoint is damaged; start afresh without --resume",
+      ThrowOptionError("resume", "{}: the checkpoint is damaged; start afresh without `resume`",
                       options.resume_path.string());
     }
     first_epoch = static_cast<int>(result.epochs.size()) + 1;

@@ -9,20 +9,23 @@
 
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/segmentation2d/tiling.h"
 
 namespace panicle3d::segmentation2d {
 
 namespace fs = std::filesystem;
 
+// Named as `train` declares them (TrainOptions::Declare).
 void TrainingSetOptions::Check() const {
-  if (images_dir.empty()) ThrowInputError("--images: give the folder of training images");
-  if (labels_dir.empty()) ThrowInputError("--labels: give the folder of panicle label masks");
+  if (images_dir.empty()) ThrowOptionError("images", "give the folder of training images");
+  if (labels_dir.empty()) ThrowOptionError("labels", "give the folder of panicle label masks");
   if (!(background_tile_fraction >= 0.0 && background_tile_fraction <= 1.0)) {
-    ThrowInputError("--background-tiles {}: must be between 0 and 1", background_tile_fraction);
+    ThrowOptionError("background_tiles", "{} is out of range; give a share in [0, 1]", background_tile_fraction);
   }
   if (image_width < 0 || image_width > 65536) {
-    ThrowInputError("--image-width {}: use 0 (images as they are) or a width in pixels", image_width);
+    ThrowOptionError("image_width", "{} is out of range; give 0 (images as they are) or a width in pixels",
+                     image_width);
   }
 }
 
@@ -50,7 +53,7 @@ LabelledImage ReadAsIs(const TrainingSetOptions& options, const fs::path& image_
   out.label = ReadMask(label_path, out.image.size());  // names the file and any bad value
   if (!options.silhouettes_dir.empty()) {
     out.silhouette = ReadMask(
-        CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop --silhouettes"),
+        CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop `silhouettes`"),
         out.image.size());
   }
   return out;
@@ -68,7 +71,7 @@ LabelledImage ReadReduced(const TrainingSetOptions& options, const fs::path& ima
   }
   if (reduction == 0) {
     ThrowInputError("{}: a {}x{} view cannot be decoded {} px wide (only at 1/1, 1/2, 1/4 or 1/8); drop the "
-                    "image or choose another --image-width",
+                    "image or choose another `image_width`",
                     image_path.string(), full_label.cols, full_label.rows, options.image_width);
   }
   out.image = ReadImage(image_path, reduction);
@@ -84,7 +87,7 @@ LabelledImage ReadReduced(const TrainingSetOptions& options, const fs::path& ima
   out.label = out.label >= 128;
   if (!options.silhouettes_dir.empty()) {
     const cv::Mat full_silhouette = ReadMask(
-        CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop --silhouettes"),
+        CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop `silhouettes`"),
         full_label.size());
     cv::resize(full_silhouette, out.silhouette, reduced, 0, 0, cv::INTER_AREA);
     out.silhouette = out.silhouette > 0;
@@ -99,11 +102,11 @@ TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCal
   const std::vector<fs::path> images = ListImages(options.images_dir);
   std::error_code ec;
   if (!fs::is_directory(options.labels_dir, ec)) {
-    ThrowInputError("{}: label folder not found; give --labels with one <stem>.png mask per image",
+    ThrowInputError("{}: label folder not found; give `labels` with one <stem>.png mask per image",
                     options.labels_dir.string());
   }
   if (!options.silhouettes_dir.empty() && !fs::is_directory(options.silhouettes_dir, ec)) {
-    ThrowInputError("{}: silhouette folder not found; give --silhouettes with one <stem>.png mask per image",
+    ThrowInputError("{}: silhouette folder not found; give `silhouettes` with one <stem>.png mask per image",
                     options.silhouettes_dir.string());
   }
   TrainingSet set;
@@ -115,7 +118,7 @@ TrainingSet LoadTrainingSet(const TrainingSetOptions& options, const ProgressCal
     if (set.image_size.empty()) set.image_size = image.size();
     if (image.size() != set.image_size) {
       ThrowInputError("{}: image is {}x{} but {} is {}x{}; train on images of one size (one pixel scale) or give "
-                      "--image-width",
+                      "`image_width`",
                       images[i].string(), image.cols, image.rows, set.image_names.front(), set.image_size.width,
                       set.image_size.height);
     }
