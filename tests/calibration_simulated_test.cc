@@ -78,6 +78,7 @@ class CalibrationSimulated : public ::testing::Test {
     }
     calibration::IntrinsicsOptions io;
     io.images_dir = Sim() / "calib" / "intrinsics";
+    io.pattern.square_mm = 30;
     io.out = *root_ / "camera.yml";
     intrinsics_ = new calibration::IntrinsicsResult(calibration::CalibrateIntrinsics(io));
     turntable_ = new calibration::TurntableResult(
@@ -96,6 +97,7 @@ class CalibrationSimulated : public ::testing::Test {
   static calibration::TurntableOptions TurntableOptionsFor(const fs::path& images, const fs::path& out) {
     calibration::TurntableOptions o;
     o.images_dir = images;
+    o.pattern.square_mm = 30;
     o.timestamps = images / "timestamps.txt";
     o.camera_yml = *root_ / "camera.yml";
     o.table_offset_mm = table_offset_mm_;
@@ -212,6 +214,7 @@ TEST_F(CalibrationSimulated, CheckWritesOneOverlayPerViewWithSmallErrors) {
   testing::ScratchDir scratch;
   calibration::CheckOptions o;
   o.rig_yml = *root_ / "rig.yml";
+  o.pattern.square_mm = 30;
   o.images_dir = Sim() / "calib" / "turntable";
   o.timestamps = o.images_dir / "timestamps.txt";
   o.out_dir = scratch / "check";
@@ -282,7 +285,7 @@ TEST_F(CalibrationSimulated, SpeedDifferentFromNominalIsWarned) {
   o.nominal_speed_deg_per_s = 2.1;
   const calibration::TurntableResult r = calibration::CalibrateTurntable(o);
   ASSERT_EQ(r.warnings.size(), 1u);
-  EXPECT_NE(r.warnings[0].find("differs from --speed-deg-s"), std::string::npos);
+  EXPECT_NE(r.warnings[0].find("differs from `speed_deg_s`"), std::string::npos);
   EXPECT_NEAR(r.rig.angular_speed_deg_per_s, 2.0, 2e-4);  // the estimate, not the nominal value
 }
 
@@ -296,6 +299,7 @@ TEST_F(CalibrationSimulated, IntrinsicsBadInput) {
   }
   calibration::IntrinsicsOptions o;
   o.images_dir = dir;
+  o.pattern.square_mm = 30;
   o.out = scratch / "camera.yml";
   try {
     calibration::CalibrateIntrinsics(o);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 #include <opencv2/calib3d.hpp>
@@ -14,16 +13,6 @@
 #include "panicle3d/core/image_io.h"
 
 namespace panicle3d::calibration {
-
-void ChessboardPattern::Check() const {
-  if (inner_x < 2 || inner_y < 2 || inner_x > 100 || inner_y > 100) {
-    ThrowInputError("--pattern {}x{}: give the inner corners per row and column, 2 to 100 each (e.g. 14x9)",
-                    inner_x, inner_y);
-  }
-  if (!(square_mm > 0) || !std::isfinite(square_mm)) {
-    ThrowInputError("--square-mm {}: give the printed square size in mm (e.g. 30)", square_mm);
-  }
-}
 
 std::vector<cv::Point3f> ChessboardPattern::ObjectPoints() const {
   std::vector<cv::Point3f> points;
@@ -39,19 +28,6 @@ Eigen::Vector3d ChessboardPattern::ObjectPoint(int k) const {
 }
 
 std::string ChessboardPattern::ToString() const { return std::to_string(inner_x) + "x" + std::to_string(inner_y); }
-
-ChessboardPattern ParsePattern(const std::string& text, double square_mm) {
-  ChessboardPattern pattern;
-  char separator = 0;
-  char extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &pattern.inner_x, &separator, &pattern.inner_y, &extra) != 3 ||
-      (separator != 'x' && separator != 'X')) {
-    ThrowInputError("--pattern '{}': write the inner corners as COLSxROWS, e.g. 14x9", text);
-  }
-  pattern.square_mm = square_mm;
-  pattern.Check();
-  return pattern;
-}
 
 namespace {
 

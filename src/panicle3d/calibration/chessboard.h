@@ -11,6 +11,10 @@
 
 #include "panicle3d/core/progress.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::calibration {
 
 struct ChessboardPattern {
@@ -18,7 +22,9 @@ struct ChessboardPattern {
   int inner_y = 9;          // inner corners along a column
   double square_mm = 30.0;  // printed square edge (simulator: 30 mm)
 
-  // Throws InputError unless both counts are 2..100 and the square size is positive.
+  // `pattern` ("14x9", the inner corners) and `square_mm`.
+  void Declare(OptionSet& set);
+  // Throws OptionError unless both counts are 2..100 and the square size is positive.
   void Check() const;
   int CornerCount() const { return inner_x * inner_y; }
   // Corner k = x + inner_x * y at (x * square, y * square, 0) mm in the board frame.
@@ -26,10 +32,6 @@ struct ChessboardPattern {
   Eigen::Vector3d ObjectPoint(int k) const;
   std::string ToString() const;  // "14x9"
 };
-
-// Parses "14x9" (inner corners) into a pattern with the given square size; throws an
-// InputError naming --pattern otherwise.
-ChessboardPattern ParsePattern(const std::string& text, double square_mm);
 
 struct DetectedBoard {
   std::string file_name;

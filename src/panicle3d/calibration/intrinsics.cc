@@ -53,18 +53,6 @@ double LargestAngleBetweenBoards(const std::vector<cv::Mat>& rvecs) {
 
 }  // namespace
 
-void IntrinsicsOptions::Check() const {
-  if (images_dir.empty()) ThrowInputError("--images: give the folder of chessboard photos");
-  pattern.Check();
-  if (min_views < 3) ThrowInputError("min_views {}: Zhang's method needs at least 3 views", min_views);
-  if (!(outlier_ratio > 1) || !(outlier_min_px >= 0) || max_rounds < 1) {
-    ThrowInputError("outlier_ratio must exceed 1, outlier_min_px be non-negative and max_rounds positive");
-  }
-  if (!(min_tilt_spread_deg >= 0) || min_tilt_spread_deg > 90) {
-    ThrowInputError("min_tilt_spread_deg {}: use 0..90 degrees", min_tilt_spread_deg);
-  }
-}
-
 IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const ProgressCallback& progress) {
   options.Check();
   IntrinsicsResult result;
@@ -77,7 +65,7 @@ IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const Pro
 
   const auto usable = std::count_if(boards.begin(), boards.end(), [](const DetectedBoard& b) { return b.found; });
   if (usable < options.min_views) {
-    ThrowInputError("{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check --pattern (inner "
+    ThrowInputError("{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check `pattern` (inner "
                     "corners) or add photos",
                     options.images_dir.string(), usable, boards.size(), options.pattern.ToString(), options.min_views,
                     FailedList(result.views));

@@ -10,12 +10,17 @@
 #include "panicle3d/core/camera.h"
 #include "panicle3d/core/progress.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::calibration {
 
 struct IntrinsicsOptions {
-  std::filesystem::path images_dir;   // --images DIR: every image in it is a calibration view
-  ChessboardPattern pattern;          // --pattern 14x9 --square-mm 30 (paper's board)
-  std::filesystem::path out;          // --out camera.yml; empty: nothing written
+  std::filesystem::path images_dir;   // every image in it is a calibration view
+  // The paper's board has 14x9 inner corners; the square size must be given (0 until it is).
+  ChessboardPattern pattern{14, 9, 0.0};
+  std::filesystem::path out = "camera.yml";  // empty: nothing written
   int min_views = 5;                  // fewer usable views than this is an error
   double outlier_ratio = 3.0;         // a view is dropped when its RMS > ratio x the median view RMS ...
   double outlier_min_px = 0.5;        // ... and above this many pixels (no dropping of 0.2 px vs 0.07 px)
@@ -25,6 +30,7 @@ struct IntrinsicsOptions {
   // error rather than a plausible-looking camera. Copies of one photo give 0.
   double min_tilt_spread_deg = 5.0;
 
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

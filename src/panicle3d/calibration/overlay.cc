@@ -16,14 +16,6 @@
 
 namespace panicle3d::calibration {
 
-void CheckOptions::Check() const {
-  if (rig_yml.empty()) ThrowInputError("--rig: give rig.yml from `panicle3d calibrate turntable`");
-  if (images_dir.empty()) ThrowInputError("--images: give the folder of turntable chessboard images");
-  if (timestamps.empty()) ThrowInputError("--timestamps: give the capture times of those images");
-  if (out_dir.empty()) ThrowInputError("--out: give a folder for the overlay images");
-  pattern.Check();
-}
-
 CheckResult CheckCalibration(const CheckOptions& options, const ProgressCallback& progress) {
   options.Check();
   const Rig rig = ReadRigYaml(options.rig_yml);
@@ -47,7 +39,7 @@ CheckResult CheckCalibration(const CheckOptions& options, const ProgressCallback
     thetas.push_back(posed[i].theta_deg);
   }
   if (corners.empty()) {
-    ThrowInputError("{}: no image shows a {} chessboard; check --pattern", options.images_dir.string(),
+    ThrowInputError("{}: no image shows a {} chessboard; check `pattern`", options.images_dir.string(),
                     options.pattern.ToString());
   }
   OutputFolder out(options.out_dir, {options.images_dir});

@@ -10,15 +10,20 @@
 #include "panicle3d/calibration/chessboard.h"
 #include "panicle3d/core/progress.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::calibration {
 
 struct CheckOptions {
-  std::filesystem::path rig_yml;     // --rig rig.yml
-  std::filesystem::path images_dir;  // --images DIR (the turntable board sequence)
-  std::filesystem::path timestamps;  // --timestamps FILE
-  ChessboardPattern pattern;         // --pattern 14x9 --square-mm 30
-  std::filesystem::path out_dir;     // --out DIR: one overlay JPEG per view (created)
+  std::filesystem::path rig_yml;     // rig.yml from `calibrate turntable`
+  std::filesystem::path images_dir;  // the turntable board sequence
+  std::filesystem::path timestamps;  // capture times of those images
+  ChessboardPattern pattern{14, 9, 0.0};  // the square size must be given (0 until it is)
+  std::filesystem::path out_dir;     // one overlay JPEG per view (created)
 
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

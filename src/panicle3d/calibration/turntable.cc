@@ -208,20 +208,6 @@ AxisEstimate Finish(const std::string& method, const TurntableModel& model, cons
 
 }  // namespace
 
-void TurntableOptions::Check() const {
-  if (images_dir.empty()) ThrowInputError("--images: give the folder of turntable chessboard images");
-  if (timestamps.empty()) ThrowInputError("--timestamps: give the capture times of the turntable images");
-  if (camera_yml.empty()) ThrowInputError("--camera: give camera.yml from `panicle3d calibrate intrinsics`");
-  pattern.Check();
-  if (!std::isfinite(nominal_speed_deg_per_s) || nominal_speed_deg_per_s == 0) {
-    ThrowInputError("--speed-deg-s {}: give the turntable's signed nominal speed (paper: 2)", nominal_speed_deg_per_s);
-  }
-  if (!std::isfinite(table_offset_mm)) ThrowInputError("--table-offset-mm must be finite");
-  if (min_views < 3 || !(min_turn_deg > 0) || !(speed_warning_fraction > 0) || !(max_angle_residual_deg > 0)) {
-    ThrowInputError("turntable options: min_views >= 3 and positive turn, speed and residual limits are required");
-  }
-}
-
 TurntableResult CalibrateTurntable(const TurntableOptions& options, const ProgressCallback& progress) {
   options.Check();
   TurntableResult result;
@@ -258,7 +244,7 @@ TurntableResult CalibrateTurntable(const TurntableOptions& options, const Progre
                      SolveBoardPose(camera, options.pattern, boards[i].corners)});
   }
   if (int(views.size()) < options.min_views) {
-    ThrowInputError("{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check --pattern or the images",
+    ThrowInputError("{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check `pattern` or the images",
                     options.images_dir.string(), views.size(), boards.size(), options.pattern.ToString(),
                     options.min_views, FirstFewViews(failed));
   }
@@ -336,7 +322,7 @@ TurntableResult CalibrateTurntable(const TurntableOptions& options, const Progre
   }
   const double relative = std::abs(speed - options.nominal_speed_deg_per_s) / std::abs(options.nominal_speed_deg_per_s);
   if (relative > options.speed_warning_fraction) {
-    result.warnings.push_back(fmt::format("estimated turntable speed {:.4f} deg/s differs from --speed-deg-s {} by "
+    result.warnings.push_back(fmt::format("estimated turntable speed {:.4f} deg/s differs from `speed_deg_s` {} by "
                                           "{:.2f} %; rig.yml uses the estimate",
                                           speed, options.nominal_speed_deg_per_s, 100 * relative));
   }

@@ -30,21 +30,26 @@
 #include "panicle3d/core/progress.h"
 #include "panicle3d/core/rig.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::calibration {
 
 struct TurntableOptions {
-  std::filesystem::path images_dir;      // --images DIR: the board on the turntable
-  std::filesystem::path timestamps;      // --timestamps FILE: capture times of those images
-  std::filesystem::path camera_yml;      // --camera camera.yml from `calibrate intrinsics`
-  ChessboardPattern pattern;             // --pattern 14x9 --square-mm 30
-  double nominal_speed_deg_per_s = 2.0;  // --speed-deg-s (paper: 2 deg/s); warned about if off by > 1 %
-  double table_offset_mm = 0.0;          // --table-offset-mm: lowest inner corner row above the table top
-  std::filesystem::path out;             // --out rig.yml; empty: nothing written
+  std::filesystem::path images_dir;      // the board on the turntable
+  std::filesystem::path timestamps;      // capture times of those images
+  std::filesystem::path camera_yml;      // camera.yml from `calibrate intrinsics`
+  ChessboardPattern pattern{14, 9, 0.0};  // the square size must be given (0 until it is)
+  double nominal_speed_deg_per_s = 2.0;  // paper: 2 deg/s; warned about if off by > 1 %
+  double table_offset_mm = 0.0;          // lowest inner corner row above the table top
+  std::filesystem::path out = "rig.yml";  // empty: nothing written
   int min_views = 5;                     // fewest images with a detected board
   double min_turn_deg = 90.0;            // smallest turn the usable views must span
   double speed_warning_fraction = 0.01;  // warn when the estimated speed differs more than this
   double max_angle_residual_deg = 2.0;   // a view further off the constant-speed fit is a timestamps error
 
+  void Declare(OptionSet& set);
   void Check() const;
 };
 
