@@ -1,16 +1,14 @@
 #pragma once
-// Pieces every subcommand shares: the global flags, grid options, and how a command
-// hands its work to main() so that all failures are reported in one place.
+// Pieces every subcommand shares: the global flags and how a command hands its work to
+// main() so that all failures are reported in one place.
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include "panicle3d/core/progress.h"
 #include "panicle3d/pipeline/run.h"
-#include "panicle3d/core/voxel_grid.h"
 
 namespace panicle3d::cli {
 
@@ -21,10 +19,6 @@ struct GlobalFlags {
 
 // A registered subcommand sets `action`; main() runs it after parsing.
 using Action = std::function<void()>;
-
-// The grid's declared options (--grid-origin x,y,z --grid-dims nx,ny,nz --voxel-mm s),
-// applied to `grid` when the command line is parsed.
-void AddGridOptions(CLI::App* command, VoxelGrid* grid);
 
 // `run` options as `batch` forwards them to every plant, parsed by `run`'s flags and
 // range-checked; InputError naming the flag otherwise.

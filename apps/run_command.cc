@@ -1,13 +1,10 @@
 // panicle3d run: the whole method for one plant (see pipeline/run.h).
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "cli_common.h"
 #include "option_flags.h"
-#include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
-#include "panicle3d/core/json_text.h"
 #include "panicle3d/evaluation/metrics3d.h"
 #include "panicle3d/pipeline/run.h"
 
@@ -76,31 +73,21 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
 
 void RegisterEvaluate3d(CLI::App& app, const GlobalFlags& /*flags*/, Action* action) {
   CLI::App* group = app.get_subcommand("evaluate");
-  auto srm = std::make_shared<std::filesystem::path>();
-  auto pm = std::make_shared<std::filesystem::path>();
-  auto truth = std::make_shared<std::filesystem::path>();
-  auto json = std::make_shared<std::filesystem::path>();
-  auto grid = std::make_shared<VoxelGrid>();
+  auto options = std::make_shared<evaluation::Evaluate3dOptions>();
   CLI::App* cmd = group->add_subcommand("3d", "3D panicle IoU = TP/(TP+FP+FN) over the SRM's voxels");
-  cmd->add_option("--srm", *srm, "SRM.ply")->required();
-  cmd->add_option("--pred", *pm, "predicted panicle model, PM.ply")->required();
-  cmd->add_option("--truth", *truth, "truth voxels.ply with uchar label (0 plant, 1 panicle)")->required();
-  cmd->add_option("--json", *json, "also write the metrics as JSON");
-  AddGridOptions(cmd, grid.get());
+  auto declared = std::make_shared<DeclaredFlags>(cmd, OptionSet::Declared(options.get()), false);
   cmd->callback([=]() {
     *action = [=]() {
-      if (!json->empty()) CheckWritableFile(*json);
-      const evaluation::Metrics3d m = evaluation::EvaluatePanicleFiles(*srm, *pm, *truth, *grid);
-      fmt::print("SRM voxels {}  (labels transferred from the nearest truth voxel: {})\n", m.srm_voxels,
-                 m.labels_transferred);
-      fmt::print("TP {}  FP {}  FN {}  TN {}\n", m.tp, m.fp, m.fn, m.tn);
-      fmt::print("IoU {:.4f}  precision {:.4f}  recall {:.4f}  F {:.4f}\n", m.iou, m.precision, m.recall, m.f_measure);
-      if (!json->empty()) {
-        const nlohmann::json j = {{"srm_voxels", m.srm_voxels}, {"tp", m.tp}, {"fp", m.fp}, {"fn", m.fn},
-                                  {"tn", m.tn}, {"labels_transferred", m.labels_transferred}, {"iou", m.iou},
-                                  {"precision", m.precision}, {"recall", m.recall}, {"f_measure", m.f_measure}};
-        WriteBytesAtomically(*json, JsonText(j));
-      }
+      const OptionSet set = OptionSet::Declared(options.get());
+      WithFlagErrors(set, [&] {
+        ApplyFlags(*declared, options.get(), "evaluate 3d");
+        const evaluation::Metrics3d m = evaluation::Evaluate3d(*options);
+        fmt::print("SRM voxels {}  (labels transferred from the nearest truth voxel: {})\n", m.srm_voxels,
+                   m.labels_transferred);
+        fmt::print("TP {}  FP {}  FN {}  TN {}\n", m.tp, m.fp, m.fn, m.tn);
+        fmt::print("IoU {:.4f}  precision {:.4f}  recall {:.4f}  F {:.4f}\n", m.iou, m.precision, m.recall,
+                   m.f_measure);
+      });
     };
   });
 }

@@ -1,4 +1,6 @@
 // 2D metrics on hand-made masks against hand-computed numbers.
+#include <fstream>
+
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
@@ -56,7 +58,7 @@ TEST(EvaluationMetrics2d, FoldersGiveMeanOfImagesAndJson) {
   WriteMask(dir / "truth/a.png", truth);
   WriteMask(dir / "pred/b.png", truth);  // perfect
   WriteMask(dir / "truth/b.png", truth);
-  const Evaluate2dResult r = Evaluate2d({dir / "pred", dir / "truth"});
+  const Evaluate2dResult r = Evaluate2d({dir / "pred", dir / "truth", {}});
   ASSERT_EQ(r.images.size(), 2u);
   EXPECT_EQ(r.images[0].name, "a.png");
   EXPECT_DOUBLE_EQ(r.mean.precision, (0.75 + 1.0) / 2);
@@ -70,15 +72,19 @@ TEST(EvaluationMetrics2d, FoldersGiveMeanOfImagesAndJson) {
 
   // Truth without a prediction is left out of the mean and listed (the CLI warns).
   WriteMask(dir / "truth/z.png", truth);
-  const Evaluate2dResult partial = Evaluate2d({dir / "pred", dir / "truth"});
+  const Evaluate2dResult partial = Evaluate2d({dir / "pred", dir / "truth", {}});
   EXPECT_EQ(partial.images.size(), 2u);
   EXPECT_DOUBLE_EQ(partial.mean.iou, 0.75);
   EXPECT_EQ(partial.truth_without_prediction, std::vector<std::string>{"z.png"});
   EXPECT_EQ(ToJson(partial)["truth_without_prediction"][0], "z.png");
+  // With json_path the same JSON is written, as `evaluate 2d --json` does.
+  Evaluate2d({dir / "pred", dir / "truth", dir / "metrics.json"});
+  std::ifstream written(dir / "metrics.json");
+  EXPECT_EQ(nlohmann::json::parse(written), ToJson(partial));
 
   WriteMask(dir / "pred/c.png", truth);  // no truth for c
   try {
-    Evaluate2d({dir / "pred", dir / "truth"});
+    Evaluate2d({dir / "pred", dir / "truth", {}});
     FAIL() << "missing truth accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("c.png"), std::string::npos) << e.what();

@@ -1,9 +1,10 @@
 #include "panicle3d/evaluation/metrics2d.h"
 
-#include <system_error>
-
+#include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/json_text.h"
+#include "panicle3d/core/options.h"
 
 namespace panicle3d::evaluation {
 
@@ -54,15 +55,10 @@ MaskMetrics CompareMasks(const cv::Mat& predicted, const cv::Mat& truth) {
   return m;
 }
 
-void Evaluate2dOptions::Check() const {
-  if (pred_dir.empty()) ThrowInputError("--pred: give the folder of predicted masks");
-  if (truth_dir.empty()) ThrowInputError("--truth: give the folder of truth masks");
-  std::error_code ec;
-  if (!fs::is_directory(truth_dir, ec)) ThrowInputError("--truth {}: folder not found", truth_dir.string());
-}
-
 Evaluate2dResult Evaluate2d(const Evaluate2dOptions& options) {
   options.Check();
+  // Before the work, not only when writing.
+  if (!options.json_path.empty()) CheckWritableFile(options.json_path);
   Evaluate2dResult result;
   for (const fs::path& pred : ListImages(options.pred_dir)) {
     if (pred.extension() != ".png") continue;
@@ -76,7 +72,7 @@ Evaluate2dResult Evaluate2d(const Evaluate2dOptions& options) {
     result.images.push_back({pred.filename().string(), CompareMasks(predicted, truth)});
   }
   if (result.images.empty()) {
-    ThrowInputError("--pred {}: no .png mask to evaluate; run panicle3d segment first", options.pred_dir.string());
+    ThrowOptionError("pred", "{}: no .png mask to evaluate; run panicle3d segment first", options.pred_dir.string());
   }
   for (const fs::path& truth : ListImages(options.truth_dir)) {
     if (truth.extension() == ".png" && !fs::is_regular_file(options.pred_dir / truth.filename())) {
@@ -99,6 +95,7 @@ Evaluate2dResult Evaluate2d(const Evaluate2dOptions& options) {
   mean.recall /= n;
   mean.iou /= n;
   mean.f_measure /= n;
+  if (!options.json_path.empty()) WriteBytesAtomically(options.json_path, JsonText(ToJson(result)));
   return result;
 }
 

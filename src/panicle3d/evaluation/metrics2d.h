@@ -9,6 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::evaluation {
 
 struct MaskMetrics {
@@ -25,6 +29,9 @@ MaskMetrics CompareMasks(const cv::Mat& predicted, const cv::Mat& truth);
 struct Evaluate2dOptions {
   std::filesystem::path pred_dir;   // predicted masks <stem>.png (required)
   std::filesystem::path truth_dir;  // truth masks with the same stems (required)
+  std::filesystem::path json_path;  // also write ToJson(result) here (empty: not)
+
+  void Declare(OptionSet& set);
   void Check() const;
 };
 
@@ -44,7 +51,8 @@ struct Evaluate2dResult {
 };
 
 // Every PNG in pred_dir is compared with truth_dir/<same name>. Throws InputError when a
-// truth mask is missing, of another size, or a mask has values other than 0/1/255.
+// truth mask is missing, of another size, or a mask has values other than 0/1/255, or
+// when json_path cannot be written (checked before the masks are read).
 Evaluate2dResult Evaluate2d(const Evaluate2dOptions& options);
 
 nlohmann::json ToJson(const Evaluate2dResult& result);

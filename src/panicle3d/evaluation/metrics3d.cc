@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/json_text.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/evaluation/nearest_neighbours.h"
 
@@ -21,14 +23,14 @@ std::vector<std::uint64_t> VoxelIndicesOf(const PointCloud& cloud, const VoxelGr
     const Eigen::Vector3i v = grid.VoxelOf(p.cast<double>());
     if (!grid.Contains(v)) {
       ThrowInputError("{}: point ({:.1f}, {:.1f}, {:.1f}) mm is outside the voxel grid; pass the grid the cloud was "
-                      "made on (--grid-origin, --grid-dims, --voxel-mm)", source.string(), p.x(), p.y(), p.z());
+                      "made on (`grid_origin`, `grid_dims`, `voxel_mm`)", source.string(), p.x(), p.y(), p.z());
     }
     // A fifth of a voxel: clouds of another grid (a half or a quarter voxel off) are caught,
     // float coordinates and ASCII with a few decimals from other tools pass.
     if (centres_only &&
         (p.cast<double>() - grid.Centre(v.x(), v.y(), v.z())).cwiseAbs().maxCoeff() > 0.2 * grid.voxel_mm) {
       ThrowInputError("{}: point ({:.3f}, {:.3f}, {:.3f}) mm is not a centre of the {} mm voxels from ({}, {}, {}); "
-                      "pass the grid the cloud was made on (--grid-origin, --grid-dims, --voxel-mm)",
+                      "pass the grid the cloud was made on (`grid_origin`, `grid_dims`, `voxel_mm`)",
                       source.string(), p.x(), p.y(), p.z(), grid.voxel_mm, grid.origin_mm.x(), grid.origin_mm.y(),
                       grid.origin_mm.z());
     }
@@ -169,6 +171,21 @@ Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::
 Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::filesystem::path& pm_ply,
                                const std::filesystem::path& truth_ply, const VoxelGrid& grid) {
   return EvaluatePanicleFiles(srm_ply, pm_ply, ReadTruthVoxels(truth_ply, grid));
+}
+
+nlohmann::json ToJson(const Metrics3d& m) {
+  return {{"srm_voxels", m.srm_voxels}, {"tp", m.tp}, {"fp", m.fp}, {"fn", m.fn}, {"tn", m.tn},
+          {"labels_transferred", m.labels_transferred}, {"iou", m.iou}, {"precision", m.precision},
+          {"recall", m.recall}, {"f_measure", m.f_measure}};
+}
+
+Metrics3d Evaluate3d(const Evaluate3dOptions& options) {
+  options.Check();
+  // Before the work, not only when writing.
+  if (!options.json_path.empty()) CheckWritableFile(options.json_path);
+  const Metrics3d m = EvaluatePanicleFiles(options.srm_ply, options.pm_ply, options.truth_ply, options.grid);
+  if (!options.json_path.empty()) WriteBytesAtomically(options.json_path, JsonText(ToJson(m)));
+  return m;
 }
 
 }  // namespace panicle3d::evaluation

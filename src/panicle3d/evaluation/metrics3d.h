@@ -9,7 +9,13 @@
 #include <filesystem>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "panicle3d/core/voxel_grid.h"
+
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
 
 namespace panicle3d::evaluation {
 
@@ -49,5 +55,23 @@ Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::
 // must be a subset of the SRM.
 Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::filesystem::path& pm_ply,
                                const std::filesystem::path& truth_ply, const VoxelGrid& grid);
+
+nlohmann::json ToJson(const Metrics3d& metrics);
+
+// `panicle3d evaluate 3d`: EvaluatePanicleFiles on the options' files and grid.
+struct Evaluate3dOptions {
+  std::filesystem::path srm_ply;    // SRM.ply (required)
+  std::filesystem::path pm_ply;     // the predicted panicle model, PM.ply (required)
+  std::filesystem::path truth_ply;  // truth voxels.ply with uchar label (required)
+  std::filesystem::path json_path;  // also write ToJson(metrics) here (empty: not)
+  VoxelGrid grid;                   // the grid SRM and PM were made on
+
+  void Declare(OptionSet& set);
+  void Check() const;
+};
+
+// Throws InputError as EvaluatePanicleFiles does, and when json_path cannot be written
+// (checked before the files are read).
+Metrics3d Evaluate3d(const Evaluate3dOptions& options);
 
 }  // namespace panicle3d::evaluation
