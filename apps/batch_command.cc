@@ -46,98 +46,93 @@ void PrintTable(const batch::BatchResult& r) {
   }
 }
 
+// Batch's own options and the `run` options it forwards, so that errors about either
+// name their flags.
+OptionSet FlagNamesOf(batch::BatchCommandOptions* options) {
+  OptionSet names = OptionSet::Declared(options);
+  const OptionSet run = OptionSet::Declared(&options->batch.run);
+  for (const Option& o : run.options()) {
+    if (names.Find(o.name) == nullptr) names.options().push_back(o);
+  }
+  return names;
+}
+
 }  // namespace
 
 void RegisterBatch(CLI::App& app, const GlobalFlags& flags, Action* action) {
-  auto options = std::make_shared<batch::BatchOptions>();
-  auto slurm = std::make_shared<batch::SlurmOptions>();
-  auto use_slurm = std::make_shared<bool>(false);
-  auto collect = std::make_shared<bool>(false);
-  auto no_submit = std::make_shared<bool>(false);
+  auto command = std::make_shared<batch::BatchCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "batch",
       "the whole method for every plant folder under --plants: resumable, atomic per plant, summary.csv; "
       "unrecognised options are passed to `run` for each plant");
   cmd->allow_extras();
   cmd->fallthrough(false);  // unknown options are `run` options, not global ones
-  cmd->add_option("--plants", options->plants_root, "folder with one sub-folder (images/ + timestamps.txt) per plant")
-      ->required();
-  cmd->add_option("--rig", options->rig_path, "rig.yml shared by the population")->required();
-  cmd->add_option("--model", options->model_path, "SegNet model for the 2D panicle masks");
-  cmd->add_option("--panicle-masks-subdir", options->panicle_masks_subdir,
-                  "ready-made masks in each plant folder (e.g. masks/panicle) instead of --model");
-  cmd->add_option("--out", options->out_dir, "batch output folder: <plant>/, summary.csv, summary.json, logs/")
-      ->required();
-  cmd->add_option("--jobs", options->jobs, "plants computed at once (default 1)");
-  cmd->add_option("--only-plant", options->only_plant, "just this plant (what each Slurm array task runs)");
-  cmd->add_flag("--collect", *collect, "only build summary.csv/json from what is in --out (after Slurm tasks)");
-  cmd->add_flag("--slurm", *use_slurm, "submit a Slurm job array (one task per plant) instead of computing here");
-  cmd->add_option("--partition", slurm->partition, "Slurm partition (default: the cluster's)");
-  cmd->add_option("--array-limit", slurm->array_limit, "at most this many array tasks at once (default no limit)");
-  cmd->add_option("--cpus-per-task", slurm->cpus_per_task, "cores per plant on the cluster (default 2)");
-  cmd->add_flag("--no-submit", *no_submit, "with --slurm: write the sbatch script only");
+  auto declared = std::make_shared<DeclaredFlags>(cmd, OptionSet::Declared(command.get()), false);
 
   cmd->callback([=, &flags]() {
-    options->run_arguments = cmd->remaining();
+    command->batch.run_arguments = cmd->remaining();
     *action = [=, &flags]() {
-      options->executable = SelfExecutable();
-      // Parsed by `run`'s own flags first, so that a typo fails the batch at once instead
-      // of failing every plant.
-      options->run = ParseRunOptions(options->run_arguments);
-      WithFlagErrors(OptionSet::Declared(&options->run), [&] { options->Check(); });
-      if (*use_slurm) {
-        slurm->submit = !*no_submit;
-        const batch::SlurmSubmission s = batch::SubmitSlurmBatch(*options, *slurm);
-        if (s.plants.empty()) {
-          fmt::print("every plant under {} is complete in {}; nothing to submit\n", options->plants_root.string(),
-                     options->out_dir.string());
-        } else if (s.job_id.empty()) {
-          fmt::print("wrote {} ({} array tasks); submit it with: sbatch {}\n", s.script.string(), s.plants.size(),
-                     s.script.string());
-        } else {
-          fmt::print("submitted job {} ({} array tasks, script {}); when it finishes run the same command with "
-                     "--collect instead of --slurm\n",
-                     s.job_id, s.plants.size(), s.script.string());
+      WithFlagErrors(FlagNamesOf(command.get()), [&] {
+        ApplyFlags(*declared, command.get(), "batch");
+        batch::BatchOptions* options = &command->batch;
+        options->executable = SelfExecutable();
+        // Parsed by `run`'s own flags first, so that a typo fails the batch at once instead
+        // of failing every plant.
+        options->run = ParseRunOptions(options->run_arguments);
+        command->Check();
+        if (command->slurm) {
+          const batch::SlurmSubmission s = batch::SubmitSlurmBatch(*options, command->slurm_options);
+          if (s.plants.empty()) {
+            fmt::print("every plant under {} is complete in {}; nothing to submit\n", options->plants_root.string(),
+                       options->out_dir.string());
+          } else if (s.job_id.empty()) {
+            fmt::print("wrote {} ({} array tasks); submit it with: sbatch {}\n", s.script.string(), s.plants.size(),
+                       s.script.string());
+          } else {
+            fmt::print("submitted job {} ({} array tasks, script {}); when it finishes run the same command with "
+                       "--collect instead of --slurm\n",
+                       s.job_id, s.plants.size(), s.script.string());
+          }
+          return;
         }
-        return;
-      }
-      if (*collect) {
-        const batch::BatchResult r = batch::CollectBatch(*options);
-        batch::WriteSummary(*options, r);
+        if (command->collect) {
+          const batch::BatchResult r = batch::CollectBatch(*options);
+          batch::WriteSummary(*options, r);
+          PrintTable(r);
+          fmt::print("{} done, {} failed, {} pending -> {}/summary.csv\n", r.skipped_complete, r.failed,
+                     r.rows.size() - r.skipped_complete - r.failed, options->out_dir.string());
+          return;
+        }
+        const auto start = std::chrono::steady_clock::now();
+        const batch::BatchResult r = batch::RunBatch(
+            *options, [&](const batch::PlantRow& row, const batch::BatchResult& so_far, std::size_t total) {
+              if (flags.quiet) return;
+              const std::size_t finished = so_far.computed + so_far.skipped_complete + so_far.failed;
+              const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              const std::string eta =
+                  so_far.computed > 0 && finished < total
+                      ? ", ETA " + Eta(elapsed / double(so_far.computed + so_far.failed) * double(total - finished))
+                      : "";
+              fmt::print(stderr, "plant {} {}{}: {} done, {} failed, {} left{}\n", row.plant,
+                         row.status == batch::PlantStatus::kDone && !row.computed_now ? "already complete"
+                                                                                      : batch::ToString(row.status),
+                         row.reason.empty() ? "" : " (" + row.reason + ")", so_far.computed + so_far.skipped_complete,
+                         so_far.failed, total - finished, eta);
+            });
+        if (!options->only_plant.empty()) {
+          if (r.failed > 0) ThrowInputError("plant {} failed: {}", options->only_plant, r.rows.front().reason);
+          return;
+        }
         PrintTable(r);
-        fmt::print("{} done, {} failed, {} pending -> {}/summary.csv\n", r.skipped_complete, r.failed,
-                   r.rows.size() - r.skipped_complete - r.failed, options->out_dir.string());
-        return;
-      }
-      const auto start = std::chrono::steady_clock::now();
-      const batch::BatchResult r = batch::RunBatch(
-          *options, [&](const batch::PlantRow& row, const batch::BatchResult& so_far, std::size_t total) {
-            if (flags.quiet) return;
-            const std::size_t finished = so_far.computed + so_far.skipped_complete + so_far.failed;
-            const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            const std::string eta =
-                so_far.computed > 0 && finished < total
-                    ? ", ETA " + Eta(elapsed / double(so_far.computed + so_far.failed) * double(total - finished))
-                    : "";
-            fmt::print(stderr, "plant {} {}{}: {} done, {} failed, {} left{}\n", row.plant,
-                       row.status == batch::PlantStatus::kDone && !row.computed_now ? "already complete"
-                                                                                    : batch::ToString(row.status),
-                       row.reason.empty() ? "" : " (" + row.reason + ")", so_far.computed + so_far.skipped_complete,
-                       so_far.failed, total - finished, eta);
-          });
-      if (!options->only_plant.empty()) {
-        if (r.failed > 0) ThrowInputError("plant {} failed: {}", options->only_plant, r.rows.front().reason);
-        return;
-      }
-      PrintTable(r);
-      fmt::print("{} computed, {} already complete, {} failed in {:.1f} s -> {}/summary.csv\n", r.computed,
-                 r.skipped_complete, r.failed, r.seconds, options->out_dir.string());
-      if (!r.ignored.empty()) spdlog::warn("not plants (no images): {}", fmt::join(r.ignored, ", "));
-      if (r.failed > 0) {
-        ThrowInputError("{} of {} plants failed (reasons in {}/summary.csv); fix them and re-run: complete plants "
-                        "are skipped",
-                        r.failed, r.rows.size(), options->out_dir.string());
-      }
+        fmt::print("{} computed, {} already complete, {} failed in {:.1f} s -> {}/summary.csv\n", r.computed,
+                   r.skipped_complete, r.failed, r.seconds, options->out_dir.string());
+        if (!r.ignored.empty()) spdlog::warn("not plants (no images): {}", fmt::join(r.ignored, ", "));
+        if (r.failed > 0) {
+          ThrowInputError("{} of {} plants failed (reasons in {}/summary.csv); fix them and re-run: complete plants "
+                          "are skipped",
+                          r.failed, r.rows.size(), options->out_dir.string());
+        }
+      });
     };
   });
 }

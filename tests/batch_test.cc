@@ -269,7 +269,7 @@ TEST(Batch, BadInputIsOneLineAndWritesNothing) {
     std::string arguments, expected;
   };
   const std::vector<Case> cases{
-      {BatchArguments(root, rig, scratch / "out") + " --jobs 0", "--jobs 0"},
+      {BatchArguments(root, rig, scratch / "out") + " --jobs 0", "--jobs: 0"},
       {BatchArguments(root, rig, scratch / "out") + " --sed-mm 3", "--sed-mm"},
       {BatchArguments(root, rig, scratch / "out") + " --images x", "batch sets this"},
       {BatchArguments(scratch / "empty", rig, scratch / "out"), "no sub-folder holds images"},

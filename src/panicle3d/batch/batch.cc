@@ -39,7 +39,7 @@ class PlantLock {
     fs::create_directories(dir);
     const fs::path path = dir / (plant + ".lock");
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) ThrowInputError("{}: cannot create the lock file; check that --out is writable", path.string());
+    if (fd_ < 0) ThrowInputError("{}: cannot create the lock file; check that `out` is writable", path.string());
   }
   ~PlantLock() {
     if (fd_ >= 0) ::close(fd_);
@@ -159,7 +159,7 @@ std::vector<PlantInput> SelectPlants(const BatchOptions& o, Population* populati
   for (const PlantInput& p : population->plants) {
     if (p.name == o.only_plant) return {p};
   }
-  ThrowInputError("--only-plant {}: no such plant with images under {}", o.only_plant, o.plants_root.string());
+  ThrowOptionError("only_plant", "{}: no such plant with images under {}", o.only_plant, o.plants_root.string());
 }
 
 }  // namespace
@@ -171,36 +171,6 @@ std::string ToString(PlantStatus status) {
     case PlantStatus::kPending: return "pending";
   }
   return "pending";
-}
-
-void BatchOptions::Check() const {
-  if (plants_root.empty()) ThrowInputError("--plants: give the folder whose sub-folders are the plants");
-  if (out_dir.empty()) ThrowInputError("--out: give the batch output folder");
-  if (fs::absolute(out_dir).lexically_normal() == fs::absolute(plants_root).lexically_normal()) {
-    ThrowInputError("--out {}: must not be the plants folder; choose another folder", out_dir.string());
-  }
-  if (rig_path.empty() || !fs::is_regular_file(rig_path)) {
-    ThrowInputError("--rig {}: file not found; give the rig.yml of the booth", rig_path.string());
-  }
-  if (model_path.empty() == panicle_masks_subdir.empty()) {
-    ThrowInputError("give exactly one of --model model.pt or --panicle-masks-subdir REL (masks in each plant folder)");
-  }
-  if (!model_path.empty() && !fs::is_regular_file(model_path)) {
-    ThrowInputError("--model {}: file not found; give a model trained by `panicle3d train`", model_path.string());
-  }
-  if (jobs < 1 || jobs > 256) ThrowInputError("--jobs {}: use 1..256 plants at once", jobs);
-  if (executable.empty() || ::access(executable.c_str(), X_OK) != 0) {
-    ThrowInputError("panicle3d binary {} is not executable", executable.string());
-  }
-  // Batch sets these for every plant itself.
-  const std::vector<std::pair<const char*, bool>> per_plant{
-      {"images", !run.reconstruct.images_dir.empty()}, {"rig", !run.reconstruct.rig_path.empty()},
-      {"model", !run.model_path.empty()},             {"panicle_masks", !run.panicle_masks_dir.empty()},
-      {"out", !run.out_dir.empty()},                  {"overwrite", run.overwrite}};
-  for (const auto& [option, given] : per_plant) {
-    if (given) ThrowOptionError(option, "batch sets this `run` option itself for every plant; remove it");
-  }
-  CheckDeclaredRanges(run);
 }
 
 BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant) {

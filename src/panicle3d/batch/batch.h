@@ -23,15 +23,19 @@
 #include "panicle3d/batch/plants.h"
 #include "panicle3d/pipeline/run.h"
 
+namespace panicle3d {
+class OptionSet;
+}  // namespace panicle3d
+
 namespace panicle3d::batch {
 
 struct BatchOptions {
-  std::filesystem::path plants_root;  // --plants ROOT: one sub-folder per plant
-  std::filesystem::path out_dir;      // --out OUT
-  std::filesystem::path rig_path;     // --rig rig.yml, shared by the population
-  std::filesystem::path model_path;   // --model model.pt (or per-plant masks, below)
-  // --panicle-masks-subdir REL: each plant's ready-made 2D panicle masks in
-  // ROOT/<plant>/REL instead of the model (another segmenter's output, or truth).
+  std::filesystem::path plants_root;  // ROOT: one sub-folder per plant
+  std::filesystem::path out_dir;      // OUT
+  std::filesystem::path rig_path;     // rig.yml, shared by the population
+  std::filesystem::path model_path;   // model.pt (or per-plant masks, below)
+  // REL: each plant's ready-made 2D panicle masks in ROOT/<plant>/REL instead of the
+  // model (another segmenter's output, or truth).
   std::string panicle_masks_subdir;
   // Further `panicle3d run` options, forwarded verbatim to every plant's `run`, and the
   // same parsed (`run` below): the manifests hash the options they resolve to, so how an
@@ -41,9 +45,12 @@ struct BatchOptions {
   // view source when none is given, and out for each plant.
   pipeline::RunOptions run;
   std::filesystem::path executable;   // the panicle3d binary that runs each plant
-  int jobs = 1;                       // --jobs N: plants computed at once
-  std::string only_plant;             // --only-plant NAME: just this plant (a Slurm array task)
+  int jobs = 1;                       // plants computed at once
+  std::string only_plant;             // just this plant (a Slurm array task)
 
+  // plants, rig, model, panicle_masks_subdir, out, jobs and only_plant; the `run` options
+  // are `run`'s own, and the executable is the caller's.
+  void Declare(OptionSet& set);
   void Check() const;
 };
 

@@ -4,6 +4,7 @@
 
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/options.h"
 
 namespace panicle3d::batch {
 namespace fs = std::filesystem;
@@ -22,7 +23,7 @@ bool HasImages(const fs::path& dir) {
 Population DiscoverPlants(const fs::path& root, const std::string& panicle_masks_subdir) {
   std::error_code ec;
   if (!fs::is_directory(root, ec)) {
-    ThrowInputError("--plants {}: not a folder; give the folder whose sub-folders are the plants", root.string());
+    ThrowOptionError("plants", "{}: not a folder; give the folder whose sub-folders are the plants", root.string());
   }
   std::vector<fs::path> folders;
   for (fs::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
@@ -31,7 +32,7 @@ Population DiscoverPlants(const fs::path& root, const std::string& panicle_masks
     std::error_code type_error;
     if (it->is_directory(type_error)) folders.push_back(it->path());
   }
-  if (ec) ThrowInputError("--plants {}: cannot list it ({})", root.string(), ec.message());
+  if (ec) ThrowOptionError("plants", "{}: cannot list it ({})", root.string(), ec.message());
   std::sort(folders.begin(), folders.end());
 
   Population population;
@@ -52,7 +53,7 @@ Population DiscoverPlants(const fs::path& root, const std::string& panicle_masks
     population.plants.push_back(std::move(plant));
   }
   if (population.plants.empty()) {
-    ThrowInputError("--plants {}: no sub-folder holds images (each plant is ROOT/<plant>/images/*.jpg or "
+    ThrowOptionError("plants", "{}: no sub-folder holds images (each plant is ROOT/<plant>/images/*.jpg or "
                     "ROOT/<plant>/*.jpg)",
                     root.string());
   }

@@ -12,14 +12,6 @@
 namespace panicle3d::batch {
 namespace fs = std::filesystem;
 
-void SlurmOptions::Check() const {
-  if (array_limit < 0) ThrowInputError("--array-limit {}: use 0 (no limit) or a positive number", array_limit);
-  if (cpus_per_task < 1) ThrowInputError("--cpus-per-task {}: use at least 1", cpus_per_task);
-  if (partition.find_first_of(" \t\n'\"") != std::string::npos) {
-    ThrowInputError("--partition '{}': not a Slurm partition name", partition);
-  }
-}
-
 std::string ShellQuote(const std::string& word) {
   std::string quoted = "'";
   for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);

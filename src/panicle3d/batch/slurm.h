@@ -12,11 +12,25 @@
 namespace panicle3d::batch {
 
 struct SlurmOptions {
-  std::string partition;        // --partition P; empty = the cluster's default
-  int array_limit = 0;          // --array-limit K: at most K tasks at once; 0 = no limit
-  int cpus_per_task = 2;        // --cpus-per-task: cores each plant gets
-  bool submit = true;           // false (--no-submit): only write the script
+  std::string partition;        // empty = the cluster's default
+  int array_limit = 0;          // at most this many tasks at once; 0 = no limit
+  int cpus_per_task = 2;        // cores each plant gets
+  bool submit = true;           // false: only write the script
 
+  void Declare(OptionSet& set);  // partition, array_limit, cpus_per_task, no_submit
+  void Check() const;
+};
+
+// `panicle3d batch`: the population and how it is worked through: here (RunBatch), by
+// collecting what Slurm tasks left in the output (CollectBatch), or as a Slurm job array
+// (SubmitSlurmBatch; it wins over collect).
+struct BatchCommandOptions {
+  BatchOptions batch;
+  bool collect = false;
+  bool slurm = false;
+  SlurmOptions slurm_options;
+
+  void Declare(OptionSet& set);
   void Check() const;
 };
 
