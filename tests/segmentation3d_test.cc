@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/evaluation/metrics3d.h"
 #include "panicle3d/segmentation3d/classify.h"
 #include "panicle3d/segmentation3d/panicle_segmentation.h"
@@ -124,9 +125,13 @@ TEST(Classify, CoarseRulesMaskPointAgainstMajority) {
     o.majority_margin = bad;
     EXPECT_THROW(o.Check(), InputError) << bad;
   }
-  EXPECT_EQ(ParseCoarseRule("mask-point"), CoarseRule::kMaskPoint);
-  EXPECT_EQ(ParseCoarseRule("majority"), CoarseRule::kMajority);
-  EXPECT_THROW(ParseCoarseRule("paper"), InputError);
+  ClassifyOptions named;
+  OptionSet set = OptionSet::Declared(&named);
+  set.FromJson({{"coarse_rule", "mask-point"}}, "test");
+  EXPECT_EQ(named.coarse_rule, CoarseRule::kMaskPoint);
+  set.FromJson({{"coarse_rule", "majority"}}, "test");
+  EXPECT_EQ(named.coarse_rule, CoarseRule::kMajority);
+  EXPECT_THROW(set.FromJson({{"coarse_rule", "paper"}}, "test"), OptionError);
 }
 
 TEST(Classify, PassesUntilStablePropagateInward) {

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/silhouette/silhouette.h"
 #include "panicle3d/silhouette/silhouettes_stage.h"
@@ -107,8 +108,11 @@ TEST(SilhouetteMethods, OptionsAreChecked) {
   o.hsv_low_h = 120;
   o.hsv_high_h = 100;
   EXPECT_THROW(o.Check(), InputError);
-  EXPECT_THROW(ParseSilhouetteMethod("otsu"), InputError);
-  EXPECT_EQ(ParseSilhouetteMethod("hsv"), SilhouetteMethod::kHsv);
+  OptionSet set = OptionSet::Declared(&o);
+  EXPECT_THROW(set.FromJson({{"method", "otsu"}}, "test"), OptionError);
+  set.FromJson({{"method", "hsv"}}, "test");
+  EXPECT_EQ(o.method, SilhouetteMethod::kHsv);
+  EXPECT_EQ(ToString(o.method), "hsv");
 }
 
 TEST(SilhouetteStage, FolderAndCli) {

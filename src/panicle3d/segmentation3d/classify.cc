@@ -29,12 +29,6 @@ int DominantDirection(const Eigen::Vector3d& offset) {
   return 2 * axis + (offset[axis] < 0 ? 1 : 0);
 }
 
-CoarseRule ParseCoarseRule(const std::string& name) {
-  if (name == "majority") return CoarseRule::kMajority;
-  if (name == "mask-point") return CoarseRule::kMaskPoint;
-  ThrowInputError("--coarse-rule {}: use majority or mask-point (the paper's)", name);
-}
-
 SupervoxelVotes PoolVotes(const Supervoxels& supervoxels, const VoxelVotes& votes) {
   const std::size_t voxels = supervoxels.label.size();
   if (votes.score.size() != voxels || votes.votes.size() != voxels) {

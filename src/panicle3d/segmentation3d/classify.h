@@ -58,8 +58,6 @@ SupervoxelVotes PoolVotes(const Supervoxels& supervoxels, const VoxelVotes& vote
 Classification ClassifySupervoxels(const Supervoxels& supervoxels, const SupervoxelVotes& votes,
                                    const ClassifyOptions& options = {});
 
-CoarseRule ParseCoarseRule(const std::string& name);  // "majority" or "mask-point"
-
 // Index 0..5 of +x, -x, +y, -y, +z, -z for an offset (ties to the lower axis).
 int DominantDirection(const Eigen::Vector3d& offset);
 

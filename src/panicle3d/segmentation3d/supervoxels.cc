@@ -34,12 +34,6 @@ double SupervoxelOptions::CheckForGrid(double grid_voxel_mm) const {
   return voxel_resolution;
 }
 
-SupervoxelBackend ParseSupervoxelBackend(const std::string& name) {
-  if (name == "grid") return SupervoxelBackend::kGrid;
-  if (name == "pcl") return SupervoxelBackend::kPcl;
-  ThrowInputError("--vccs {}: use grid (default) or pcl", name);
-}
-
 Supervoxels ComputeSupervoxels(const carving::Occupancy& srm, const SupervoxelOptions& options,
                                const ProgressCallback& progress) {
   const double voxel_resolution = options.CheckForGrid(srm.grid.voxel_mm);

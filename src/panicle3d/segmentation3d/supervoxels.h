@@ -67,8 +67,6 @@ struct Supervoxels {
 Supervoxels ComputeSupervoxels(const carving::Occupancy& srm, const SupervoxelOptions& options,
                                const ProgressCallback& progress = {});
 
-SupervoxelBackend ParseSupervoxelBackend(const std::string& name);  // "grid" or "pcl"
-
 namespace internal {
 constexpr std::uint32_t kUnlabelled = 0;
 // Raw clustering: one label per SRM voxel (aligned with srm.indices), 0 = unlabelled,

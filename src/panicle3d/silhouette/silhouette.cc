@@ -7,25 +7,20 @@
 
 namespace panicle3d::silhouette {
 
-SilhouetteMethod ParseSilhouetteMethod(const std::string& text) {
-  if (text == "eq1") return SilhouetteMethod::kEq1;
-  if (text == "hsv") return SilhouetteMethod::kHsv;
-  if (text == "background") return SilhouetteMethod::kBackground;
-  ThrowInputError("--method: unknown silhouette method '{}'; use eq1, hsv or background", text);
+namespace {
+
+const EnumNames<SilhouetteMethod>& MethodNames() {
+  static const EnumNames<SilhouetteMethod> names{
+      {SilhouetteMethod::kEq1, "eq1"}, {SilhouetteMethod::kHsv, "hsv"}, {SilhouetteMethod::kBackground, "background"}};
+  return names;
 }
 
-std::string ToString(SilhouetteMethod method) {
-  switch (method) {
-    case SilhouetteMethod::kEq1: return "eq1";
-    case SilhouetteMethod::kHsv: return "hsv";
-    case SilhouetteMethod::kBackground: return "background";
-  }
-  return "?";
-}
+}  // namespace
+
+std::string ToString(SilhouetteMethod method) { return NameOf(MethodNames(), method); }
 
 void SilhouetteOptions::Declare(OptionSet& set) {
-  set.Enum("method", &method,
-           {{SilhouetteMethod::kEq1, "eq1"}, {SilhouetteMethod::kHsv, "hsv"}, {SilhouetteMethod::kBackground, "background"}},
+  set.Enum("method", &method, MethodNames(),
            "plant/background segmentation: eq1 (paper eq. 1), hsv or background (empty-booth photo)");
   set.Int("min_sum", &min_sum, "eq1: b+g+r must exceed this (paper: 80)").Range(0, 765);
   set.Int("min_blob_px", &min_blob_px, "drop silhouette blobs smaller than this many pixels (0: off)").Min(0);

@@ -16,8 +16,7 @@ namespace panicle3d::silhouette {
 
 enum class SilhouetteMethod { kEq1, kHsv, kBackground };
 
-SilhouetteMethod ParseSilhouetteMethod(const std::string& text);  // "eq1" | "hsv" | "background"
-std::string ToString(SilhouetteMethod method);
+std::string ToString(SilhouetteMethod method);  // "eq1" | "hsv" | "background", as the `method` option spells it
 
 struct SilhouetteOptions {
   SilhouetteMethod method = SilhouetteMethod::kEq1;  // default eq1 (the paper's)
