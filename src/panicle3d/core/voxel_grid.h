@@ -18,7 +18,7 @@ struct VoxelGrid {
 
   // Rejects non-positive or non-finite sizes and grids whose voxel count does not fit
   // a 64-bit index with room to spare (> 2^40 voxels). `source` names the option.
-  void Check(const std::string& source = "--grid-dims/--voxel-mm") const;
+  void Check(const std::string& source = "`grid_dims`/`voxel_mm`") const;
   // grid_origin, grid_dims and voxel_mm; CheckDeclared() checks them as options.
   void Declare(OptionSet& set);
   void CheckDeclared() const;
