@@ -11,6 +11,7 @@
 #include <tbb/parallel_for.h>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/surface/ssrm_steps.h"
 
 namespace panicle3d::surface {
 
@@ -50,29 +51,68 @@ Eigen::Vector3d CameraCentreInPlant(const CarvingView& view) {
   return -(view.rotation().transpose() * view.translation());
 }
 
-// Entry distance of the ray into the box [lo, hi], or +inf if it misses (t > 0 only).
-inline double RayBoxEntry(const Eigen::Vector3d& origin, const Eigen::Vector3d& inverse_direction,
-                          const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  double t_enter = 0, t_exit = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    double t0 = (lo[a] - origin[a]) * inverse_direction[a];
-    double t1 = (hi[a] - origin[a]) * inverse_direction[a];
-    if (std::isnan(t0) || std::isnan(t1)) {
-      // Direction parallel to this slab's planes with the origin on one of them.
-      if (origin[a] < lo[a] || origin[a] > hi[a]) return std::numeric_limits<double>::infinity();
-      continue;
-    }
-    if (t0 > t1) std::swap(t0, t1);
-    t_enter = std::max(t_enter, t0);
-    t_exit = std::min(t_exit, t1);
+// Interval arithmetic, for bounding the lens-distortion Jacobian over a region.
+Interval Constant(double k) { return {k, k}; }
+Interval Add(Interval a, Interval b) { return {a.lo + b.lo, a.hi + b.hi}; }
+Interval Mul(Interval a, Interval b) {
+  const double p[4] = {a.lo * b.lo, a.lo * b.hi, a.hi * b.lo, a.hi * b.hi};
+  return {*std::min_element(p, p + 4), *std::max_element(p, p + 4)};
+}
+Interval Scale(double k, Interval a) { return k >= 0 ? Interval{k * a.lo, k * a.hi} : Interval{k * a.hi, k * a.lo}; }
+Interval Square(Interval a) {
+  if (a.lo >= 0) return {a.lo * a.lo, a.hi * a.hi};
+  if (a.hi <= 0) return {a.hi * a.hi, a.lo * a.lo};
+  return {0, std::max(a.lo * a.lo, a.hi * a.hi)};
+}
+double Magnitude(Interval a) { return std::max(std::abs(a.lo), std::abs(a.hi)); }
+
+// The bounding rectangle of the table's finite entries and the largest pixel residuals
+// of one row, or of the whole table once rows are merged.
+struct RayStats {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -std::numeric_limits<double>::infinity();
+  double y0 = std::numeric_limits<double>::infinity(), y1 = -std::numeric_limits<double>::infinity();
+  double du = 0, dv = 0;
+};
+
+void FillRayTableRow(const Camera& camera, int y, RayTable* table, RayStats* s) {
+  const cv::Rect& region = table->region;
+  for (int x = 0; x < region.width; ++x) {
+    const double u = x + region.x, v = y + region.y;
+    const Eigen::Vector2d n = camera.Unproject({u, v}).head<2>();
+    table->normalised[std::size_t(y) * region.width + x] = n;
+    if (!(std::isfinite(n.x()) && std::isfinite(n.y()))) continue;
+    s->x0 = std::min(s->x0, n.x());
+    s->x1 = std::max(s->x1, n.x());
+    s->y0 = std::min(s->y0, n.y());
+    s->y1 = std::max(s->y1, n.y());
+    const Eigen::Vector2d d = camera.Distort(n);
+    s->du = std::max(s->du, std::abs(camera.fx * d.x() + camera.cx - u));
+    s->dv = std::max(s->dv, std::abs(camera.fy * d.y() + camera.cy - v));
   }
-  return t_enter <= t_exit ? t_enter : std::numeric_limits<double>::infinity();
 }
 
-struct Candidate {
-  Eigen::Vector3i voxel;
-  std::uint8_t empty_faces;  // bit 2a: -axis a face has an empty neighbour, bit 2a+1: +axis a
+// Per worker thread: the colour tally over all views it ran and the depth buffer of the
+// view it runs.
+struct Worker {
+  ColourTally tally;
+  SilhouetteRays silhouette;
 };
+
+// The workers' tallies summed (last_view is not needed after the views); each worker is
+// released as it is added, before the model grows.
+ColourTally MergeWorkers(tbb::enumerable_thread_specific<Worker>* workers, std::size_t n) {
+  ColourTally total;
+  total.sums.assign(4 * n, 0);
+  total.seen.assign(n, 0);
+  for (Worker& w : *workers) {
+    for (std::size_t i = 0; i < 4 * n; ++i) total.sums[i] += w.tally.sums[i];
+    for (std::size_t i = 0; i < n; ++i) total.seen[i] += w.tally.seen[i];
+    w = Worker();
+  }
+  return total;
+}
+
+}  // namespace
 
 void CheckViews(const std::vector<CarvingView>& views, const std::vector<std::vector<Rgb>>& colours,
                 const Occupancy& srm) {
@@ -92,31 +132,32 @@ void CheckViews(const std::vector<CarvingView>& views, const std::vector<std::ve
   }
 }
 
-// Closed intervals, for bounding the lens-distortion Jacobian over a region.
-struct Interval {
-  double lo, hi;
-};
-Interval Constant(double k) { return {k, k}; }
-Interval Add(Interval a, Interval b) { return {a.lo + b.lo, a.hi + b.hi}; }
-Interval Mul(Interval a, Interval b) {
-  const double p[4] = {a.lo * b.lo, a.lo * b.hi, a.hi * b.lo, a.hi * b.hi};
-  return {*std::min_element(p, p + 4), *std::max_element(p, p + 4)};
+SurfaceCandidates FindSurfaceCandidates(const Occupancy& srm) {
+  const VoxelGrid& g = srm.grid;
+  const BrickOccupancy occupancy(srm);
+  std::vector<std::uint8_t> faces(srm.indices.size());
+  tbb::parallel_for(std::size_t(0), srm.indices.size(), [&](std::size_t n) {
+    const Eigen::Vector3i v = g.Coordinates(srm.indices[n]);
+    std::uint8_t bits = 0;
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Vector3i lo = v, hi = v;
+      --lo[a];
+      ++hi[a];
+      if (!occupancy.Occupied(lo.x(), lo.y(), lo.z())) bits |= std::uint8_t(1u << (2 * a));
+      if (!occupancy.Occupied(hi.x(), hi.y(), hi.z())) bits |= std::uint8_t(1u << (2 * a + 1));
+    }
+    faces[n] = bits;
+  });
+  SurfaceCandidates candidates;
+  for (std::size_t n = 0; n < srm.indices.size(); ++n) {
+    if (faces[n]) {
+      candidates.voxels.push_back({g.Coordinates(srm.indices[n]), faces[n]});
+      candidates.indices.push_back(srm.indices[n]);
+    }
+  }
+  return candidates;
 }
-Interval Scale(double k, Interval a) { return k >= 0 ? Interval{k * a.lo, k * a.hi} : Interval{k * a.hi, k * a.lo}; }
-Interval Square(Interval a) {
-  if (a.lo >= 0) return {a.lo * a.lo, a.hi * a.hi};
-  if (a.hi <= 0) return {a.hi * a.hi, a.lo * a.lo};
-  return {0, std::max(a.lo * a.lo, a.hi * a.hi)};
-}
-double Magnitude(Interval a) { return std::max(std::abs(a.lo), std::abs(a.hi)); }
 
-// Upper bounds of |dD/dn| entrywise for the distortion D of Camera::Distort over the
-// normalised rectangle x * y (the Jacobian is symmetric, so xy serves both off-diagonal
-// entries). By the mean value theorem, for n, c in the rectangle
-// |D_x(n) - D_x(c)| <= xx |n_x - c_x| + xy |n_y - c_y| and likewise for y.
-struct JacobianBound {
-  double xx = 0, xy = 0, yy = 0;
-};
 JacobianBound BoundDistortionJacobian(const Camera& c, Interval x, Interval y) {
   const Interval x2 = Square(x), y2 = Square(y), xy = Mul(x, y), r2 = Add(x2, y2);
   // D_x = x L(r2) + 2 p1 x y + p2 (r2 + 2 x^2), D_y = y L(r2) + p1 (r2 + 2 y^2) + 2 p2 x y
@@ -135,47 +176,15 @@ JacobianBound BoundDistortionJacobian(const Camera& c, Interval x, Interval y) {
   return b;
 }
 
-// The normalised coordinates (x, y) with direction (x, y, 1) of every pixel in `region`,
-// as Camera::Unproject gives them (the rays the DDA reference marches), with what the
-// footprint bound needs: their bounding rectangle and how far Distort(Undistort(p)) can
-// be from p in pixels (Undistort is iterative).
-struct RayTable {
-  cv::Rect region;
-  std::vector<Eigen::Vector2d> normalised;  // row-major over region
-  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;    // bounding rectangle of the finite entries
-  double residual_u = 0, residual_v = 0;     // max |pixel - Project(ray)| over the table
-  JacobianBound jacobian;                   // over the bounding rectangle
-};
-
 RayTable MakeRayTable(const Camera& camera, const cv::Rect& region) {
   RayTable table;
   table.region = region;
   table.normalised.resize(std::size_t(region.area()));
-  struct RowStats {
-    double x0 = std::numeric_limits<double>::infinity(), x1 = -std::numeric_limits<double>::infinity();
-    double y0 = std::numeric_limits<double>::infinity(), y1 = -std::numeric_limits<double>::infinity();
-    double du = 0, dv = 0;
-  };
-  std::vector<RowStats> rows(std::size_t(region.height));
-  tbb::parallel_for(0, region.height, [&](int y) {
-    RowStats& s = rows[std::size_t(y)];
-    for (int x = 0; x < region.width; ++x) {
-      const double u = x + region.x, v = y + region.y;
-      const Eigen::Vector2d n = camera.Unproject({u, v}).head<2>();
-      table.normalised[std::size_t(y) * region.width + x] = n;
-      if (!(std::isfinite(n.x()) && std::isfinite(n.y()))) continue;
-      s.x0 = std::min(s.x0, n.x());
-      s.x1 = std::max(s.x1, n.x());
-      s.y0 = std::min(s.y0, n.y());
-      s.y1 = std::max(s.y1, n.y());
-      const Eigen::Vector2d d = camera.Distort(n);
-      s.du = std::max(s.du, std::abs(camera.fx * d.x() + camera.cx - u));
-      s.dv = std::max(s.dv, std::abs(camera.fy * d.y() + camera.cy - v));
-    }
-  });
+  std::vector<RayStats> rows(std::size_t(region.height));
+  tbb::parallel_for(0, region.height, [&](int y) { FillRayTableRow(camera, y, &table, &rows[std::size_t(y)]); });
   table.x0 = table.y0 = std::numeric_limits<double>::infinity();
   table.x1 = table.y1 = -std::numeric_limits<double>::infinity();
-  for (const RowStats& s : rows) {
+  for (const RayStats& s : rows) {
     table.x0 = std::min(table.x0, s.x0);
     table.x1 = std::max(table.x1, s.x1);
     table.y0 = std::min(table.y0, s.y0);
@@ -189,245 +198,216 @@ RayTable MakeRayTable(const Camera& camera, const cv::Rect& region) {
   return table;
 }
 
-// Inclusive pixel rectangle of the rays that may hit a voxel.
-struct Footprint {
-  int u0, u1, v0, v1;
-};
+cv::Rect UnionOfBoxes(const std::vector<CarvingView>& views) {
+  cv::Rect region;
+  for (const CarvingView& view : views) region |= view.box();
+  return region;
+}
 
-}  // namespace
+ViewGeometry MakeViewGeometry(const CarvingView& view, double voxel_mm) {
+  ViewGeometry g;
+  g.box = view.box();
+  g.box_u1 = g.box.x + g.box.width - 1;
+  g.box_v1 = g.box.y + g.box.height - 1;
+  g.centre = CameraCentreInPlant(view);
+  g.plant_from_camera = view.rotation().transpose();
+  const double h = 0.5 * voxel_mm;
+  for (int k = 0; k < 8; ++k) {
+    g.corner_offset[k] = view.rotation() * Eigen::Vector3d((k & 1) ? h : -h, (k & 2) ? h : -h, (k & 4) ? h : -h);
+  }
+  return g;
+}
+
+// With all corners in front of the camera, the rays that meet the (convex) voxel are
+// those whose normalised coordinates lie in the convex hull of the projected corners, so
+// in their bounding rectangle N. Only pixels' rays n(p) matter and they all lie in the
+// table's rectangle, so N can be clipped to it; and since p = f D(n(p)) + c up to the
+// table's residual, the Jacobian bound puts p within f (J |n(p) - m|) + residual of the
+// projection of N's centre m.
+bool VoxelFootprint(const ViewGeometry& view, const RayTable& rays, const Camera& camera, const Eigen::Vector3d& q,
+                    Footprint* f) {
+  // Slack for rounding: the projected corners and the slab test carry relative errors of
+  // ~1e-16, the pixel bounds ~1e-12 px; these margins exceed them by orders of magnitude.
+  constexpr double kNormalisedMargin = 1e-9;
+  constexpr double kPixelMargin = 1e-6;
+  const cv::Rect& box = view.box;
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d p = q + view.corner_offset[k];
+    if (!(p.z() > 0)) {
+      // Straddles the camera plane (only possible next to the camera): every pixel of
+      // the box may see it.
+      *f = {box.x, view.box_u1, box.y, view.box_v1};
+      return true;
+    }
+    const double w = 1 / p.z(), x = p.x() * w, y = p.y() * w;
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
+  }
+  x0 = std::max(x0 - kNormalisedMargin, rays.x0);
+  x1 = std::min(x1 + kNormalisedMargin, rays.x1);
+  y0 = std::max(y0 - kNormalisedMargin, rays.y0);
+  y1 = std::min(y1 + kNormalisedMargin, rays.y1);
+  if (!(x0 <= x1 && y0 <= y1)) return false;
+  const double hx = 0.5 * (x1 - x0), hy = 0.5 * (y1 - y0);
+  // Camera::Distort of the centre, spelled out here because the call (to another
+  // unit) is hot.
+  const double mx = 0.5 * (x0 + x1), my = 0.5 * (y0 + y1), r2 = mx * mx + my * my;
+  const double radial = 1 + r2 * (camera.k1 + r2 * (camera.k2 + r2 * camera.k3));
+  const double uc = camera.fx * (mx * radial + 2 * camera.p1 * mx * my + camera.p2 * (r2 + 2 * mx * mx)) + camera.cx;
+  const double vc = camera.fy * (my * radial + camera.p1 * (r2 + 2 * my * my) + 2 * camera.p2 * mx * my) + camera.cy;
+  const double ru = camera.fx * (rays.jacobian.xx * hx + rays.jacobian.xy * hy) + rays.residual_u + kPixelMargin;
+  const double rv = camera.fy * (rays.jacobian.xy * hx + rays.jacobian.yy * hy) + rays.residual_v + kPixelMargin;
+  const double u0 = std::ceil(uc - ru), u1 = std::floor(uc + ru);
+  const double v0 = std::ceil(vc - rv), v1 = std::floor(vc + rv);
+  if (!(u0 <= view.box_u1 && u1 >= box.x && v0 <= view.box_v1 && v1 >= box.y)) return false;
+  *f = {int(std::max(u0, double(box.x))), int(std::min(u1, double(view.box_u1))), int(std::max(v0, double(box.y))),
+        int(std::min(v1, double(view.box_v1)))};
+  return true;
+}
+
+std::uint32_t LoadSilhouetteRays(const CarvingView& view, const ViewGeometry& geometry, const RayTable& rays,
+                                 SilhouetteRays* out) {
+  const cv::Rect& box = view.box();
+  const cv::Rect& region = rays.region;
+  const int words = (box.width + 63) / 64;
+  out->words = words;
+  out->bits.assign(std::size_t(words) * box.height, 0);
+  out->rank.resize(out->bits.size());
+  std::vector<PixelRay>& depth = out->depth;
+  depth.clear();
+  std::uint32_t pixels = 0;
+  for (int y = 0; y < box.height; ++y) {
+    const std::uint8_t* mask_row = view.mask_crop().ptr<std::uint8_t>(y);
+    std::uint64_t* bit_row = out->bits.data() + std::size_t(y) * words;
+    const Eigen::Vector2d* ray_row = rays.normalised.data() + std::size_t(y + box.y - region.y) * region.width +
+                                     (box.x - region.x);
+    for (int x = 0; x < box.width; ++x) {
+      if (!mask_row[x]) continue;
+      bit_row[x >> 6] |= std::uint64_t(1) << (x & 63);
+      const Eigen::Vector2d& xy = ray_row[x];
+      depth.push_back({(geometry.plant_from_camera * Eigen::Vector3d(xy.x(), xy.y(), 1.0)).cwiseInverse(),
+                       std::numeric_limits<double>::infinity(), -1});
+    }
+    std::uint32_t* rank_row = out->rank.data() + std::size_t(y) * words;
+    for (int w = 0; w < words; ++w) {
+      rank_row[w] = pixels;
+      pixels += std::uint32_t(__builtin_popcountll(bit_row[w]));
+    }
+  }
+  return pixels;
+}
+
+void SplatCandidates(const CarvingView& view, const ViewGeometry& geometry, const RayTable& rays,
+                     const VoxelGrid& g, const std::vector<SurfaceCandidate>& candidates, SilhouetteRays* silhouette) {
+  const cv::Rect& box = geometry.box;
+  const int words = silhouette->words;
+  std::vector<PixelRay>& depth = silhouette->depth;
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const SurfaceCandidate& cand = candidates[c];
+    const Eigen::Vector3d lo = g.origin_mm + cand.voxel.cast<double>() * g.voxel_mm;
+    const Eigen::Vector3d hi = lo.array() + g.voxel_mm;
+    if (!FacesCamera(cand.empty_faces, lo, hi, geometry.centre)) continue;
+    Footprint f;
+    if (!VoxelFootprint(geometry, rays, view.camera(), view.ToCamera(0.5 * (lo + hi)), &f)) continue;
+    for (int v = f.v0; v <= f.v1; ++v) {
+      const std::uint64_t* bit_row = silhouette->bits.data() + std::size_t(v - box.y) * words;
+      const std::uint32_t* rank_row = silhouette->rank.data() + std::size_t(v - box.y) * words;
+      for (int x = f.u0 - box.x; x <= f.u1 - box.x; ++x) {
+        const std::uint64_t word = bit_row[x >> 6];
+        if (!((word >> (x & 63)) & 1)) continue;
+        const std::uint32_t k =
+            rank_row[x >> 6] + std::uint32_t(__builtin_popcountll(word & ((std::uint64_t(1) << (x & 63)) - 1)));
+        PixelRay& ray = depth[k];
+        const double t = RayBoxEntry(geometry.centre, ray.inverse_direction, lo, hi);
+        if (t < ray.t) {  // strict: on a tie the earlier (smaller index) voxel stays
+          ray.t = t;
+          ray.slot = std::int32_t(c);
+        }
+      }
+    }
+  }
+}
+
+void TallyFirstHits(const std::vector<PixelRay>& depth, const std::vector<Rgb>& colours, int view,
+                    ColourTally* tally) {
+  for (std::size_t k = 0; k < depth.size(); ++k) {
+    const std::int32_t s = depth[k].slot;
+    if (s < 0) continue;
+    const Rgb& rgb = colours[k];
+    std::uint32_t* sum = tally->sums.data() + 4 * std::size_t(s);
+    for (int ch = 0; ch < 3; ++ch) sum[ch] += rgb[ch];
+    ++sum[3];
+    if (tally->last_view[std::size_t(s)] != view) {
+      tally->last_view[std::size_t(s)] = view;
+      ++tally->seen[std::size_t(s)];
+    }
+  }
+}
+
+std::vector<FirstHit> FirstHitsOfView(const SilhouetteRays& silhouette, const cv::Rect& box, int image_width,
+                                      const std::vector<std::uint64_t>& candidate_indices) {
+  std::vector<FirstHit> hits;
+  const int words = silhouette.words;
+  for (int y = 0; y < box.height; ++y) {
+    for (int w = 0; w < words; ++w) {
+      std::uint32_t k = silhouette.rank[std::size_t(y) * words + w];
+      for (std::uint64_t word = silhouette.bits[std::size_t(y) * words + w]; word != 0; word &= word - 1, ++k) {
+        const std::int32_t s = silhouette.depth[k].slot;
+        if (s < 0) continue;
+        const int x = 64 * w + __builtin_ctzll(word);
+        hits.push_back({std::uint32_t(y + box.y) * std::uint32_t(image_width) + std::uint32_t(x + box.x),
+                        candidate_indices[std::size_t(s)]});
+      }
+    }
+  }
+  return hits;
+}
+
+void AppendMeanColours(const ColourTally& total, const std::vector<std::uint64_t>& candidate_indices,
+                       SurfaceModel* model) {
+  for (std::size_t c = 0; c < candidate_indices.size(); ++c) {
+    const std::uint32_t count = total.sums[4 * c + 3];
+    if (count == 0) continue;
+    model->indices.push_back(candidate_indices[c]);
+    Rgb rgb;
+    for (int ch = 0; ch < 3; ++ch) rgb[ch] = std::uint8_t((total.sums[4 * c + ch] + count / 2) / count);
+    model->colours.push_back(rgb);
+    model->samples.push_back(count);
+    model->views.push_back(std::uint16_t(std::min<std::uint32_t>(total.seen[c], 65535)));
+  }
+}
 
 SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vector<std::vector<Rgb>>& colours,
                            const Occupancy& srm, const FirstHitCallback& on_view_hits,
                            const ProgressCallback& progress) {
   CheckViews(views, colours, srm);
-  const VoxelGrid& g = srm.grid;
   SurfaceModel model;
-  model.grid = g;
+  model.grid = srm.grid;
   if (views.empty() || srm.indices.empty()) return model;
-
-  // Surface candidates: occupied voxels with an empty (or outside-grid) face neighbour.
-  const BrickOccupancy occupancy(srm);
-  std::vector<std::uint8_t> faces(srm.indices.size());
-  tbb::parallel_for(std::size_t(0), srm.indices.size(), [&](std::size_t n) {
-    const Eigen::Vector3i v = g.Coordinates(srm.indices[n]);
-    std::uint8_t bits = 0;
-    for (int a = 0; a < 3; ++a) {
-      Eigen::Vector3i lo = v, hi = v;
-      --lo[a];
-      ++hi[a];
-      if (!occupancy.Occupied(lo.x(), lo.y(), lo.z())) bits |= std::uint8_t(1u << (2 * a));
-      if (!occupancy.Occupied(hi.x(), hi.y(), hi.z())) bits |= std::uint8_t(1u << (2 * a + 1));
-    }
-    faces[n] = bits;
-  });
-  std::vector<Candidate> candidates;
-  std::vector<std::uint64_t> candidate_index;
-  for (std::size_t n = 0; n < srm.indices.size(); ++n) {
-    if (faces[n]) {
-      candidates.push_back({g.Coordinates(srm.indices[n]), faces[n]});
-      candidate_index.push_back(srm.indices[n]);
-    }
-  }
-  std::vector<std::uint8_t>().swap(faces);
-
-  // The camera is fixed, so one ray table serves all views.
-  const Camera& camera = views[0].camera();
-  cv::Rect region;
-  for (const CarvingView& view : views) region |= view.box();
-  const RayTable rays = MakeRayTable(camera, region);
-
-  const std::size_t n = candidates.size();
-  // Per worker thread: colour sums, sample and view counts per candidate (plain integers,
-  // merged at the end, instead of contended atomics and a per-view sort of the hit
-  // voxels), and the view's silhouette as bits with the raster rank of each word's first
-  // pixel, so that the depth buffer holds silhouette pixels only (boxes are mostly
-  // background), indexed like the view's colours, next to the ray it tests with (one
-  // cache line fetch per pixel, not two).
-  struct PixelRay {
-    Eigen::Vector3d inverse_direction;  // plant frame
-    double t;                           // nearest entry distance so far
-    std::int32_t slot;                  // its candidate, or -1
-  };
-  struct Worker {
-    std::vector<std::uint32_t> sums;       // 4 per candidate: red, green, blue, samples
-    std::vector<std::uint32_t> seen;       // views in which the candidate was hit
-    std::vector<std::int32_t> last_view;   // the last of them
-    std::vector<std::uint64_t> bits;       // box rows of `words` 64-bit words
-    std::vector<std::uint32_t> rank;       // silhouette pixels before each word
-    std::vector<PixelRay> depth;           // per silhouette pixel
-  };
-  tbb::enumerable_thread_specific<Worker> workers([n = candidates.size()] {
-    Worker w;
-    w.sums.assign(4 * n, 0);
-    w.seen.assign(n, 0);
-    w.last_view.assign(n, -1);
-    return w;
-  });
-  const double h = 0.5 * g.voxel_mm;
-  // Slack for rounding: the projected corners and the slab test carry relative errors of
-  // ~1e-16, the pixel bounds ~1e-12 px; these margins exceed them by orders of magnitude.
-  constexpr double kNormalisedMargin = 1e-9;
-  constexpr double kPixelMargin = 1e-6;
+  const SurfaceCandidates candidates = FindSurfaceCandidates(srm);
+  const std::size_t n = candidates.voxels.size();
+  const RayTable rays = MakeRayTable(views[0].camera(), UnionOfBoxes(views));
+  tbb::enumerable_thread_specific<Worker> workers([n] { return Worker{ColourTally(n), {}}; });
   std::atomic<std::size_t> done{0};
-
   tbb::parallel_for(0, int(views.size()), 1, [&](int vi) {
     const CarvingView& view = views[vi];
-    const cv::Rect& box = view.box();
-    const Eigen::Vector3d centre = CameraCentreInPlant(view);
-    const Eigen::Matrix3d plant_from_camera = view.rotation().transpose();
-    std::array<Eigen::Vector3d, 8> corner_offset;  // camera frame, from the voxel centre
-    for (int k = 0; k < 8; ++k) {
-      corner_offset[k] = view.rotation() * Eigen::Vector3d((k & 1) ? h : -h, (k & 2) ? h : -h, (k & 4) ? h : -h);
-    }
-    const int box_u1 = box.x + box.width - 1, box_v1 = box.y + box.height - 1;
-
-    // Rays that can hit the voxel [lo, hi] (centre q in the camera frame). With all
-    // corners in front of the camera, the rays that meet the (convex) voxel are those
-    // whose normalised coordinates lie in the convex hull of the projected corners, so in
-    // their bounding rectangle N. Only pixels' rays n(p) matter and they all lie in the
-    // table's rectangle, so N can be clipped to it; and since p = f D(n(p)) + c up to the
-    // table's residual, the Jacobian bound puts p within f (J |n(p) - m|) + residual of
-    // the projection of N's centre m.
-    const auto footprint = [&](const Eigen::Vector3d& q, Footprint* f) {
-      double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-      for (int k = 0; k < 8; ++k) {
-        const Eigen::Vector3d p = q + corner_offset[k];
-        if (!(p.z() > 0)) {
-          // Straddles the camera plane (only possible next to the camera): every pixel of
-          // the box may see it.
-          *f = {box.x, box_u1, box.y, box_v1};
-          return true;
-        }
-        const double w = 1 / p.z(), x = p.x() * w, y = p.y() * w;
-        x0 = std::min(x0, x);
-        x1 = std::max(x1, x);
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
-      }
-      x0 = std::max(x0 - kNormalisedMargin, rays.x0);
-      x1 = std::min(x1 + kNormalisedMargin, rays.x1);
-      y0 = std::max(y0 - kNormalisedMargin, rays.y0);
-      y1 = std::min(y1 + kNormalisedMargin, rays.y1);
-      if (!(x0 <= x1 && y0 <= y1)) return false;
-      const double hx = 0.5 * (x1 - x0), hy = 0.5 * (y1 - y0);
-      // Camera::Distort of the centre, spelled out here because the call (to another
-      // unit) is hot.
-      const double mx = 0.5 * (x0 + x1), my = 0.5 * (y0 + y1), r2 = mx * mx + my * my;
-      const double radial = 1 + r2 * (camera.k1 + r2 * (camera.k2 + r2 * camera.k3));
-      const double uc = camera.fx * (mx * radial + 2 * camera.p1 * mx * my + camera.p2 * (r2 + 2 * mx * mx)) + camera.cx;
-      const double vc = camera.fy * (my * radial + camera.p1 * (r2 + 2 * my * my) + 2 * camera.p2 * mx * my) + camera.cy;
-      const double ru = camera.fx * (rays.jacobian.xx * hx + rays.jacobian.xy * hy) + rays.residual_u + kPixelMargin;
-      const double rv = camera.fy * (rays.jacobian.xy * hx + rays.jacobian.yy * hy) + rays.residual_v + kPixelMargin;
-      const double u0 = std::ceil(uc - ru), u1 = std::floor(uc + ru);
-      const double v0 = std::ceil(vc - rv), v1 = std::floor(vc + rv);
-      if (!(u0 <= box_u1 && u1 >= box.x && v0 <= box_v1 && v1 >= box.y)) return false;
-      *f = {int(std::max(u0, double(box.x))), int(std::min(u1, double(box_u1))), int(std::max(v0, double(box.y))),
-            int(std::min(v1, double(box_v1)))};
-      return true;
-    };
-
+    const ViewGeometry geometry = MakeViewGeometry(view, srm.grid.voxel_mm);
     Worker& worker = workers.local();
-    const int words = (box.width + 63) / 64;
-    worker.bits.assign(std::size_t(words) * box.height, 0);
-    worker.rank.resize(worker.bits.size());
-    std::vector<PixelRay>& depth = worker.depth;
-    depth.clear();
-    std::uint32_t pixels = 0;
-    for (int y = 0; y < box.height; ++y) {
-      const std::uint8_t* mask_row = view.mask_crop().ptr<std::uint8_t>(y);
-      std::uint64_t* bit_row = worker.bits.data() + std::size_t(y) * words;
-      const Eigen::Vector2d* ray_row = rays.normalised.data() + std::size_t(y + box.y - region.y) * region.width +
-                                       (box.x - region.x);
-      for (int x = 0; x < box.width; ++x) {
-        if (!mask_row[x]) continue;
-        bit_row[x >> 6] |= std::uint64_t(1) << (x & 63);
-        const Eigen::Vector2d& xy = ray_row[x];
-        depth.push_back({(plant_from_camera * Eigen::Vector3d(xy.x(), xy.y(), 1.0)).cwiseInverse(),
-                         std::numeric_limits<double>::infinity(), -1});
-      }
-      std::uint32_t* rank_row = worker.rank.data() + std::size_t(y) * words;
-      for (int w = 0; w < words; ++w) {
-        rank_row[w] = pixels;
-        pixels += std::uint32_t(__builtin_popcountll(bit_row[w]));
-      }
-    }
+    const std::uint32_t pixels = LoadSilhouetteRays(view, geometry, rays, &worker.silhouette);
     if (pixels != colours[vi].size()) ThrowInternalError("ColourSurface: the silhouette of {} changed", view.name());
-    for (std::size_t c = 0; c < n; ++c) {
-      const Candidate& cand = candidates[c];
-      const Eigen::Vector3d lo = g.origin_mm + cand.voxel.cast<double>() * g.voxel_mm;
-      const Eigen::Vector3d hi = lo.array() + g.voxel_mm;
-      bool facing = false;
-      for (int a = 0; a < 3 && !facing; ++a) {
-        facing = ((cand.empty_faces >> (2 * a)) & 1 && centre[a] < lo[a]) ||
-                 ((cand.empty_faces >> (2 * a + 1)) & 1 && centre[a] > hi[a]);
-      }
-      if (!facing) continue;
-      Footprint f;
-      if (!footprint(view.ToCamera(0.5 * (lo + hi)), &f)) continue;
-      for (int v = f.v0; v <= f.v1; ++v) {
-        const std::uint64_t* bit_row = worker.bits.data() + std::size_t(v - box.y) * words;
-        const std::uint32_t* rank_row = worker.rank.data() + std::size_t(v - box.y) * words;
-        for (int x = f.u0 - box.x; x <= f.u1 - box.x; ++x) {
-          const std::uint64_t word = bit_row[x >> 6];
-          if (!((word >> (x & 63)) & 1)) continue;
-          const std::uint32_t k =
-              rank_row[x >> 6] + std::uint32_t(__builtin_popcountll(word & ((std::uint64_t(1) << (x & 63)) - 1)));
-          PixelRay& ray = depth[k];
-          const double t = RayBoxEntry(centre, ray.inverse_direction, lo, hi);
-          if (t < ray.t) {  // strict: on a tie the earlier (smaller index) voxel stays
-            ray.t = t;
-            ray.slot = std::int32_t(c);
-          }
-        }
-      }
-    }
-    for (std::uint32_t k = 0; k < pixels; ++k) {
-      const std::int32_t s = depth[k].slot;
-      if (s < 0) continue;
-      const Rgb& rgb = colours[vi][k];
-      std::uint32_t* sum = worker.sums.data() + 4 * std::size_t(s);
-      for (int ch = 0; ch < 3; ++ch) sum[ch] += rgb[ch];
-      ++sum[3];
-      if (worker.last_view[std::size_t(s)] != vi) {
-        worker.last_view[std::size_t(s)] = vi;
-        ++worker.seen[std::size_t(s)];
-      }
-    }
-    std::vector<FirstHit> hits;
-    for (int y = 0; y < box.height && on_view_hits; ++y) {
-      for (int w = 0; w < words; ++w) {
-        std::uint32_t k = worker.rank[std::size_t(y) * words + w];
-        for (std::uint64_t word = worker.bits[std::size_t(y) * words + w]; word != 0; word &= word - 1, ++k) {
-          const std::int32_t s = depth[k].slot;
-          if (s < 0) continue;
-          const int x = 64 * w + __builtin_ctzll(word);
-          hits.push_back({std::uint32_t(y + box.y) * std::uint32_t(camera.width) + std::uint32_t(x + box.x),
-                          candidate_index[std::size_t(s)]});
-        }
-      }
-    }
+    SplatCandidates(view, geometry, rays, srm.grid, candidates.voxels, &worker.silhouette);
+    TallyFirstHits(worker.silhouette.depth, colours[vi], vi, &worker.tally);
     // Last: the callback may run TBB work, during which this thread can start another
     // view with the same Worker.
-    if (on_view_hits) on_view_hits(vi, hits);
+    if (on_view_hits) {
+      on_view_hits(vi, FirstHitsOfView(worker.silhouette, view.box(), view.camera().width, candidates.indices));
+    }
     ReportProgress(progress, "ssrm", ++done, views.size());
   });
-
-  std::vector<std::uint32_t> sums(4 * n, 0), seen(n, 0);
-  for (Worker& w : workers) {
-    for (std::size_t i = 0; i < 4 * n; ++i) sums[i] += w.sums[i];
-    for (std::size_t i = 0; i < n; ++i) seen[i] += w.seen[i];
-    w = Worker();  // release it before the model grows
-  }
-  for (std::size_t c = 0; c < n; ++c) {
-    const std::uint32_t count = sums[4 * c + 3];
-    if (count == 0) continue;
-    model.indices.push_back(candidate_index[c]);
-    Rgb rgb;
-    for (int ch = 0; ch < 3; ++ch) rgb[ch] = std::uint8_t((sums[4 * c + ch] + count / 2) / count);
-    model.colours.push_back(rgb);
-    model.samples.push_back(count);
-    model.views.push_back(std::uint16_t(std::min<std::uint32_t>(seen[c], 65535)));
-  }
+  AppendMeanColours(MergeWorkers(&workers, n), candidates.indices, &model);
   return model;
 }
 
