@@ -10,6 +10,7 @@
 
 #include "panicle3d/calibration/board_pose.h"
 #include "panicle3d/calibration/least_squares.h"
+#include "panicle3d/calibration/turntable_steps.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/view_source.h"
@@ -27,14 +28,6 @@ double WrapDeg(double a) {
   return a - 180.0;
 }
 
-// One usable view: its capture time and the solvePnP camera-from-board pose.
-struct BoardView {
-  std::string file_name;
-  double time_ms = 0;
-  std::vector<cv::Point2f> corners;
-  Eigen::Isometry3d camera_from_board;
-};
-
 // A turntable model in a world frame with Z on the axis and the origin on it:
 // rig (speed unused), the board pose in the plant frame, the turn angle of each view.
 struct TurntableModel {
@@ -47,44 +40,6 @@ struct TurntableModel {
 double SignedAngleAbout(const Eigen::Matrix3d& relative, const Eigen::Vector3d& axis) {
   const Eigen::AngleAxisd aa(relative);
   return aa.angle() * kDegPerRad * (aa.axis().dot(axis) >= 0 ? 1.0 : -1.0);
-}
-
-// Signed angles since view 0, unwrapped with a speed taken from consecutive views (the
-// median of their wrapped steps), so that gaps (the board's back side) are bridged.
-std::vector<double> UnwrappedAngles(const std::vector<BoardView>& views, const Eigen::Vector3d& axis) {
-  std::vector<double> raw;
-  const Eigen::Matrix3d R0t = views.front().camera_from_board.linear().transpose();
-  for (const auto& v : views) raw.push_back(SignedAngleAbout(v.camera_from_board.linear() * R0t, axis));
-  std::vector<double> speeds;
-  for (std::size_t i = 1; i < views.size(); ++i) {
-    speeds.push_back(WrapDeg(raw[i] - raw[i - 1]) / (views[i].time_ms - views[i - 1].time_ms));
-  }
-  std::sort(speeds.begin(), speeds.end());
-  const double speed = speeds[speeds.size() / 2];
-  std::vector<double> angles;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const double predicted = speed * (views[i].time_ms - views.front().time_ms);
-    angles.push_back(raw[i] + 360.0 * std::round((predicted - raw[i]) / 360.0));
-  }
-  return angles;
-}
-
-// Centre of the circle through the points' projections on the plane normal to `axis`
-// (algebraic least-squares fit), at the points' mean height along the axis.
-Eigen::Vector3d CircleCentre(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& axis) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : points) mean += p;
-  mean /= double(points.size());
-  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
-  Eigen::MatrixXd A(points.size(), 3);
-  Eigen::VectorXd b(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const double x = (points[i] - mean).dot(u), y = (points[i] - mean).dot(v);
-    A.row(Eigen::Index(i)) << x, y, 1.0;
-    b(Eigen::Index(i)) = -(x * x + y * y);
-  }
-  const Eigen::Vector3d s = A.colPivHouseholderQr().solve(b);
-  return mean - 0.5 * s(0) * u - 0.5 * s(1) * v;
 }
 
 // World frame with +Z = axis (turned to image-up), origin at `point`, X towards the camera.
@@ -172,21 +127,6 @@ TurntableModel RefineJointly(const TurntableModel& start, const ChessboardPatter
   return unpack(fit.x);
 }
 
-// Least-squares slope of angle (deg) against time (s), with an intercept.
-double FitSpeed(const std::vector<double>& times_s, const std::vector<double>& angles_deg, double* intercept) {
-  const double n = double(times_s.size());
-  double mt = 0, ma = 0;
-  for (std::size_t i = 0; i < times_s.size(); ++i) mt += times_s[i] / n, ma += angles_deg[i] / n;
-  double stt = 0, sta = 0;
-  for (std::size_t i = 0; i < times_s.size(); ++i) {
-    stt += (times_s[i] - mt) * (times_s[i] - mt);
-    sta += (times_s[i] - mt) * (angles_deg[i] - ma);
-  }
-  const double slope = sta / stt;
-  *intercept = ma - slope * mt;
-  return slope;
-}
-
 AxisEstimate Finish(const std::string& method, const TurntableModel& model, const ChessboardPattern& pattern,
                     const std::vector<BoardView>& views, double table_offset_mm) {
   const TurntableModel m = Normalize(model, pattern, table_offset_mm);
@@ -194,10 +134,8 @@ AxisEstimate Finish(const std::string& method, const TurntableModel& model, cons
   e.method = method;
   e.rig = m.rig;
   e.view_angles_deg = m.thetas_deg;
-  std::vector<double> times_s;
-  for (const auto& v : views) times_s.push_back((v.time_ms - views.front().time_ms) / 1000.0);
   double intercept = 0;
-  e.rig.angular_speed_deg_per_s = FitSpeed(times_s, m.thetas_deg, &intercept);
+  e.rig.angular_speed_deg_per_s = FitSpeed(SecondsSinceFirst(views), m.thetas_deg, &intercept);
   const ReprojectionStats stats =
       TurntableReprojection(m.rig, pattern, CornerLists(views), m.thetas_deg, m.plant_from_board);
   e.rms_px = stats.rms_px;
@@ -222,34 +160,44 @@ void TurntableOptions::Check() const {
   }
 }
 
-TurntableResult CalibrateTurntable(const TurntableOptions& options, const ProgressCallback& progress) {
-  options.Check();
-  TurntableResult result;
-  const Camera camera = ReadCameraYaml(options.camera_yml);
+namespace {
+
+// The views of the timestamps file, in capture order (their angles from the nominal speed
+// are not used).
+std::vector<PosedView> ResolveTurntableViews(const TurntableOptions& options, const Camera& camera) {
   Rig timing_rig;
   timing_rig.camera = camera;
   timing_rig.angular_speed_deg_per_s = options.nominal_speed_deg_per_s;
   ViewSourceOptions source;
   source.timestamps = options.timestamps;
-  const std::vector<PosedView> posed = ResolveViews(options.images_dir, source, timing_rig);
+  return ResolveViews(options.images_dir, source, timing_rig);
+}
 
-  auto start = Clock::now();
+// The board in every view; throws InputError unless all images have the camera's size.
+std::vector<DetectedBoard> DetectTurntableBoards(const TurntableOptions& options, const Camera& camera,
+                                                 const std::vector<PosedView>& posed,
+                                                 const ProgressCallback& progress) {
   std::vector<std::filesystem::path> paths;
   for (const auto& v : posed) paths.push_back(v.image_path);
-  const std::vector<DetectedBoard> boards = DetectChessboards(paths, options.pattern, progress);
+  std::vector<DetectedBoard> boards = DetectChessboards(paths, options.pattern, progress);
   RequireSameImageSize(boards);
   if (boards.front().image_size != cv::Size(camera.width, camera.height)) {
     ThrowInputError("{} is {}x{} but {} was calibrated at {}x{}; calibrate the camera at the turntable image size",
                     boards.front().path.string(), boards.front().image_size.width, boards.front().image_size.height,
                     options.camera_yml.string(), camera.width, camera.height);
   }
-  result.seconds_detect = SecondsSince(start);
+  return boards;
+}
 
-  start = Clock::now();
+// The views whose board was found, with their poses; records every view, and the used
+// ones' names and times, in `result`. Throws InputError for fewer than options.min_views.
+std::vector<BoardView> UsableBoardViews(const TurntableOptions& options, const Camera& camera,
+                                        const std::vector<DetectedBoard>& boards,
+                                        const std::vector<PosedView>& posed, TurntableResult* result) {
   std::vector<BoardView> views;
   std::vector<std::string> failed;
   for (std::size_t i = 0; i < boards.size(); ++i) {
-    result.views.push_back({boards[i].file_name, boards[i].found, boards[i].reason, -1});
+    result->views.push_back({boards[i].file_name, boards[i].found, boards[i].reason, -1});
     if (!boards[i].found) {
       failed.push_back(boards[i].file_name);
       continue;
@@ -263,42 +211,176 @@ TurntableResult CalibrateTurntable(const TurntableOptions& options, const Progre
                     options.min_views, FirstFewViews(failed));
   }
   for (const auto& v : views) {
-    result.used_files.push_back(v.file_name);
-    result.used_times_ms.push_back(v.time_ms);
+    result->used_files.push_back(v.file_name);
+    result->used_times_ms.push_back(v.time_ms);
   }
+  return views;
+}
 
-  // Paper: minimum-variance direction of the translation vectors, circle centre, angles
-  // from the rotation vectors of the relative rotations.
+std::vector<Eigen::Vector3d> BoardOrigins(const std::vector<BoardView>& views) {
   std::vector<Eigen::Vector3d> origins;
   for (const auto& v : views) origins.push_back(v.camera_from_board.translation());
+  return origins;
+}
+
+// Keeps the estimate with the smaller reprojection RMS (least squares on a tie) as the
+// result's rig, and how far apart the two axes are.
+const AxisEstimate& ChooseEstimate(TurntableResult* result) {
+  const AxisEstimate& best =
+      result->least_squares.rms_px <= result->paper.rms_px ? result->least_squares : result->paper;
+  result->chosen_method = best.method;
+  result->rig = best.rig;
+  result->estimated_speed_deg_per_s = best.rig.angular_speed_deg_per_s;
+  const Eigen::Vector3d a1 = result->paper.rig.R_camera_from_world.col(2);
+  const Eigen::Vector3d a2 = result->least_squares.rig.R_camera_from_world.col(2);
+  result->axis_difference_deg = std::atan2(a1.cross(a2).norm(), a1.dot(a2)) * kDegPerRad;
+  return best;
+}
+
+// The per-view RMS of `best` on the used views among all of them.
+void AssignViewRms(const AxisEstimate& best, std::vector<CalibrationView>* views) {
+  for (std::size_t i = 0, j = 0; i < views->size(); ++i) {
+    if ((*views)[i].used) (*views)[i].rms_px = best.view_rms_px[j++];
+  }
+}
+
+}  // namespace
+
+std::vector<double> UnwrappedAngles(const std::vector<BoardView>& views, const Eigen::Vector3d& axis) {
+  std::vector<double> raw;
+  const Eigen::Matrix3d R0 = views.front().camera_from_board.linear();
+  const Eigen::Matrix3d R0t = R0.transpose();
+  for (const auto& v : views) raw.push_back(SignedAngleAbout(v.camera_from_board.linear() * R0t, axis));
+  std::vector<double> speeds;
+  for (std::size_t i = 1; i < views.size(); ++i) {
+    speeds.push_back(WrapDeg(raw[i] - raw[i - 1]) / (views[i].time_ms - views[i - 1].time_ms));
+  }
+  std::sort(speeds.begin(), speeds.end());
+  const double speed = speeds[speeds.size() / 2];
+  std::vector<double> angles;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const double predicted = speed * (views[i].time_ms - views.front().time_ms);
+    angles.push_back(raw[i] + 360.0 * std::round((predicted - raw[i]) / 360.0));
+  }
+  return angles;
+}
+
+Eigen::Vector3d CircleCentre(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& axis) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= double(points.size());
+  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+  Eigen::MatrixXd A(points.size(), 3);
+  Eigen::VectorXd b(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double x = (points[i] - mean).dot(u), y = (points[i] - mean).dot(v);
+    A.row(Eigen::Index(i)) << x, y, 1.0;
+    b(Eigen::Index(i)) = -(x * x + y * y);
+  }
+  const Eigen::Vector3d s = A.colPivHouseholderQr().solve(b);
+  return mean - 0.5 * s(0) * u - 0.5 * s(1) * v;
+}
+
+double FitSpeed(const std::vector<double>& times_s, const std::vector<double>& angles_deg, double* intercept) {
+  const double n = double(times_s.size());
+  double mt = 0, ma = 0;
+  for (std::size_t i = 0; i < times_s.size(); ++i) mt += times_s[i] / n, ma += angles_deg[i] / n;
+  double stt = 0, sta = 0;
+  for (std::size_t i = 0; i < times_s.size(); ++i) {
+    stt += (times_s[i] - mt) * (times_s[i] - mt);
+    sta += (times_s[i] - mt) * (angles_deg[i] - ma);
+  }
+  const double slope = sta / stt;
+  *intercept = ma - slope * mt;
+  return slope;
+}
+
+Eigen::Vector3d MinimumVarianceAxis(const std::vector<Eigen::Vector3d>& origins) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& p : origins) mean += p / double(origins.size());
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (const auto& p : origins) covariance += (p - mean) * (p - mean).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);
-  Eigen::Vector3d paper_axis = eigen.eigenvectors().col(0);
-  if (paper_axis.y() > 0) paper_axis = -paper_axis;
+  Eigen::Vector3d axis = eigen.eigenvectors().col(0);
+  if (axis.y() > 0) axis = -axis;
+  return axis;
+}
 
-  // Least squares: angle-weighted mean rotation vector of the relative rotations.
-  const Eigen::Matrix3d R0t = views.front().camera_from_board.linear().transpose();
+Eigen::Vector3d MeanRotationAxis(const std::vector<BoardView>& views, const Eigen::Vector3d& reference) {
+  const Eigen::Matrix3d R0 = views.front().camera_from_board.linear();
+  const Eigen::Matrix3d R0t = R0.transpose();
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const auto& v : views) {
     Eigen::Vector3d r = VectorFromRotation(v.camera_from_board.linear() * R0t);
-    if (r.dot(paper_axis) < 0) r = -r;
+    if (r.dot(reference) < 0) r = -r;
     sum += r;
   }
-  const Eigen::Vector3d rotation_axis = sum.norm() > 0 ? Eigen::Vector3d(sum.normalized()) : paper_axis;
+  return sum.norm() > 0 ? Eigen::Vector3d(sum.normalized()) : reference;
+}
 
-  const std::vector<double> paper_angles = UnwrappedAngles(views, paper_axis);
-  const std::vector<double> ls_angles = UnwrappedAngles(views, rotation_axis);
-  result.turn_span_deg = *std::max_element(ls_angles.begin(), ls_angles.end()) -
-                         *std::min_element(ls_angles.begin(), ls_angles.end());
-  if (result.turn_span_deg < options.min_turn_deg) {
+std::vector<double> SecondsSinceFirst(const std::vector<BoardView>& views) {
+  std::vector<double> times_s;
+  for (const auto& v : views) times_s.push_back((v.time_ms - views.front().time_ms) / 1000.0);
+  return times_s;
+}
+
+double CheckTurnSpan(const std::vector<double>& angles_deg, const TurntableOptions& options) {
+  const double span = *std::max_element(angles_deg.begin(), angles_deg.end()) -
+                      *std::min_element(angles_deg.begin(), angles_deg.end());
+  if (span < options.min_turn_deg) {
     ThrowInputError("{}: the usable views span only {:.1f} deg of the turn (need {:.0f}); the axis is ill-conditioned: "
                     "capture the board over a larger part of the turn",
-                    options.images_dir.string(), result.turn_span_deg, options.min_turn_deg);
+                    options.images_dir.string(), span, options.min_turn_deg);
   }
+  return span;
+}
 
+void CheckAnglesFollowTimes(const std::vector<BoardView>& views, const AxisEstimate& estimate,
+                            const TurntableOptions& options) {
+  const double speed = estimate.rig.angular_speed_deg_per_s;
+  double intercept = 0;
+  const std::vector<double> times_s = SecondsSinceFirst(views);
+  FitSpeed(times_s, estimate.view_angles_deg, &intercept);
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const double residual = estimate.view_angles_deg[i] - (intercept + speed * times_s[i]);
+    if (std::abs(residual) > options.max_angle_residual_deg) {
+      ThrowInputError("{}: {} is {:.2f} deg off the constant-speed fit of angle against capture time; check its time "
+                      "(times out of order or wrong)",
+                      options.timestamps.string(), views[i].file_name, residual);
+    }
+  }
+}
+
+std::optional<std::string> SpeedWarning(double estimated_deg_per_s, const TurntableOptions& options) {
+  const double speed = estimated_deg_per_s;
+  const double relative = std::abs(speed - options.nominal_speed_deg_per_s) / std::abs(options.nominal_speed_deg_per_s);
+  if (!(relative > options.speed_warning_fraction)) return std::nullopt;
+  return fmt::format("estimated turntable speed {:.4f} deg/s differs from --speed-deg-s {} by {:.2f} %; rig.yml uses "
+                     "the estimate",
+                     speed, options.nominal_speed_deg_per_s, 100 * relative);
+}
+
+TurntableResult CalibrateTurntable(const TurntableOptions& options, const ProgressCallback& progress) {
+  options.Check();
+  TurntableResult result;
+  const Camera camera = ReadCameraYaml(options.camera_yml);
+  const std::vector<PosedView> posed = ResolveTurntableViews(options, camera);
+
+  auto start = Clock::now();
+  const std::vector<DetectedBoard> boards = DetectTurntableBoards(options, camera, posed, progress);
+  result.seconds_detect = SecondsSince(start);
+
+  start = Clock::now();
+  const std::vector<BoardView> views = UsableBoardViews(options, camera, boards, posed, &result);
+  // Paper: minimum-variance direction of the translation vectors, circle centre, angles
+  // from the rotation vectors of the relative rotations. Least squares: the mean
+  // rotation axis, refined jointly with the board pose and the angles.
+  const std::vector<Eigen::Vector3d> origins = BoardOrigins(views);
+  const Eigen::Vector3d paper_axis = MinimumVarianceAxis(origins);
+  const Eigen::Vector3d rotation_axis = MeanRotationAxis(views, paper_axis);
+  const std::vector<double> paper_angles = UnwrappedAngles(views, paper_axis);
+  const std::vector<double> ls_angles = UnwrappedAngles(views, rotation_axis);
+  result.turn_span_deg = CheckTurnSpan(ls_angles, options);
   const TurntableModel paper_model =
       ModelFromAxis(camera, views, paper_axis, CircleCentre(origins, paper_axis), paper_angles);
   const TurntableModel ls_start =
@@ -308,38 +390,12 @@ TurntableResult CalibrateTurntable(const TurntableOptions& options, const Progre
   ReportProgress(progress, "turntable fit", 1, 1);
   result.paper = Finish("paper", paper_model, options.pattern, views, options.table_offset_mm);
   result.least_squares = Finish("least-squares", ls_model, options.pattern, views, options.table_offset_mm);
-  const AxisEstimate& best =
-      result.least_squares.rms_px <= result.paper.rms_px ? result.least_squares : result.paper;
-  result.chosen_method = best.method;
-  result.rig = best.rig;
-  result.estimated_speed_deg_per_s = best.rig.angular_speed_deg_per_s;
-  const Eigen::Vector3d a1 = result.paper.rig.R_camera_from_world.col(2);
-  const Eigen::Vector3d a2 = result.least_squares.rig.R_camera_from_world.col(2);
-  result.axis_difference_deg = std::atan2(a1.cross(a2).norm(), a1.dot(a2)) * kDegPerRad;
 
+  const AxisEstimate& best = ChooseEstimate(&result);
   // Angles must follow the capture times at one speed, or the timestamps are wrong.
-  const double speed = best.rig.angular_speed_deg_per_s;
-  double intercept = 0;
-  std::vector<double> times_s;
-  for (const auto& v : views) times_s.push_back((v.time_ms - views.front().time_ms) / 1000.0);
-  FitSpeed(times_s, best.view_angles_deg, &intercept);
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const double residual = best.view_angles_deg[i] - (intercept + speed * times_s[i]);
-    if (std::abs(residual) > options.max_angle_residual_deg) {
-      ThrowInputError("{}: {} is {:.2f} deg off the constant-speed fit of angle against capture time; check its time "
-                      "(times out of order or wrong)",
-                      options.timestamps.string(), views[i].file_name, residual);
-    }
-  }
-  for (std::size_t i = 0, j = 0; i < result.views.size(); ++i) {
-    if (result.views[i].used) result.views[i].rms_px = best.view_rms_px[j++];
-  }
-  const double relative = std::abs(speed - options.nominal_speed_deg_per_s) / std::abs(options.nominal_speed_deg_per_s);
-  if (relative > options.speed_warning_fraction) {
-    result.warnings.push_back(fmt::format("estimated turntable speed {:.4f} deg/s differs from --speed-deg-s {} by "
-                                          "{:.2f} %; rig.yml uses the estimate",
-                                          speed, options.nominal_speed_deg_per_s, 100 * relative));
-  }
+  CheckAnglesFollowTimes(views, best, options);
+  AssignViewRms(best, &result.views);
+  if (auto warning = SpeedWarning(best.rig.angular_speed_deg_per_s, options)) result.warnings.push_back(*warning);
   result.seconds_solve = SecondsSince(start);
   if (!options.out.empty()) WriteRigYaml(options.out, result.rig);
   return result;
