@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/persistence.hpp>
 
+#include "panicle3d/calibration/intrinsics_steps.h"
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
@@ -19,12 +20,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 std::string FailedList(const std::vector<CalibrationView>& views) {
   std::vector<std::string> failed;
   for (const auto& v : views) {
@@ -33,7 +28,113 @@ std::string FailedList(const std::vector<CalibrationView>& views) {
   return FirstFewViews(failed);
 }
 
-// The largest angle between two boards' planes (their normals) over the views.
+// Throws InputError for fewer than options.min_views boards found.
+void RequireUsableViews(const std::vector<DetectedBoard>& boards, const IntrinsicsOptions& options,
+                        const std::vector<CalibrationView>& views) {
+  const auto usable = std::count_if(boards.begin(), boards.end(), [](const DetectedBoard& b) { return b.found; });
+  if (usable < options.min_views) {
+    ThrowInputError("{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check --pattern (inner "
+                    "corners) or add photos",
+                    options.images_dir.string(), usable, boards.size(), options.pattern.ToString(), options.min_views,
+                    FailedList(views));
+  }
+}
+
+// One calibrateCamera solve over the used views.
+struct Solve {
+  double rms_px = 0;
+  cv::Mat K, dist;
+  double tilt_spread_deg = 0;
+  std::vector<std::size_t> index;  // the views solved over
+  std::vector<double> errors;      // their RMS, also recorded in the views
+};
+Solve SolveUsedViews(const std::vector<DetectedBoard>& boards, const ChessboardPattern& pattern, const cv::Size& size,
+                     std::vector<CalibrationView>* views) {
+  const std::vector<cv::Point3f> object = pattern.ObjectPoints();
+  Solve solve;
+  std::vector<std::vector<cv::Point3f>> object_points;
+  std::vector<std::vector<cv::Point2f>> image_points;
+  for (std::size_t i = 0; i < boards.size(); ++i) {
+    if (!(*views)[i].used) continue;
+    object_points.push_back(object);
+    image_points.push_back(boards[i].corners);
+    solve.index.push_back(i);
+  }
+  std::vector<cv::Mat> rvecs, tvecs;
+  cv::Mat std_intrinsic, std_extrinsic, per_view;
+  solve.rms_px = cv::calibrateCamera(object_points, image_points, size, solve.K, solve.dist, rvecs, tvecs,
+                                     std_intrinsic, std_extrinsic, per_view, 0,
+                                     cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+  solve.tilt_spread_deg = LargestAngleBetweenBoards(rvecs);
+  for (std::size_t j = 0; j < solve.index.size(); ++j) {
+    (*views)[solve.index[j]].rms_px = per_view.at<double>(int(j));
+    solve.errors.push_back(per_view.at<double>(int(j)));
+  }
+  return solve;
+}
+
+// Solves, drops the outliers and solves again until none is left, options.max_rounds
+// solves are done or dropping would leave fewer than options.min_views views.
+Solve SolveDroppingOutliers(const std::vector<DetectedBoard>& boards, const IntrinsicsOptions& options,
+                            IntrinsicsResult* result) {
+  const cv::Size size = boards.front().image_size;
+  for (int round = 1;; ++round) {
+    Solve solve = SolveUsedViews(boards, options.pattern, size, &result->views);
+    result->rms_px = solve.rms_px;
+    result->rounds = round;
+    const OutlierVerdict verdict = FindOutliers(solve.errors, options);
+    if (verdict.outliers.empty() || round >= options.max_rounds ||
+        int(solve.index.size() - verdict.outliers.size()) < options.min_views) {
+      return solve;
+    }
+    for (const std::size_t j : verdict.outliers) {
+      CalibrationView& view = result->views[solve.index[j]];
+      view.used = false;
+      view.reason = fmt::format("dropped: {:.2f} px > {:.2f} px (outlier)", view.rms_px, verdict.threshold);
+    }
+  }
+}
+
+// Throws InputError when the boards were never tilted apart: the focal length is then
+// undetermined.
+void RequireTiltSpread(double tilt_spread_deg, int used_views, const IntrinsicsOptions& options) {
+  if (tilt_spread_deg < options.min_tilt_spread_deg) {
+    ThrowInputError("{}: the {} boards are all seen at nearly the same angle (planes within {:.1f} deg of each "
+                    "other), which leaves the focal length undetermined; add photos with the board tilted "
+                    "left/right and up/down by 20-45 deg",
+                    options.images_dir.string(), used_views, tilt_spread_deg);
+  }
+}
+
+}  // namespace
+
+void IntrinsicsOptions::Check() const {
+  if (images_dir.empty()) ThrowInputError("--images: give the folder of chessboard photos");
+  pattern.Check();
+  if (min_views < 3) ThrowInputError("min_views {}: Zhang's method needs at least 3 views", min_views);
+  if (!(outlier_ratio > 1) || !(outlier_min_px >= 0) || max_rounds < 1) {
+    ThrowInputError("outlier_ratio must exceed 1, outlier_min_px be non-negative and max_rounds positive");
+  }
+  if (!(min_tilt_spread_deg >= 0) || min_tilt_spread_deg > 90) {
+    ThrowInputError("min_tilt_spread_deg {}: use 0..90 degrees", min_tilt_spread_deg);
+  }
+}
+
+double Median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+OutlierVerdict FindOutliers(const std::vector<double>& errors, const IntrinsicsOptions& options) {
+  OutlierVerdict verdict;
+  verdict.threshold = std::max(options.outlier_ratio * Median(errors), options.outlier_min_px);
+  for (std::size_t j = 0; j < errors.size(); ++j) {
+    if (errors[j] > verdict.threshold) verdict.outliers.push_back(j);
+  }
+  return verdict;
+}
+
 double LargestAngleBetweenBoards(const std::vector<cv::Mat>& rvecs) {
   std::vector<cv::Vec3d> normals;
   for (const cv::Mat& rvec : rvecs) {
@@ -51,93 +152,8 @@ double LargestAngleBetweenBoards(const std::vector<cv::Mat>& rvecs) {
   return largest;
 }
 
-}  // namespace
-
-void IntrinsicsOptions::Check() const {
-  if (images_dir.empty()) ThrowInputError("--images: give the folder of chessboard photos");
-  pattern.Check();
-  if (min_views < 3) ThrowInputError("min_views {}: Zhang's method needs at least 3 views", min_views);
-  if (!(outlier_ratio > 1) || !(outlier_min_px >= 0) || max_rounds < 1) {
-    ThrowInputError("outlier_ratio must exceed 1, outlier_min_px be non-negative and max_rounds positive");
-  }
-  if (!(min_tilt_spread_deg >= 0) || min_tilt_spread_deg > 90) {
-    ThrowInputError("min_tilt_spread_deg {}: use 0..90 degrees", min_tilt_spread_deg);
-  }
-}
-
-IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const ProgressCallback& progress) {
-  options.Check();
-  IntrinsicsResult result;
-  auto start = Clock::now();
-  const std::vector<DetectedBoard> boards = DetectChessboards(ListImages(options.images_dir), options.pattern,
-                                                              progress);
-  RequireSameImageSize(boards);
-  result.seconds_detect = SecondsSince(start);
-  for (const auto& b : boards) result.views.push_back({b.file_name, b.found, b.reason, -1});
-
-  const auto usable = std::count_if(boards.begin(), boards.end(), [](const DetectedBoard& b) { return b.found; });
-  if (usable < options.min_views) {
-    ThrowInputError("{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check --pattern (inner "
-                    "corners) or add photos",
-                    options.images_dir.string(), usable, boards.size(), options.pattern.ToString(), options.min_views,
-                    FailedList(result.views));
-  }
-
-  start = Clock::now();
-  const cv::Size size = boards.front().image_size;
-  const std::vector<cv::Point3f> object = options.pattern.ObjectPoints();
-  cv::Mat K, dist;
-  double tilt_spread_deg = 0;
-  for (int round = 1;; ++round) {
-    std::vector<std::vector<cv::Point3f>> object_points;
-    std::vector<std::vector<cv::Point2f>> image_points;
-    std::vector<std::size_t> index;
-    for (std::size_t i = 0; i < boards.size(); ++i) {
-      if (!result.views[i].used) continue;
-      object_points.push_back(object);
-      image_points.push_back(boards[i].corners);
-      index.push_back(i);
-    }
-    std::vector<cv::Mat> rvecs, tvecs;
-    cv::Mat std_intrinsic, std_extrinsic, per_view;
-    K = cv::Mat();
-    dist = cv::Mat();
-    result.rms_px = cv::calibrateCamera(object_points, image_points, size, K, dist, rvecs, tvecs, std_intrinsic,
-                                        std_extrinsic, per_view, 0,
-                                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
-    result.rounds = round;
-    tilt_spread_deg = LargestAngleBetweenBoards(rvecs);
-    std::vector<double> errors;
-    for (std::size_t j = 0; j < index.size(); ++j) {
-      result.views[index[j]].rms_px = per_view.at<double>(int(j));
-      errors.push_back(per_view.at<double>(int(j)));
-    }
-    const double threshold = std::max(options.outlier_ratio * Median(errors), options.outlier_min_px);
-    std::vector<std::size_t> outliers;
-    for (std::size_t j = 0; j < index.size(); ++j) {
-      if (errors[j] > threshold) outliers.push_back(index[j]);
-    }
-    if (outliers.empty() || round >= options.max_rounds ||
-        int(index.size() - outliers.size()) < options.min_views) {
-      break;
-    }
-    for (std::size_t i : outliers) {
-      result.views[i].used = false;
-      result.views[i].reason = fmt::format("dropped: {:.2f} px > {:.2f} px (outlier)", result.views[i].rms_px,
-                                           threshold);
-    }
-  }
-  result.seconds_solve = SecondsSince(start);
-  result.used_views = int(std::count_if(result.views.begin(), result.views.end(),
-                                        [](const CalibrationView& v) { return v.used; }));
-  if (tilt_spread_deg < options.min_tilt_spread_deg) {
-    ThrowInputError("{}: the {} boards are all seen at nearly the same angle (planes within {:.1f} deg of each "
-                    "other), which leaves the focal length undetermined; add photos with the board tilted "
-                    "left/right and up/down by 20-45 deg",
-                    options.images_dir.string(), result.used_views, tilt_spread_deg);
-  }
-
-  Camera& c = result.camera;
+Camera CameraFromCalibration(const cv::Size& size, const cv::Mat& K, const cv::Mat& dist) {
+  Camera c;
   c.width = size.width;
   c.height = size.height;
   c.fx = K.at<double>(0, 0);
@@ -150,7 +166,28 @@ IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const Pro
   c.p1 = d[2];
   c.p2 = d[3];
   c.k3 = dist.total() > 4 ? d[4] : 0.0;
-  c.Check("calibrated camera");
+  return c;
+}
+
+IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const ProgressCallback& progress) {
+  options.Check();
+  IntrinsicsResult result;
+  auto start = Clock::now();
+  const std::vector<DetectedBoard> boards = DetectChessboards(ListImages(options.images_dir), options.pattern,
+                                                              progress);
+  RequireSameImageSize(boards);
+  result.seconds_detect = SecondsSince(start);
+  for (const auto& b : boards) result.views.push_back({b.file_name, b.found, b.reason, -1});
+  RequireUsableViews(boards, options, result.views);
+
+  start = Clock::now();
+  const Solve solve = SolveDroppingOutliers(boards, options, &result);
+  result.seconds_solve = SecondsSince(start);
+  result.used_views = int(std::count_if(result.views.begin(), result.views.end(),
+                                        [](const CalibrationView& v) { return v.used; }));
+  RequireTiltSpread(solve.tilt_spread_deg, result.used_views, options);
+  result.camera = CameraFromCalibration(boards.front().image_size, solve.K, solve.dist);
+  result.camera.Check("calibrated camera");
   if (!options.out.empty()) WriteCalibratedCameraYaml(options.out, result);
   return result;
 }
