@@ -295,6 +295,61 @@ bool ReadHeaderLine(std::istream& in, std::string& line) {
   return true;
 }
 
+// A header line of the form 'format <ascii|binary_little_endian> 1.0'.
+Format ParseFormatLine(const std::vector<std::string_view>& tokens, const std::string& line, int line_number,
+                       const std::string& source) {
+  if (tokens.size() != 3 || tokens[2] != "1.0") {
+    ThrowInputError("{}: header line {} {} is not 'format <ascii|binary_little_endian> 1.0'; "
+                    "re-export the file", source, line_number, Quote(line));
+  }
+  if (tokens[1] == "ascii") return Format::kAscii;
+  if (tokens[1] == "binary_little_endian") return Format::kBinaryLittleEndian;
+  if (tokens[1] == "binary_big_endian") {
+    ThrowInputError("{}: binary_big_endian PLY is not supported; convert it to "
+                    "binary_little_endian or ascii (e.g. save it again in CloudCompare)", source);
+  }
+  ThrowInputError("{}: unknown PLY format {}; use ascii or binary_little_endian", source, Quote(tokens[1]));
+}
+
+// A header line of the form 'element <name> <count>'.
+Element ParseElementLine(const std::vector<std::string_view>& tokens, const std::string& line, int line_number,
+                         const std::string& source) {
+  std::uint64_t count = 0;
+  const char* end = tokens.size() == 3 ? tokens[2].data() + tokens[2].size() : nullptr;
+  // A count past 2^64 - 1 parses to the end with errc::result_out_of_range and leaves
+  // `count` at 0: that must not read as an empty cloud.
+  const auto parsed = tokens.size() == 3 ? std::from_chars(tokens[2].data(), end, count)
+                                         : std::from_chars_result{nullptr, std::errc::invalid_argument};
+  if (tokens.size() != 3 || parsed.ptr != end || parsed.ec != std::errc()) {
+    ThrowInputError("{}: header line {} {} is not 'element <name> <count>'; the file is corrupt",
+                    source, line_number, Quote(line));
+  }
+  return Element{std::string(tokens[1]), count, {}};
+}
+
+// A header line of the form 'property <type> <name>' or 'property list <count type>
+// <type> <name>'.
+Property ParsePropertyLine(const std::vector<std::string_view>& tokens, const std::string& line, int line_number,
+                           const std::string& source) {
+  Property property;
+  bool ok = false;
+  if (tokens.size() == 3) {
+    ok = KindFromName(tokens[1], property.kind);
+    property.name = std::string(tokens[2]);
+  } else if (tokens.size() == 5 && tokens[1] == "list") {
+    Kind count_kind;
+    ok = KindFromName(tokens[2], count_kind) && KindFromName(tokens[3], property.kind);
+    property.is_list = true;
+    property.name = std::string(tokens[4]);
+  }
+  if (!ok) {
+    ThrowInputError("{}: header line {} {} is not 'property <type> <name>' with a PLY type "
+                    "(char uchar short ushort int uint float double or int8..float64)",
+                    source, line_number, Quote(line));
+  }
+  return property;
+}
+
 Header ParseHeader(std::istream& in, const std::string& source) {
   Header header;
   std::string line;
@@ -319,63 +374,19 @@ Header ParseHeader(std::istream& in, const std::string& source) {
     if (keyword == "comment" || keyword == "obj_info") continue;
     if (keyword == "end_header") break;
     if (keyword == "format") {
-      if (tokens.size() != 3 || tokens[2] != "1.0") {
-        ThrowInputError("{}: header line {} {} is not 'format <ascii|binary_little_endian> 1.0'; "
-                        "re-export the file", source, header.line_count, Quote(line));
-      }
-      if (tokens[1] == "ascii") {
-        header.format = Format::kAscii;
-      } else if (tokens[1] == "binary_little_endian") {
-        header.format = Format::kBinaryLittleEndian;
-      } else if (tokens[1] == "binary_big_endian") {
-        ThrowInputError("{}: binary_big_endian PLY is not supported; convert it to "
-                        "binary_little_endian or ascii (e.g. save it again in CloudCompare)", source);
-      } else {
-        ThrowInputError("{}: unknown PLY format {}; use ascii or binary_little_endian", source,
-                        Quote(tokens[1]));
-      }
-      continue;
-    }
-    if (keyword == "element") {
-      std::uint64_t count = 0;
-      const char* end = tokens.size() == 3 ? tokens[2].data() + tokens[2].size() : nullptr;
-      // A count past 2^64 - 1 parses to the end with errc::result_out_of_range and leaves
-      // `count` at 0: that must not read as an empty cloud.
-      const auto parsed = tokens.size() == 3 ? std::from_chars(tokens[2].data(), end, count)
-                                             : std::from_chars_result{nullptr, std::errc::invalid_argument};
-      if (tokens.size() != 3 || parsed.ptr != end || parsed.ec != std::errc()) {
-        ThrowInputError("{}: header line {} {} is not 'element <name> <count>'; the file is corrupt",
-                        source, header.line_count, Quote(line));
-      }
-      header.elements.push_back(Element{std::string(tokens[1]), count, {}});
-      continue;
-    }
-    if (keyword == "property") {
+      header.format = ParseFormatLine(tokens, line, header.line_count, source);
+    } else if (keyword == "element") {
+      header.elements.push_back(ParseElementLine(tokens, line, header.line_count, source));
+    } else if (keyword == "property") {
       if (header.elements.empty()) {
         ThrowInputError("{}: header line {} declares a property before any element; the file is "
                         "corrupt", source, header.line_count);
       }
-      Property property;
-      bool ok = false;
-      if (tokens.size() == 3) {
-        ok = KindFromName(tokens[1], property.kind);
-        property.name = std::string(tokens[2]);
-      } else if (tokens.size() == 5 && tokens[1] == "list") {
-        Kind count_kind;
-        ok = KindFromName(tokens[2], count_kind) && KindFromName(tokens[3], property.kind);
-        property.is_list = true;
-        property.name = std::string(tokens[4]);
-      }
-      if (!ok) {
-        ThrowInputError("{}: header line {} {} is not 'property <type> <name>' with a PLY type "
-                        "(char uchar short ushort int uint float double or int8..float64)",
-                        source, header.line_count, Quote(line));
-      }
-      header.elements.back().properties.push_back(std::move(property));
-      continue;
+      header.elements.back().properties.push_back(ParsePropertyLine(tokens, line, header.line_count, source));
+    } else {
+      ThrowInputError("{}: header line {} {} is not a PLY header line; the file is corrupt", source,
+                      header.line_count, Quote(line));
     }
-    ThrowInputError("{}: header line {} {} is not a PLY header line; the file is corrupt", source,
-                    header.line_count, Quote(line));
   }
   if (header.format == Format::kNone) {
     ThrowInputError("{}: PLY header has no 'format' line; the file is corrupt", source);
