@@ -13,6 +13,7 @@
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/staging_directory.h"
+#include "panicle3d/segmentation2d/segment_steps.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
 #include "panicle3d/segmentation2d/tiling.h"
 
@@ -23,6 +24,68 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// One view decoded at the reduction, with its silhouette at full size (from the
+// silhouettes folder, else empty) and at the decoded size (that one reduced, else the
+// colour rule's when tiles are skipped by colour, else empty).
+struct DecodedView {
+  cv::Mat image, silhouette, reduced_silhouette;
+};
+DecodedView DecodeView(const std::vector<fs::path>& images, std::size_t i, const SegmentOptions& options,
+                       const cv::Size& full_size, int reduction) {
+  DecodedView view;
+  view.image = ReadImage(images[i], reduction);
+  const cv::Size reduced = ReducedImageSize(full_size, reduction);
+  if (view.image.size() != reduced) {
+    ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", images[i].string(),
+                    full_size.width, full_size.height, images.front().string());
+  }
+  if (!options.silhouettes_dir.empty()) {
+    const fs::path path = options.silhouettes_dir / (images[i].stem().string() + ".png");
+    if (!fs::is_regular_file(path)) {
+      ThrowInputError("{}: no silhouette {} for this view; add it or drop --silhouettes", images[i].string(),
+                      path.string());
+    }
+    view.silhouette = ReadMask(path, full_size);
+  }
+  if (!view.silhouette.empty()) {
+    // A reduced pixel is plant if any of its full pixels is (INTER_AREA average > 0).
+    cv::resize(view.silhouette, view.reduced_silhouette, view.image.size(), 0, 0, cv::INTER_AREA);
+  } else if (options.skip_by_colour) {
+    view.reduced_silhouette =
+        silhouette::ComputeSilhouette(view.image, *options.skip_by_colour, cv::Mat(), images[i].string());
+  }
+  return view;
+}
+
+// The net's panicle probability over the decoded view (CV_8UC1), from the tiles holding
+// plant pixels; counts the tiles in `result`.
+cv::Mat InferPanicleProbability(const SegNetModel& model, const DecodedView& view, int batch_size,
+                                SegmentResult* result) {
+  const TileLayout layout = MakeTileLayout(view.image.size());
+  const cv::Mat padded = PadToLayout(view.image, layout);
+  const cv::Mat padded_silhouette =
+      view.reduced_silhouette.empty() ? cv::Mat() : PadToLayout(view.reduced_silhouette, layout);
+  const std::vector<int> wanted = TilesToInfer(layout, padded_silhouette);
+  std::vector<cv::Mat> probability(layout.count());
+  for (std::size_t b = 0; b < wanted.size(); b += batch_size) {
+    std::vector<cv::Mat> batch;
+    for (std::size_t k = b; k < std::min(wanted.size(), b + batch_size); ++k) {
+      batch.push_back(CutTile(padded, layout, wanted[k]));
+    }
+    const std::vector<cv::Mat> predicted = model.PredictPanicleProbability(batch);
+    for (std::size_t k = 0; k < predicted.size(); ++k) probability[wanted[b + k]] = predicted[k];
+  }
+  result->tiles_total += layout.count();
+  result->tiles_inferred += static_cast<int>(wanted.size());
+  cv::Mat spliced = SpliceTiles(probability, layout, CV_8UC1);
+  // The net is trained on plant pixels only (train --silhouettes), so what it says off
+  // the plant means nothing: without full-size silhouettes, the colour silhouette
+  // decides, at the decoded scale (upscaling blurs its edge by at most one reduced pixel).
+  if (view.silhouette.empty() && !view.reduced_silhouette.empty()) spliced.setTo(0, view.reduced_silhouette == 0);
+  return spliced;
+}
+
 }  // namespace
 
 void SegmentOptions::Check() const {
@@ -65,6 +128,25 @@ int MatchingReduction(int image_width, int training_width) {
   return best;
 }
 
+std::vector<int> TilesToInfer(const TileLayout& layout, const cv::Mat& padded_silhouette) {
+  std::vector<int> wanted;
+  for (int t = 0; t < layout.count(); ++t) {
+    if (padded_silhouette.empty() || cv::countNonZero(padded_silhouette(layout.TileRect(t))) > 0) wanted.push_back(t);
+  }
+  return wanted;
+}
+
+double ProbabilityCut(double threshold) { return std::floor(255.0 * threshold); }
+
+cv::Mat PanicleMask(const cv::Mat& probability, const cv::Size& full_size, double cut, const cv::Mat& silhouette) {
+  cv::Mat full = probability;
+  if (full.size() != full_size) cv::resize(probability, full, full_size, 0, 0, cv::INTER_LINEAR);
+  cv::Mat mask;
+  cv::compare(full, cut, mask, cv::CMP_GT);
+  if (!silhouette.empty()) mask &= silhouette;
+  return mask;
+}
+
 SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& progress) {
   options.Check();
   const auto start = Clock::now();
@@ -81,77 +163,29 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
                             : MatchingReduction(full_size.width, model.training_image_size().width);
   result.reduction = reduction;
   if (options.keep_masks) result.masks.resize(images.size());
+  const double cut = ProbabilityCut(options.panicle_threshold);
   // Declared before the writers, whose tasks add to it: on an exception ~task_group waits
   // for them, and that must happen while the counter still exists.
   std::atomic<std::int64_t> write_microseconds{0};
   tbb::task_group writers;
   for (std::size_t i = 0; i < images.size(); ++i) {
-    const std::string stem = images[i].stem().string();
     auto phase = Clock::now();
-    const cv::Mat image = ReadImage(images[i], reduction);
-    const cv::Size reduced = ReducedImageSize(full_size, reduction);
-    if (image.size() != reduced) {
-      ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", images[i].string(),
-                      full_size.width, full_size.height, images.front().string());
-    }
-    cv::Mat silhouette;
-    if (!options.silhouettes_dir.empty()) {
-      const fs::path path = options.silhouettes_dir / (stem + ".png");
-      if (!fs::is_regular_file(path)) {
-        ThrowInputError("{}: no silhouette {} for this view; add it or drop --silhouettes", images[i].string(),
-                        path.string());
-      }
-      silhouette = ReadMask(path, full_size);
-    }
-    cv::Mat reduced_silhouette;
-    if (!silhouette.empty()) {
-      // A reduced pixel is plant if any of its full pixels is (INTER_AREA average > 0).
-      cv::resize(silhouette, reduced_silhouette, image.size(), 0, 0, cv::INTER_AREA);
-    } else if (options.skip_by_colour) {
-      reduced_silhouette = silhouette::ComputeSilhouette(image, *options.skip_by_colour, cv::Mat(), images[i].string());
-    }
+    const DecodedView view = DecodeView(images, i, options, full_size, reduction);
     result.seconds_decode += SecondsSince(phase);
-
     phase = Clock::now();
-    const TileLayout layout = MakeTileLayout(image.size());
-    const cv::Mat padded = PadToLayout(image, layout);
-    const cv::Mat padded_silhouette = reduced_silhouette.empty() ? cv::Mat() : PadToLayout(reduced_silhouette, layout);
-    std::vector<int> wanted;
-    for (int t = 0; t < layout.count(); ++t) {
-      if (padded_silhouette.empty() || cv::countNonZero(padded_silhouette(layout.TileRect(t))) > 0) wanted.push_back(t);
-    }
-    std::vector<cv::Mat> probability(layout.count());
-    for (std::size_t b = 0; b < wanted.size(); b += options.batch_size) {
-      std::vector<cv::Mat> batch;
-      for (std::size_t k = b; k < std::min(wanted.size(), b + options.batch_size); ++k) {
-        batch.push_back(CutTile(padded, layout, wanted[k]));
-      }
-      const std::vector<cv::Mat> predicted = model.PredictPanicleProbability(batch);
-      for (std::size_t k = 0; k < predicted.size(); ++k) probability[wanted[b + k]] = predicted[k];
-    }
-    result.tiles_total += layout.count();
-    result.tiles_inferred += static_cast<int>(wanted.size());
-    cv::Mat spliced = SpliceTiles(probability, layout, CV_8UC1);
-    // The net is trained on plant pixels only (train --silhouettes), so what it says off
-    // the plant means nothing: without full-size silhouettes, the colour silhouette
-    // decides, at the decoded scale (upscaling blurs its edge by at most one reduced pixel).
-    if (silhouette.empty() && !reduced_silhouette.empty()) spliced.setTo(0, reduced_silhouette == 0);
+    const cv::Mat spliced = InferPanicleProbability(model, view, options.batch_size, &result);
     result.seconds_infer += SecondsSince(phase);
 
     // Scaling to the full size and the PNG encoding (~0.5 s for 6000x4000) overlap with
     // the next view's inference.
+    const std::string stem = images[i].stem().string();
     const fs::path out_path = out.Track(stem + ".png");
-    // Probabilities are stored as 0..255: p > t  <=>  value > floor(255 t) (0.5 -> 127).
-    const double cut = std::floor(255.0 * options.panicle_threshold);
     cv::Mat* kept = options.keep_masks ? &result.masks[i].second : nullptr;
     if (kept) result.masks[i].first = stem;
+    const cv::Mat silhouette = view.silhouette;
     writers.run([spliced, silhouette, full_size, out_path, cut, kept, &write_microseconds]() {
       const auto begin = Clock::now();
-      cv::Mat full = spliced;
-      if (full.size() != full_size) cv::resize(spliced, full, full_size, 0, 0, cv::INTER_LINEAR);
-      cv::Mat mask;
-      cv::compare(full, cut, mask, cv::CMP_GT);
-      if (!silhouette.empty()) mask &= silhouette;
+      const cv::Mat mask = PanicleMask(spliced, full_size, cut, silhouette);
       WriteMask(out_path, mask);
       if (kept) *kept = mask;  // 0/255 as written (each task owns its element)
       write_microseconds += std::int64_t(1e6 * SecondsSince(begin));
