@@ -139,6 +139,77 @@ void RenderCalibration(const SimulateOptions& o, const Rig& rig, const fs::path&
   truth.release();
 }
 
+PlantModel GeneratePlantFor(const SimulateOptions& options) {
+  PlantOptions plant_options = options.plant;
+  plant_options.seed = options.seed;
+  plant_options.stage = options.stage;
+  return GeneratePlant(plant_options);
+}
+
+void CountPlantParts(const PlantModel& plant, SimulateResult* result) {
+  result->tillers = plant.tillers;
+  result->leaves = plant.leaves;
+  result->panicles = plant.panicles;
+  result->grains = plant.grains;
+  result->primitives = plant.primitives.size();
+}
+
+// Every view's image and its silhouette and panicle masks.
+void RenderViews(const SimulateOptions& options, const PlantModel& plant, const Bvh& bvh, const Rig& rig,
+                 const std::vector<TimedImage>& times, const fs::path& root, const ProgressCallback& progress) {
+  RenderOptions render = options.render;
+  render.noise_seed = options.seed;
+  std::atomic<std::size_t> done{0};
+  tbb::parallel_for(0, options.views, [&](int i) {
+    const double theta = TurnAngleDeg(rig.angular_speed_deg_per_s, times[i].time_ms, times.front().time_ms);
+    const RenderedView view = RenderView(plant.primitives, bvh, rig, theta, render, std::uint64_t(i));
+    const std::string stem = ViewStem(i, options.views);
+    WriteImage(root / "images" / times[i].file_name, view.image_bgr, options.jpeg_quality);
+    WriteMask(root / "masks" / "silhouette" / (stem + ".png"), view.silhouette);
+    WriteMask(root / "masks" / "panicle" / (stem + ".png"), view.panicle);
+    ReportProgress(progress, "render", ++done, std::size_t(options.views));
+  });
+}
+
+// truth/voxels.ply, with its counts (and a warning for plant outside the grid) in `result`.
+void WriteTruthVoxels(const SimulateOptions& options, const PlantModel& plant, const fs::path& root,
+                      SimulateResult* result, const ProgressCallback& progress) {
+  ReportProgress(progress, "truth voxels", 0, 1);
+  const TruthVoxels truth = VoxelizePlant(plant.primitives, options.grid);
+  result->truth_voxels = truth.indices.size();
+  result->truth_panicle_voxels = truth.PanicleCount();
+  result->truth_outside_grid = truth.outside_grid;
+  if (truth.outside_grid > 0) {
+    result->warnings.push_back(fmt::format("{} plant voxel samples fall outside the voxel grid and are not in "
+                                           "truth/voxels.ply; enlarge --grid-dims", truth.outside_grid));
+  }
+  WritePly(root / "truth" / "voxels.ply", TruthCloud(truth, options.grid));
+  ReportProgress(progress, "truth voxels", 1, 1);
+}
+
+// simulation.json.
+nlohmann::json SimulationSummary(const SimulateOptions& options, const PlantModel& plant,
+                                 const SimulateResult& result) {
+  const Rig& rig = result.rig;
+  return {
+      {"version", PANICLE3D_VERSION},
+      {"seed", options.seed},
+      {"stage", ToString(options.stage)},
+      {"views", options.views},
+      {"image_size", {rig.camera.width, rig.camera.height}},
+      {"plant", {{"tillers", plant.tillers}, {"leaves", plant.leaves}, {"panicles", plant.panicles},
+                 {"grains", plant.grains}, {"primitives", plant.primitives.size()},
+                 {"height_mm", plant.top_z_mm}, {"max_radius_mm", plant.max_radius_mm}}},
+      {"grid", {{"origin_mm", {options.grid.origin_mm.x(), options.grid.origin_mm.y(), options.grid.origin_mm.z()}},
+                {"dims", {options.grid.dims.x(), options.grid.dims.y(), options.grid.dims.z()}},
+                {"voxel_mm", options.grid.voxel_mm}}},
+      {"truth_voxels", {{"total", result.truth_voxels}, {"panicle", result.truth_panicle_voxels},
+                        {"outside_grid", result.truth_outside_grid}}},
+      {"seconds", {{"generate", result.seconds_generate}, {"render", result.seconds_render},
+                   {"voxelize", result.seconds_voxelize}, {"calibration", result.seconds_calibration}}},
+      {"warnings", result.warnings}};
+}
+
 }  // namespace
 
 std::string ViewStem(int index, int views) {
@@ -182,18 +253,11 @@ SimulateResult Simulate(const SimulateOptions& options, const ProgressCallback& 
   const fs::path& root = staging.path();
   for (const char* sub : {"images", "masks/silhouette", "masks/panicle", "truth"}) fs::create_directories(root / sub);
 
-  PlantOptions plant_options = options.plant;
-  plant_options.seed = options.seed;
-  plant_options.stage = options.stage;
   auto t0 = Clock::now();
-  const PlantModel plant = GeneratePlant(plant_options);
+  const PlantModel plant = GeneratePlantFor(options);
   const Bvh bvh(plant.primitives);
   result.seconds_generate = SecondsSince(t0);
-  result.tillers = plant.tillers;
-  result.leaves = plant.leaves;
-  result.panicles = plant.panicles;
-  result.grains = plant.grains;
-  result.primitives = plant.primitives.size();
+  CountPlantParts(plant, &result);
 
   const std::string extension = "." + options.image_format;
   Random random(options.seed ^ 0x71BE5ull);
@@ -202,35 +266,12 @@ SimulateResult Simulate(const SimulateOptions& options, const ProgressCallback& 
   CheckFraming(plant, rig, times, &result.warnings);
 
   t0 = Clock::now();
-  RenderOptions render = options.render;
-  render.noise_seed = options.seed;
-  std::atomic<std::size_t> done{0};
-  tbb::parallel_for(0, options.views, [&](int i) {
-    const double theta = TurnAngleDeg(rig.angular_speed_deg_per_s, times[i].time_ms, times.front().time_ms);
-    const RenderedView view = RenderView(plant.primitives, bvh, rig, theta, render, std::uint64_t(i));
-    const std::string stem = ViewStem(i, options.views);
-    WriteImage(root / "images" / times[i].file_name, view.image_bgr, options.jpeg_quality);
-    WriteMask(root / "masks" / "silhouette" / (stem + ".png"), view.silhouette);
-    WriteMask(root / "masks" / "panicle" / (stem + ".png"), view.panicle);
-    ReportProgress(progress, "render", ++done, std::size_t(options.views));
-  });
+  RenderViews(options, plant, bvh, rig, times, root, progress);
   result.seconds_render = SecondsSince(t0);
   WriteTimestamps(root / "timestamps.txt", times);
 
   t0 = Clock::now();
-  if (options.write_truth_voxels) {
-    ReportProgress(progress, "truth voxels", 0, 1);
-    const TruthVoxels truth = VoxelizePlant(plant.primitives, options.grid);
-    result.truth_voxels = truth.indices.size();
-    result.truth_panicle_voxels = truth.PanicleCount();
-    result.truth_outside_grid = truth.outside_grid;
-    if (truth.outside_grid > 0) {
-      result.warnings.push_back(fmt::format("{} plant voxel samples fall outside the voxel grid and are not in "
-                                            "truth/voxels.ply; enlarge --grid-dims", truth.outside_grid));
-    }
-    WritePly(root / "truth" / "voxels.ply", TruthCloud(truth, options.grid));
-    ReportProgress(progress, "truth voxels", 1, 1);
-  }
+  if (options.write_truth_voxels) WriteTruthVoxels(options, plant, root, &result, progress);
   result.seconds_voxelize = SecondsSince(t0);
 
   t0 = Clock::now();
@@ -240,25 +281,7 @@ SimulateResult Simulate(const SimulateOptions& options, const ProgressCallback& 
   WriteRigYaml(root / "truth" / "rig.yml", rig);
   WriteCameraYaml(root / "truth" / "camera.yml", rig.camera);
   result.seconds_total = SecondsSince(start);
-
-  nlohmann::json summary = {
-      {"version", PANICLE3D_VERSION},
-      {"seed", options.seed},
-      {"stage", ToString(options.stage)},
-      {"views", options.views},
-      {"image_size", {rig.camera.width, rig.camera.height}},
-      {"plant", {{"tillers", plant.tillers}, {"leaves", plant.leaves}, {"panicles", plant.panicles},
-                 {"grains", plant.grains}, {"primitives", plant.primitives.size()},
-                 {"height_mm", plant.top_z_mm}, {"max_radius_mm", plant.max_radius_mm}}},
-      {"grid", {{"origin_mm", {options.grid.origin_mm.x(), options.grid.origin_mm.y(), options.grid.origin_mm.z()}},
-                {"dims", {options.grid.dims.x(), options.grid.dims.y(), options.grid.dims.z()}},
-                {"voxel_mm", options.grid.voxel_mm}}},
-      {"truth_voxels", {{"total", result.truth_voxels}, {"panicle", result.truth_panicle_voxels},
-                        {"outside_grid", result.truth_outside_grid}}},
-      {"seconds", {{"generate", result.seconds_generate}, {"render", result.seconds_render},
-                   {"voxelize", result.seconds_voxelize}, {"calibration", result.seconds_calibration}}},
-      {"warnings", result.warnings}};
-  WriteBytesAtomically(root / "simulation.json", JsonText(summary));
+  WriteBytesAtomically(root / "simulation.json", JsonText(SimulationSummary(options, plant, result)));
   staging.Commit();
   result.seconds_total = SecondsSince(start);
   return result;
