@@ -19,3 +19,14 @@ target_link_libraries(panicle3d_tests PRIVATE pcl_io pcl_common)
 add_test(NAME Batch.LocalSlurmCluster
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/local_cluster_test.sh $<TARGET_FILE:panicle3d_cli>)
 set_tests_properties(Batch.LocalSlurmCluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+# Functions in src/ stay within 80 lines, and the scanner that says so reads its own test
+# cases right. The allowed pipeline/ and batch/ functions are being split elsewhere: drop
+# each entry with its split.
+add_test(NAME Style.FunctionSize
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-function-size.sh
+    --allow src/panicle3d/pipeline/reconstruct.cc:Reconstruct
+    --allow src/panicle3d/pipeline/run.cc:RunPipeline
+    --allow src/panicle3d/batch/batch.cc:RunBatch)
+add_test(NAME Style.FunctionSizeScanner
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-function-size.sh
+    --expect ${CMAKE_CURRENT_SOURCE_DIR}/function_size/cases.cc)
