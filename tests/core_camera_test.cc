@@ -42,6 +42,29 @@ TEST(Camera, ProjectMatchesOpenCV) {
   }
 }
 
+TEST(Camera, DistortionTermsAreOpenCVsPolynomial) {
+  Camera c;
+  c.k1 = 0.1;
+  c.k2 = -0.2;
+  c.k3 = 0.4;
+  c.p1 = 0.01;
+  c.p2 = 0.02;
+  // At (0.5, 0.5): r^2 = 0.5, radial 1 + 0.05 - 0.05 + 0.05.
+  const Camera::DistortionTerms t = c.DistortionAt(0.5, 0.5);
+  EXPECT_DOUBLE_EQ(t.radial, 1.05);
+  EXPECT_DOUBLE_EQ(t.tx_p1, 0.005);  // 2 p1 x y
+  EXPECT_DOUBLE_EQ(t.tx_p2, 0.02);   // p2 (r^2 + 2 x^2)
+  EXPECT_DOUBLE_EQ(t.ty_p1, 0.01);   // p1 (r^2 + 2 y^2)
+  EXPECT_DOUBLE_EQ(t.ty_p2, 0.01);   // 2 p2 x y
+  const Eigen::Vector2d d = c.Distort({0.5, 0.5});
+  EXPECT_DOUBLE_EQ(d.x(), 0.5 * 1.05 + 0.025);
+  EXPECT_DOUBLE_EQ(d.y(), 0.5 * 1.05 + 0.02);
+  // Undistort inverts Distort through the same terms.
+  const Eigen::Vector2d back = c.Undistort(d);
+  EXPECT_NEAR(back.x(), 0.5, 1e-12);
+  EXPECT_NEAR(back.y(), 0.5, 1e-12);
+}
+
 TEST(Camera, UnprojectInvertsProjectAcrossTheWholeImage) {
   const Camera c = PaperCamera();
   for (double u : {0.0, 1.0, 1500.5, 3000.0, 4500.0, 5999.0}) {

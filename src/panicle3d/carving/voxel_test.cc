@@ -17,6 +17,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "panicle3d/core/error.h"
+
 namespace panicle3d::carving {
 namespace {
 
@@ -43,23 +45,6 @@ namespace {
 //    by at most 10d(f A + |c| + 1).
 // The sure lanes' exact r^2 <= rho^2 holds because max_r2 leaves 8 rho e + 8 e^2 (and
 // the float r^2's own rounding) below rho^2. The margins are twice the bound.
-// Bounds on OpenCV's distortion over normalised radius^2 <= r2: the radial terms'
-// absolute value and derivative sums, |distorted point| (magnitude), and a Lipschitz
-// constant of the map (used by both single-precision error bounds below).
-struct DistortionBound {
-  double k_abs, k_derivative, magnitude, lipschitz;
-};
-DistortionBound BoundDistortion(const Camera& c, double r2) {
-  const double r = std::sqrt(r2);
-  DistortionBound b;
-  b.k_abs = std::abs(c.k1) * r2 + std::abs(c.k2) * r2 * r2 + std::abs(c.k3) * r2 * r2 * r2;
-  b.k_derivative = std::abs(c.k1) * r2 + 2 * std::abs(c.k2) * r2 * r2 + 3 * std::abs(c.k3) * r2 * r2 * r2;
-  const double tangential = std::abs(c.p1) + std::abs(c.p2);
-  b.magnitude = r * (1 + b.k_abs) + 3 * tangential * r2;
-  b.lipschitz = 1 + b.k_abs + 4 * b.k_derivative + 8 * tangential * r;
-  return b;
-}
-
 SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const GridInView& g, const VoxelGrid& grid,
                                                 double margin_scale) {
   SinglePrecisionFilter f;
@@ -86,7 +71,7 @@ SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const G
   const double extent = g.first.lpNorm<Eigen::Infinity>() + 3.0 * grid.dims.maxCoeff() * step;
   const DistortionBound bound = BoundDistortion(c, r2);
   const double evaluation = bound.magnitude, lipschitz = bound.lipschitz;
-  const double rounding = 8 * u * (evaluation + rho * bound.k_derivative);
+  const double rounding = FloatDistortionRounding(bound, rho);
   const auto margin = [&](double focal, double centre) {
     const double reference = focal * lipschitz * 16 * d * extent * (1 + rho) / z +
                              10 * d * (focal * evaluation + std::abs(centre) + 1);
@@ -169,6 +154,20 @@ __attribute__((target("avx2,fma"))) inline void Distort(const FloatDistortion& c
       x, radial, _mm256_fmadd_ps(c.two_p1, xy, _mm256_mul_ps(c.p2, _mm256_fmadd_ps(_mm256_add_ps(x, x), x, r2))));
   *dy = _mm256_fmadd_ps(
       y, radial, _mm256_fmadd_ps(c.p1, _mm256_fmadd_ps(_mm256_add_ps(y, y), y, r2), _mm256_mul_ps(c.two_p2, xy)));
+}
+
+// Distort over arrays, with r^2 as the kernels compute it (DistortAsKernel).
+__attribute__((target("avx2,fma"))) void DistortPoints8(const Camera& camera, const float* x, const float* y, int n,
+                                                        float* dx, float* dy) {
+  const FloatDistortion c = MakeFloatDistortion(LensFloatsOf(camera));
+  for (int a = 0; a < n; a += 8) {
+    const __m256 px = _mm256_loadu_ps(x + a), py = _mm256_loadu_ps(y + a);
+    const __m256 r2 = _mm256_fmadd_ps(px, px, _mm256_mul_ps(py, py));
+    __m256 qx, qy;
+    Distort(c, px, py, r2, &qx, &qy);
+    _mm256_storeu_ps(dx + a, qx);
+    _mm256_storeu_ps(dy + a, qy);
+  }
 }
 
 // All-ones in the lanes of `valid` whose pixel (bx, by) (box coordinates, inside the box
@@ -416,6 +415,21 @@ __attribute__((target("avx512f,avx512dq,avx2,fma"))) inline void Distort16(const
       y, radial, _mm512_fmadd_ps(c.p1, _mm512_fmadd_ps(_mm512_add_ps(y, y), y, r2), _mm512_mul_ps(c.two_p2, xy)));
 }
 
+// DistortPoints8 sixteen lanes at a time.
+__attribute__((target("avx512f,avx512dq,avx2,fma"))) void DistortPoints16(const Camera& camera, const float* x,
+                                                                          const float* y, int n, float* dx,
+                                                                          float* dy) {
+  const FloatDistortion16 c = MakeFloatDistortion16(LensFloatsOf(camera));
+  for (int a = 0; a < n; a += 16) {
+    const __m512 px = _mm512_loadu_ps(x + a), py = _mm512_loadu_ps(y + a);
+    const __m512 r2 = _mm512_fmadd_ps(px, px, _mm512_mul_ps(py, py));
+    __m512 qx, qy;
+    Distort16(c, px, py, r2, &qx, &qy);
+    _mm512_storeu_ps(dx + a, qx);
+    _mm512_storeu_ps(dy + a, qy);
+  }
+}
+
 __attribute__((target("avx512f,avx512dq,avx2,fma"))) inline __mmask16 MaskBits16(const int* words, __m512i bx,
                                                                                  __m512i by, __mmask16 valid,
                                                                                  __m512i tiles_per_row) {
@@ -603,6 +617,39 @@ __attribute__((target("avx2,fma"))) bool ProjectedCornerBoundsAvx2(const Camera&
 #endif
 
 }  // namespace
+
+DistortionBound BoundDistortion(const Camera& c, double r2) {
+  const double r = std::sqrt(r2);
+  DistortionBound b;
+  b.k_abs = std::abs(c.k1) * r2 + std::abs(c.k2) * r2 * r2 + std::abs(c.k3) * r2 * r2 * r2;
+  b.k_derivative = std::abs(c.k1) * r2 + 2 * std::abs(c.k2) * r2 * r2 + 3 * std::abs(c.k3) * r2 * r2 * r2;
+  const double tangential = std::abs(c.p1) + std::abs(c.p2);
+  b.magnitude = r * (1 + b.k_abs) + 3 * tangential * r2;
+  b.lipschitz = 1 + b.k_abs + 4 * b.k_derivative + 8 * tangential * r;
+  return b;
+}
+
+double FloatDistortionRounding(const DistortionBound& bound, double rho) {
+  const double u = std::ldexp(1.0, -24);
+  return 8 * u * (bound.magnitude + rho * bound.k_derivative);
+}
+
+bool DistortAsKernel(VoxelTestKernel kernel, const Camera& camera, const float* x, const float* y, int n, float* dx,
+                     float* dy) {
+  if (n % 16 != 0) ThrowInternalError("DistortAsKernel: {} points are not a multiple of 16", n);
+  if (kernel == VoxelTestKernel::kScalar || !VoxelTestKernelAvailable(kernel)) return false;
+#ifdef PANICLE3D_HAVE_AVX2_KERNEL
+  if (kernel == VoxelTestKernel::kAvx512) {
+    DistortPoints16(camera, x, y, n, dx, dy);
+  } else {
+    DistortPoints8(camera, x, y, n, dx, dy);
+  }
+  return true;
+#else
+  (void)camera, (void)x, (void)y, (void)dx, (void)dy;
+  return false;
+#endif
+}
 
 bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, const Eigen::Vector3d& ex,
                            const Eigen::Vector3d& ey, const Eigen::Vector3d& ez, double* x0, double* y0, double* x1,

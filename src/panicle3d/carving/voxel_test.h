@@ -62,6 +62,27 @@ bool ProjectedCornerBounds(const Camera& camera, const Eigen::Vector3d& q0, cons
                            const Eigen::Vector3d& ey, const Eigen::Vector3d& ez, double* x0, double* y0, double* x1,
                            double* y1);
 
+// Bounds on OpenCV's distortion over normalised radius^2 <= r2: the radial terms'
+// absolute value and derivative sums, |distorted point| (magnitude), and a Lipschitz
+// constant of the map (used by both single-precision error bounds).
+struct DistortionBound {
+  double k_abs, k_derivative, magnitude, lipschitz;
+};
+DistortionBound BoundDistortion(const Camera& c, double r2);
+
+// How far the SIMD kernels' single-precision distortion (float coefficients, FMA) of a
+// float point of normalised radius at most rho can be from Camera::Distort of that point,
+// per coordinate: 8u (A + rho K'), u = 2^-24, A = bound.magnitude, K' = bound.k_derivative
+// of BoundDistortion(camera, rho^2). MakeSinglePrecisionFilter's margins rest on it.
+double FloatDistortionRounding(const DistortionBound& bound, double rho);
+
+// The distortion of the float normalised points (x[a], y[a]), a < n (a multiple of 16),
+// by `kernel`'s vector form exactly as the kernel evaluates it (r^2 included), for tests
+// to hold it to Camera::Distort. False, with nothing written, for the scalar kernel or
+// one the CPU lacks.
+bool DistortAsKernel(VoxelTestKernel kernel, const Camera& camera, const float* x, const float* y, int n, float* dx,
+                     float* dy);
+
 // How many lanes a KeepSurvivors call tested, and how many of them by the exact
 // double-precision test (the single-precision shortcut decides the rest).
 struct VoxelTestStats {

@@ -26,12 +26,9 @@ Eigen::Vector2d Camera::Undistort(const Eigen::Vector2d& distorted) const {
   if (!HasDistortion()) return distorted;
   Eigen::Vector2d p = distorted;
   for (int iteration = 0; iteration < 50; ++iteration) {
-    const double x = p.x(), y = p.y();
-    const double r2 = x * x + y * y;
-    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const double dx = 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-    const double dy = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
-    const Eigen::Vector2d next((distorted.x() - dx) / radial, (distorted.y() - dy) / radial);
+    const DistortionTerms d = DistortionAt(p.x(), p.y());
+    const double dx = d.tx_p1 + d.tx_p2, dy = d.ty_p1 + d.ty_p2;
+    const Eigen::Vector2d next((distorted.x() - dx) / d.radial, (distorted.y() - dy) / d.radial);
     const double change = (next - p).squaredNorm();
     p = next;
     if (change < 1e-24) break;

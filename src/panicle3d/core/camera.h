@@ -18,14 +18,28 @@ struct Camera {
   // any value is not finite.
   void Check(const std::string& source = "camera") const;
 
+  // The distortion model at normalised coordinates (x, y), the one place it is written:
+  // Distort(x, y) = (x radial + tx_p1 + tx_p2, y radial + ty_p1 + ty_p2). The tangential
+  // terms stay apart because Distort and Undistort sum them in different orders, and
+  // their roundings are part of what carving and splatting compute.
+  struct DistortionTerms {
+    double radial;        // 1 + k1 r^2 + k2 r^4 + k3 r^6
+    double tx_p1, tx_p2;  // 2 p1 x y, p2 (r^2 + 2 x^2)
+    double ty_p1, ty_p2;  // p1 (r^2 + 2 y^2), 2 p2 x y
+  };
+  DistortionTerms DistortionAt(double x, double y) const {
+    const double r2 = x * x + y * y;
+    return {1 + r2 * (k1 + r2 * (k2 + r2 * k3)), 2 * p1 * x * y, p2 * (r2 + 2 * x * x), p1 * (r2 + 2 * y * y),
+            2 * p2 * x * y};
+  }
+
   // Normalised image coordinates (x/z, y/z) -> distorted normalised coordinates.
   // Inline with Project: carving and splatting call them per voxel and view (measured:
   // the out-of-line calls were 27 % of the SFS time).
   Eigen::Vector2d Distort(const Eigen::Vector2d& undistorted) const {
     const double x = undistorted.x(), y = undistorted.y();
-    const double r2 = x * x + y * y;
-    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x), y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+    const DistortionTerms d = DistortionAt(x, y);
+    return {x * d.radial + d.tx_p1 + d.tx_p2, y * d.radial + d.ty_p1 + d.ty_p2};
   }
   // Inverse of Distort by fixed-point iteration (as cv::undistortPoints), refined
   // until the residual is below 1e-12 or 50 iterations.

@@ -252,12 +252,8 @@ bool VoxelFootprint(const ViewGeometry& view, const RayTable& rays, const Camera
   y1 = std::min(y1 + kNormalisedMargin, rays.y1);
   if (!(x0 <= x1 && y0 <= y1)) return false;
   const double hx = 0.5 * (x1 - x0), hy = 0.5 * (y1 - y0);
-  // Camera::Distort of the centre, spelled out here because the call (to another
-  // unit) is hot.
-  const double mx = 0.5 * (x0 + x1), my = 0.5 * (y0 + y1), r2 = mx * mx + my * my;
-  const double radial = 1 + r2 * (camera.k1 + r2 * (camera.k2 + r2 * camera.k3));
-  const double uc = camera.fx * (mx * radial + 2 * camera.p1 * mx * my + camera.p2 * (r2 + 2 * mx * mx)) + camera.cx;
-  const double vc = camera.fy * (my * radial + camera.p1 * (r2 + 2 * my * my) + 2 * camera.p2 * mx * my) + camera.cy;
+  const Eigen::Vector2d dm = camera.Distort({0.5 * (x0 + x1), 0.5 * (y0 + y1)});  // D(m)
+  const double uc = camera.fx * dm.x() + camera.cx, vc = camera.fy * dm.y() + camera.cy;
   const double ru = camera.fx * (rays.jacobian.xx * hx + rays.jacobian.xy * hy) + rays.residual_u + kPixelMargin;
   const double rv = camera.fy * (rays.jacobian.xy * hx + rays.jacobian.yy * hy) + rays.residual_v + kPixelMargin;
   const double u0 = std::ceil(uc - ru), u1 = std::floor(uc + ru);
