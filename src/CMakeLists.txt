@@ -1,33 +1,116 @@
-# One folder per pipeline stage; every .cc in a stage folder belongs to libpanicle3d.
-file(GLOB_RECURSE PANICLE3D_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/panicle3d/*.cc)
+# One static library per pipeline stage folder (panicle3d_<stage>, panicle3d::<stage>);
+# every .cc in a stage folder belongs to its library. The panicle3d_stage() calls below are
+# the one statement of the layering: a stage links only the stages it names after STAGES,
+# which must be declared before it (so the graph has no cycles), and the test
+# Layering.StageIncludes (cmake/check_layering.cmake) fails on any
+# `#include "panicle3d/<stage>/..."` of a stage not named there.
 # Files named *_torch.cc include <torch/torch.h> (19 s and 1.1 GB each): only they get torch's
-# include flags, via an object library folded into libpanicle3d.
+# include flags, via an object library folded into their stage's library.
 find_package(Torch REQUIRED)
-set(PANICLE3D_TORCH_SOURCES ${PANICLE3D_SOURCES})
-list(FILTER PANICLE3D_TORCH_SOURCES INCLUDE REGEX "_torch\\.cc$")
-list(FILTER PANICLE3D_SOURCES EXCLUDE REGEX "_torch\\.cc$")
-add_library(panicle3d_torch OBJECT ${PANICLE3D_TORCH_SOURCES})
-target_include_directories(panicle3d_torch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(panicle3d_torch PRIVATE torch Eigen3::Eigen opencv_core fmt::fmt nlohmann_json::nlohmann_json
-  TBB::tbb spdlog::spdlog)
 # Likewise files named *_pcl.cc are the only ones that see PCL's headers; only the PCL
 # libraries used are linked (PCL_LIBRARIES would drag in VTK, Qt and OpenNI).
-find_package(PCL 1.13 REQUIRED COMPONENTS common octree kdtree segmentation)
-set(PANICLE3D_PCL_SOURCES ${PANICLE3D_SOURCES})
-list(FILTER PANICLE3D_PCL_SOURCES INCLUDE REGEX "_pcl\\.cc$")
-list(FILTER PANICLE3D_SOURCES EXCLUDE REGEX "_pcl\\.cc$")
-add_library(panicle3d_pcl OBJECT ${PANICLE3D_PCL_SOURCES})
-target_include_directories(panicle3d_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(panicle3d_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(panicle3d_pcl PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(panicle3d_pcl PRIVATE Eigen3::Eigen opencv_core fmt::fmt nlohmann_json::nlohmann_json)
+set(PANICLE3D_PCL_COMPONENTS common octree kdtree segmentation)
+set(PANICLE3D_PCL_LIBRARIES pcl_common pcl_octree pcl_kdtree pcl_search pcl_segmentation)
+find_package(PCL 1.13 REQUIRED COMPONENTS ${PANICLE3D_PCL_COMPONENTS})
 # batch/ checksums inputs with OpenSSL's SHA-256.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-add_library(panicle3d STATIC ${PANICLE3D_SOURCES} $<TARGET_OBJECTS:panicle3d_torch> $<TARGET_OBJECTS:panicle3d_pcl>)
-target_include_directories(panicle3d PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(panicle3d PUBLIC PANICLE3D_VERSION="${PROJECT_VERSION}")
-target_link_libraries(panicle3d
+
+set(PANICLE3D_STAGES "")
+
+# panicle3d_stage(<stage> [STAGES <stage>...] [PUBLIC <lib>...] [PRIVATE <lib>...])
+# Builds src/panicle3d/<stage>/ into panicle3d_<stage>, linked publicly to the STAGES it
+# uses and to the PUBLIC libraries its headers need, privately to the rest.
+function(panicle3d_stage stage)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "STAGES;PUBLIC;PRIVATE")
+  if(arg_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "panicle3d_stage(${stage}): unexpected ${arg_UNPARSED_ARGUMENTS}")
+  endif()
+  foreach(used IN LISTS arg_STAGES)
+    if(NOT TARGET panicle3d_${used})
+      message(FATAL_ERROR "panicle3d_stage(${stage}): stage ${used} must be declared before the stages using it")
+    endif()
+  endforeach()
+  set(dir ${CMAKE_CURRENT_SOURCE_DIR}/panicle3d/${stage})
+  if(NOT IS_DIRECTORY ${dir})
+    message(FATAL_ERROR "panicle3d_stage(${stage}): no folder ${dir}")
+  endif()
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cc)
+  file(GLOB_RECURSE headers CONFIGURE_DEPENDS ${dir}/*.h)
+  set(torch_sources ${sources})
+  list(FILTER torch_sources INCLUDE REGEX "_torch\\.cc$")
+  set(pcl_sources ${sources})
+  list(FILTER pcl_sources INCLUDE REGEX "_pcl\\.cc$")
+  list(FILTER sources EXCLUDE REGEX "_(torch|pcl)\\.cc$")
+  list(TRANSFORM arg_STAGES PREPEND panicle3d_ OUTPUT_VARIABLE stage_targets)
+
+  set(target panicle3d_${stage})
+  add_library(${target} STATIC ${sources})
+  add_library(panicle3d::${stage} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${stage})
+  # The header set puts src/ on the include path here and <prefix>/include once installed.
+  target_sources(${target} PUBLIC FILE_SET HEADERS BASE_DIRS ${CMAKE_CURRENT_SOURCE_DIR} FILES ${headers})
+  target_link_libraries(${target} PUBLIC ${stage_targets} ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
+
+  # The object libraries take the stage's own usage requirements (include paths,
+  # definitions) and add torch's or PCL's; their objects join the stage's library.
+  if(torch_sources)
+    add_library(${target}_torch OBJECT ${torch_sources})
+    target_link_libraries(${target}_torch PRIVATE torch ${stage_targets} ${arg_PUBLIC} ${arg_PRIVATE})
+    target_include_directories(${target}_torch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_sources(${target} PRIVATE $<TARGET_OBJECTS:${target}_torch>)
+    target_link_libraries(${target} PRIVATE ${TORCH_LIBRARIES})
+  endif()
+  if(pcl_sources)
+    add_library(${target}_pcl OBJECT ${pcl_sources})
+    target_link_libraries(${target}_pcl PRIVATE ${stage_targets} ${arg_PUBLIC} ${arg_PRIVATE})
+    target_include_directories(${target}_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_include_directories(${target}_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_compile_definitions(${target}_pcl PRIVATE ${PCL_DEFINITIONS})
+    target_sources(${target} PRIVATE $<TARGET_OBJECTS:${target}_pcl>)
+    target_link_libraries(${target} PRIVATE ${PANICLE3D_PCL_LIBRARIES})
+  endif()
+
+  set(PANICLE3D_STAGES ${PANICLE3D_STAGES} ${stage} PARENT_SCOPE)
+  set(PANICLE3D_STAGE_USES_${stage} ${arg_STAGES} PARENT_SCOPE)
+endfunction()
+
+panicle3d_stage(core
   PUBLIC Eigen3::Eigen opencv_core fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d TBB::tbb spdlog::spdlog ${TORCH_LIBRARIES}
-  pcl_common pcl_octree pcl_kdtree pcl_search pcl_segmentation OpenSSL::Crypto)
-set_target_properties(panicle3d PROPERTIES OUTPUT_NAME panicle3d)
+  PRIVATE opencv_imgproc opencv_imgcodecs)
+panicle3d_stage(simulation STAGES core PRIVATE TBB::tbb)
+panicle3d_stage(calibration STAGES core PRIVATE opencv_imgproc opencv_calib3d TBB::tbb)
+panicle3d_stage(silhouette STAGES core PRIVATE opencv_imgproc TBB::tbb)
+panicle3d_stage(segmentation2d STAGES core silhouette PRIVATE opencv_imgproc TBB::tbb)
+panicle3d_stage(carving STAGES core PRIVATE opencv_imgproc TBB::tbb)
+panicle3d_stage(surface STAGES core carving PRIVATE TBB::tbb)
+panicle3d_stage(segmentation3d STAGES core carving surface PRIVATE TBB::tbb)
+panicle3d_stage(evaluation STAGES core PRIVATE TBB::tbb)
+panicle3d_stage(pipeline STAGES core silhouette segmentation2d carving surface segmentation3d
+  PRIVATE opencv_imgproc TBB::tbb)
+panicle3d_stage(batch STAGES core PRIVATE OpenSSL::Crypto)
+
+# Reports (run, reconstruct, simulate, batch manifests) and the CLI print the version.
+target_compile_definitions(panicle3d_core PUBLIC PANICLE3D_VERSION="${PROJECT_VERSION}")
+
+# A folder under src/panicle3d/ that is not a stage would be silently left out.
+file(GLOB stage_folders LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/panicle3d
+  CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/panicle3d/*)
+foreach(entry IN LISTS stage_folders)
+  if(NOT entry IN_LIST PANICLE3D_STAGES)
+    message(FATAL_ERROR "src/panicle3d/${entry} is not a stage: declare it with panicle3d_stage() in src/CMakeLists.txt")
+  endif()
+endforeach()
+
+# The stage table as the layering check reads it.
+set(table "set(PANICLE3D_STAGES \"${PANICLE3D_STAGES}\")\n")
+foreach(stage IN LISTS PANICLE3D_STAGES)
+  string(APPEND table "set(PANICLE3D_STAGE_USES_${stage} \"${PANICLE3D_STAGE_USES_${stage}}\")\n")
+endforeach()
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/panicle3d_stages.cmake CONTENT "${table}")
+
+# The umbrella apps/, tests/ and bench/ link: every stage.
+list(TRANSFORM PANICLE3D_STAGES PREPEND panicle3d_ OUTPUT_VARIABLE PANICLE3D_STAGE_TARGETS)
+add_library(panicle3d INTERFACE)
+add_library(panicle3d::panicle3d ALIAS panicle3d)
+target_link_libraries(panicle3d INTERFACE ${PANICLE3D_STAGE_TARGETS})
+

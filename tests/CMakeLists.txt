@@ -19,3 +19,7 @@ target_link_libraries(panicle3d_tests PRIVATE pcl_io pcl_common)
 add_test(NAME Batch.LocalSlurmCluster
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/local_cluster_test.sh $<TARGET_FILE:panicle3d_cli>)
 set_tests_properties(Batch.LocalSlurmCluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+# Each stage includes only the stages its panicle3d_stage() call in src/CMakeLists.txt names.
+add_test(NAME Layering.StageIncludes
+  COMMAND ${CMAKE_COMMAND} -DSTAGE_TABLE=${PROJECT_BINARY_DIR}/panicle3d_stages.cmake
+          -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/src -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake)
