@@ -15,6 +15,11 @@ find_package(PCL 1.13 REQUIRED COMPONENTS ${PANICLE3D_PCL_COMPONENTS})
 # batch/ checksums inputs with OpenSSL's SHA-256.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
+set(torch_link_only ${TORCH_LIBRARIES})
+list(TRANSFORM torch_link_only REPLACE "^(.+)$" "$<LINK_ONLY:\\1>")
+set(pcl_link_only ${PANICLE3D_PCL_LIBRARIES})
+list(TRANSFORM pcl_link_only REPLACE "^(.+)$" "$<LINK_ONLY:\\1>")
+
 set(PANICLE3D_STAGES "")
 
 # panicle3d_stage(<stage> [STAGES <stage>...] [PUBLIC <lib>...] [PRIVATE <lib>...])
@@ -52,13 +57,15 @@ function(panicle3d_stage stage)
   target_link_libraries(${target} PUBLIC ${stage_targets} ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
 
   # The object libraries take the stage's own usage requirements (include paths,
-  # definitions) and add torch's or PCL's; their objects join the stage's library.
+  # definitions) and add torch's or PCL's; their objects join the stage's library, which
+  # links torch or PCL with $<LINK_ONLY:...> so that its other files get none of their
+  # include paths and definitions.
   if(torch_sources)
     add_library(${target}_torch OBJECT ${torch_sources})
     target_link_libraries(${target}_torch PRIVATE torch ${stage_targets} ${arg_PUBLIC} ${arg_PRIVATE})
     target_include_directories(${target}_torch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_sources(${target} PRIVATE $<TARGET_OBJECTS:${target}_torch>)
-    target_link_libraries(${target} PRIVATE ${TORCH_LIBRARIES})
+    target_link_libraries(${target} PRIVATE ${torch_link_only})
   endif()
   if(pcl_sources)
     add_library(${target}_pcl OBJECT ${pcl_sources})
@@ -67,7 +74,7 @@ function(panicle3d_stage stage)
     target_include_directories(${target}_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
     target_compile_definitions(${target}_pcl PRIVATE ${PCL_DEFINITIONS})
     target_sources(${target} PRIVATE $<TARGET_OBJECTS:${target}_pcl>)
-    target_link_libraries(${target} PRIVATE ${PANICLE3D_PCL_LIBRARIES})
+    target_link_libraries(${target} PRIVATE ${pcl_link_only})
   endif()
 
   set(PANICLE3D_STAGES ${PANICLE3D_STAGES} ${stage} PARENT_SCOPE)
