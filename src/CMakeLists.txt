@@ -4,11 +4,13 @@
 # which must be declared before it (so the graph has no cycles), and the test
 # Layering.StageIncludes (cmake/check_layering.cmake) fails on any
 # `#include "panicle3d/<stage>/..."` of a stage not named there.
+
 # Files named *_torch.cc include <torch/torch.h> (19 s and 1.1 GB each): only they get torch's
 # include flags, via an object library folded into their stage's library.
 find_package(Torch REQUIRED)
 # Likewise files named *_pcl.cc are the only ones that see PCL's headers; only the PCL
-# libraries used are linked (PCL_LIBRARIES would drag in VTK, Qt and OpenNI).
+# libraries used are linked (PCL_LIBRARIES would drag in VTK, Qt and OpenNI). The
+# components are kept in a variable because the package config finds the same ones.
 set(PANICLE3D_PCL_COMPONENTS common octree kdtree segmentation)
 set(PANICLE3D_PCL_LIBRARIES pcl_common pcl_octree pcl_kdtree pcl_search pcl_segmentation)
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PANICLE3D_PCL_COMPONENTS})
@@ -96,6 +98,9 @@ panicle3d_stage(pipeline STAGES core silhouette segmentation2d carving surface s
   PRIVATE opencv_imgproc TBB::tbb)
 panicle3d_stage(batch STAGES core PRIVATE OpenSSL::Crypto)
 
+# The header sets already give consumers with CMake 3.23 or newer the installed include
+# path; this gives it to older ones too.
+target_include_directories(panicle3d_core INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Reports (run, reconstruct, simulate, batch manifests) and the CLI print the version.
 target_compile_definitions(panicle3d_core PUBLIC PANICLE3D_VERSION="${PROJECT_VERSION}")
 
@@ -108,6 +113,12 @@ foreach(entry IN LISTS stage_folders)
   endif()
 endforeach()
 
+# A library built with the sanitizers needs their runtimes wherever it is linked,
+# including projects that use the installed package.
+if(PANICLE3D_SANITIZE)
+  target_link_options(panicle3d_core INTERFACE -fsanitize=address,undefined)
+endif()
+
 # The stage table as the layering check reads it.
 set(table "set(PANICLE3D_STAGES \"${PANICLE3D_STAGES}\")\n")
 foreach(stage IN LISTS PANICLE3D_STAGES)
@@ -115,9 +126,24 @@ foreach(stage IN LISTS PANICLE3D_STAGES)
 endforeach()
 file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/panicle3d_stages.cmake CONTENT "${table}")
 
-# The umbrella apps/, tests/ and bench/ link: every stage.
+# The umbrella apps/, tests/, bench/ and installed consumers link: every stage.
 list(TRANSFORM PANICLE3D_STAGES PREPEND panicle3d_ OUTPUT_VARIABLE PANICLE3D_STAGE_TARGETS)
 add_library(panicle3d INTERFACE)
 add_library(panicle3d::panicle3d ALIAS panicle3d)
 target_link_libraries(panicle3d INTERFACE ${PANICLE3D_STAGE_TARGETS})
 
+# The package: static libraries, headers under include/panicle3d/<stage>/, and
+# lib/cmake/panicle3d/ for find_package(panicle3d).
+install(TARGETS panicle3d ${PANICLE3D_STAGE_TARGETS} EXPORT panicle3dTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(PANICLE3D_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/panicle3d)
+install(EXPORT panicle3dTargets NAMESPACE panicle3d:: DESTINATION ${PANICLE3D_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/panicle3dConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/panicle3dConfig.cmake INSTALL_DESTINATION ${PANICLE3D_CMAKE_DIR})
+# Before 1.0 a minor version may change the interface.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/panicle3dConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/panicle3dConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/panicle3dConfigVersion.cmake
+  DESTINATION ${PANICLE3D_CMAKE_DIR})
