@@ -19,7 +19,21 @@ option(PANICLE3D_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PANICLE3D_BUILD_BENCH "Build the benchmarks" ON)
 option(PANICLE3D_FUZZ "Build only the libFuzzer targets of fuzz/ (needs clang; see scripts/fuzz)" OFF)
 
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -march=x86-64-v2")
+# The instruction set Release builds may use everywhere. The AVX2 and AVX-512 voxel tests
+# (carving/voxel_test.cc) have their own target attributes and are chosen at run time
+# from the CPU's features, whatever this is.
+set(PANICLE3D_MARCH "x86-64-v2" CACHE STRING
+  "-march= of Release builds: x86-64-v2 (the default: CPUs with SSE4.2 and POPCNT), native (the building machine's CPU; the binaries may not run on others), another -march value, or empty for the compiler's default")
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(NOT PANICLE3D_MARCH STREQUAL "")
+  include(CheckCXXCompilerFlag)
+  string(MAKE_C_IDENTIFIER "PANICLE3D_MARCH_${PANICLE3D_MARCH}_WORKS" march_works)
+  check_cxx_compiler_flag(-march=${PANICLE3D_MARCH} ${march_works})
+  if(NOT ${march_works})
+    message(FATAL_ERROR "PANICLE3D_MARCH=${PANICLE3D_MARCH}: ${CMAKE_CXX_COMPILER} rejects -march=${PANICLE3D_MARCH}")
+  endif()
+  string(APPEND CMAKE_CXX_FLAGS_RELEASE " -march=${PANICLE3D_MARCH}")
+endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 # Never fuse a*b+c: the exact double-precision voxel test, which the SIMD kernels inline
 # for the lanes its float shortcut is unsure of, must round as in the scalar and dense
