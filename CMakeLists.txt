@@ -18,6 +18,7 @@ option(PANICLE3D_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSaniti
 option(PANICLE3D_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PANICLE3D_BUILD_BENCH "Build the benchmarks" ON)
 option(PANICLE3D_FUZZ "Build only the libFuzzer targets of fuzz/ (needs clang; see scripts/fuzz)" OFF)
+option(PANICLE3D_CHECK_FORMAT "Add the test Format.ClangFormat (scripts/check-format.sh: the tracked C++ files against .clang-format)" OFF)
 
 # The instruction set Release builds may use everywhere. The AVX2 and AVX-512 voxel tests
 # (carving/voxel_test.cc) have their own target attributes and are chosen at run time

@@ -13,6 +13,7 @@ packages=(
   libssl-dev  # SHA-256 of batch inputs
   slurm-wlm munge  # the batch test's single-node Slurm cluster
   clang libclang-rt-14-dev  # libFuzzer and its sanitizer runtimes for scripts/fuzz
+  clang-format  # scripts/check-format.sh
 )
 
 missing=()

@@ -36,3 +36,6 @@ add_test(NAME Install.Consumer
           -DCXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DNINJA=${PANICLE3D_NINJA}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(Install.Consumer PROPERTIES TIMEOUT 600)
+if(PANICLE3D_CHECK_FORMAT)
+  add_test(NAME Format.ClangFormat COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+endif()
