@@ -24,13 +24,15 @@ add_test(NAME Layering.StageIncludes
   COMMAND ${CMAKE_COMMAND} -DSTAGE_TABLE=${PROJECT_BINARY_DIR}/panicle3d_stages.cmake
           -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/src -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake)
 # The installed package as another project uses it: this build tree installed into a
-# scratch prefix, tests/consumer configured and built against it with Ninja, then run.
+# scratch prefix, its CLI run, tests/consumer configured and built against it with Ninja,
+# then run.
 find_program(PANICLE3D_NINJA NAMES ninja ninja-build)
 if(NOT PANICLE3D_NINJA)
   message(FATAL_ERROR "Install.Consumer builds tests/consumer with Ninja: apt-get install ninja-build")
 endif()
 add_test(NAME Install.Consumer
-  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DVERSION=${PROJECT_VERSION}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
           -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
           -DC_COMPILER=${CMAKE_C_COMPILER} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
           -DCXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DNINJA=${PANICLE3D_NINJA}

@@ -1,11 +1,12 @@
-# Installs the panicle3d build tree into a fresh prefix, then configures and builds
-# tests/consumer against it with Ninja and runs it, as a project outside this one would.
-#   cmake -DBUILD_DIR=<panicle3d build> -DWORK_DIR=<scratch> -DCONSUMER_DIR=<tests/consumer>
+# Installs the panicle3d build tree into a fresh prefix, runs the installed CLI, then
+# configures and builds tests/consumer against it with Ninja and runs it, as a project
+# outside this one would.
+#   cmake -DBUILD_DIR=<panicle3d build> -DVERSION=<its version> -DWORK_DIR=<scratch> -DCONSUMER_DIR=<tests/consumer>
 #         -DC_COMPILER=<cc> -DCXX_COMPILER=<c++> [-DCXX_COMPILER_LAUNCHER=<ccache>] -DNINJA=<ninja>
 #         -P run_consumer_test.cmake
 # WORK_DIR is emptied first and removed after a pass (kept after a failure, to look at).
 cmake_minimum_required(VERSION 3.25)
-foreach(var BUILD_DIR WORK_DIR CONSUMER_DIR C_COMPILER CXX_COMPILER NINJA)
+foreach(var BUILD_DIR VERSION WORK_DIR CONSUMER_DIR C_COMPILER CXX_COMPILER NINJA)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "run_consumer_test.cmake needs -D${var}=...")
   endif()
@@ -29,6 +30,11 @@ set(build ${WORK_DIR}/build)
 file(REMOVE_RECURSE ${WORK_DIR})
 
 step("install into ${prefix}" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+step("run the installed CLI" ${prefix}/bin/panicle3d --version)
+string(STRIP "${step_output}" printed)
+if(NOT printed STREQUAL VERSION)
+  message(FATAL_ERROR "${prefix}/bin/panicle3d --version printed ${printed}, not ${VERSION}")
+endif()
 # Only the fresh prefix may provide panicle3d: no user or system package registry.
 step("configure the consumer" ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${build} -G Ninja
   -DCMAKE_MAKE_PROGRAM=${NINJA} -DCMAKE_C_COMPILER=${C_COMPILER} -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_PREFIX_PATH=${prefix}
