@@ -6,6 +6,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
@@ -14,13 +15,21 @@ option(PANICLE3D_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSaniti
 option(PANICLE3D_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PANICLE3D_BUILD_BENCH "Build the benchmarks" ON)
 option(PANICLE3D_FUZZ "Build only the libFuzzer targets of fuzz/ (needs clang; see scripts/fuzz)" OFF)
+option(PANICLE3D_CHECK_FORMAT "Add the test Format.ClangFormat (scripts/check-format.sh: the tracked C++ files against .clang-format)" OFF)
 
-# The SFS kernels choose AVX2 or AVX-512 at run time whatever this is, so the default
-# binary runs on any x86-64-v2 CPU; "native" tunes everything else to the build machine.
+# The instruction set Release builds may use everywhere. The AVX2 and AVX-512 voxel tests
+# (carving/voxel_test.cc) have their own target attributes and are chosen at run time
+# from the CPU's features, whatever this is.
 set(PANICLE3D_MARCH "x86-64-v2" CACHE STRING
-  "-march of the release build: x86-64-v2 (default), native, or empty for the compiler's default")
+  "-march= of Release builds: x86-64-v2 (the default: CPUs with SSE4.2 and POPCNT), native (the building machine's CPU; the binaries may not run on others), another -march value, or empty for the compiler's default")
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
-if(PANICLE3D_MARCH)
+if(NOT PANICLE3D_MARCH STREQUAL "")
+  include(CheckCXXCompilerFlag)
+  string(MAKE_C_IDENTIFIER "PANICLE3D_MARCH_${PANICLE3D_MARCH}_WORKS" march_works)
+  check_cxx_compiler_flag(-march=${PANICLE3D_MARCH} ${march_works})
+  if(NOT ${march_works})
+    message(FATAL_ERROR "PANICLE3D_MARCH=${PANICLE3D_MARCH}: ${CMAKE_CXX_COMPILER} rejects -march=${PANICLE3D_MARCH}")
+  endif()
   string(APPEND CMAKE_CXX_FLAGS_RELEASE " -march=${PANICLE3D_MARCH}")
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -33,7 +42,9 @@ if(PANICLE3D_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+# The package config (cmake/panicle3dConfig.cmake.in) finds the same OpenCV modules.
+set(PANICLE3D_OPENCV_COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS ${PANICLE3D_OPENCV_COMPONENTS})
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
