@@ -39,8 +39,8 @@ void PrintTable(const batch::BatchResult& r) {
       for (const auto& s : rep["stages"]) seconds += s.value("seconds", 0.0);
     }
     const bool traits = rep.is_object() && rep.contains("traits");
-    fmt::print("{:<24} {:<8} {:>9} {:>9} {:>9} {:>9} {:>9}  {}\n", row.plant, batch::ToString(row.status),
-               count("SRM"), count("PM"), traits ? fmt::format("{:.0f}", rep["traits"].value("height_mm", 0.0)) : "-",
+    fmt::print("{:<24} {:<8} {:>9} {:>9} {:>9} {:>9} {:>9}  {}\n", row.plant, batch::ToString(row.status), count("SRM"),
+               count("PM"), traits ? fmt::format("{:.0f}", rep["traits"].value("height_mm", 0.0)) : "-",
                traits ? fmt::format("{:.1f}", rep["traits"].value("panicle_volume_mm3", 0.0) / 1000) : "-",
                rep.is_object() ? fmt::format("{:.1f}", seconds) : "-", row.reason);
   }
@@ -62,9 +62,8 @@ OptionSet FlagNamesOf(batch::BatchCommandOptions* options) {
 void RegisterBatch(CLI::App& app, const GlobalFlags& flags, Action* action) {
   auto command = std::make_shared<batch::BatchCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "batch",
-      "the whole method for every plant folder under --plants: resumable, atomic per plant, summary.csv; "
-      "unrecognised options are passed to `run` for each plant");
+      "batch", "the whole method for every plant folder under --plants: resumable, atomic per plant, summary.csv; "
+               "unrecognised options are passed to `run` for each plant");
   cmd->allow_extras();
   cmd->fallthrough(false);  // unknown options are `run` options, not global ones
   auto declared = std::make_shared<DeclaredFlags>(cmd, OptionSet::Declared(command.get()), false);

@@ -13,7 +13,7 @@
 namespace panicle3d::cli {
 
 struct GlobalFlags {
-  bool quiet = false;            // no progress on stderr
+  bool quiet = false;  // no progress on stderr
   std::string log_level = "info";
 };
 

@@ -61,8 +61,8 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
         for (const auto& warning : r.warnings) spdlog::warn("{}", WithFlagNames(warning, set));
         PrintRunSummary(*options, r);
         if (!truth->empty()) {
-          const auto m = evaluation::EvaluatePanicleFiles(options->out_dir / "SRM.ply", options->out_dir / "PM.ply",
-                                                          truth_voxels);
+          const auto m =
+              evaluation::EvaluatePanicleFiles(options->out_dir / "SRM.ply", options->out_dir / "PM.ply", truth_voxels);
           fmt::print("  3D IoU {:.3f} (precision {:.3f}, recall {:.3f}) against {}\n", m.iou, m.precision, m.recall,
                      truth->string());
         }

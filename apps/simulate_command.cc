@@ -28,9 +28,8 @@ void RegisterSimulate(CLI::App& app, const GlobalFlags& flags, Action* action) {
         fmt::print("  plant      {} tillers, {} leaves, {} panicles, {} grains ({} primitives)\n", r.tillers, r.leaves,
                    r.panicles, r.grains, r.primitives);
         if (options->write_truth_voxels) {
-          fmt::print("  truth      {} voxels of {} mm, {} panicle ({:.1f} %)\n", r.truth_voxels,
-                     options->grid.voxel_mm, r.truth_panicle_voxels,
-                     r.truth_voxels ? 100.0 * r.truth_panicle_voxels / r.truth_voxels : 0.0);
+          fmt::print("  truth      {} voxels of {} mm, {} panicle ({:.1f} %)\n", r.truth_voxels, options->grid.voxel_mm,
+                     r.truth_panicle_voxels, r.truth_voxels ? 100.0 * r.truth_panicle_voxels / r.truth_voxels : 0.0);
         }
         fmt::print("  seconds    generate {:.2f}, render+write {:.2f}, truth voxels {:.2f}, calibration {:.2f}, "
                    "total {:.2f}\n",

@@ -28,8 +28,8 @@ void RegisterTrain(CLI::App& app, const GlobalFlags& flags, Action* action) {
                    r.train_tiles, r.validation_images, r.validation_tiles);
         fmt::print("  weights    background {:.3f}, panicle {:.3f}\n", r.class_weights[0], r.class_weights[1]);
         for (const seg::EpochStats& e : r.epochs) {
-          fmt::print("  epoch {:4d}  loss {:.4f}  validation IoU {:.3f}  {:.1f} s\n", e.epoch, e.loss,
-                     e.validation_iou, e.seconds);
+          fmt::print("  epoch {:4d}  loss {:.4f}  validation IoU {:.3f}  {:.1f} s\n", e.epoch, e.loss, e.validation_iou,
+                     e.seconds);
         }
         fmt::print("  seconds    {:.1f}\n", r.seconds);
       });

@@ -3,7 +3,8 @@
 // paper grid and on 2 mm and 0.5 mm grids: image decode (+ silhouettes) time per
 // reduction, dense brute-force SFS (on the whole grid, or timed on slices spread evenly
 // over z and extrapolated), hierarchical SFS, SSRM, and peak RSS. Prints one table.
-//   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices auto|all|N] [--voxel-mm LIST] [--decode-sweep 0|1]
+//   build/release/bench/bench_reconstruct [--cache DIR] [--dense-slices auto|all|N] [--voxel-mm LIST] [--decode-sweep
+//   0|1]
 //                                         [--sfs-runs N]
 // --voxel-mm 1 (comma-separated) restricts the rows; --dense-slices N times the dense
 // reference on N slices spread evenly over z (0 skips it); the default is the whole grid
@@ -23,9 +24,9 @@
 #include <thread>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
+#include <CLI/CLI.hpp>
 
 #include "panicle3d/carving/sfs.h"
 #include "panicle3d/core/image_io.h"
@@ -107,8 +108,8 @@ int main(int argc, char** argv) {
                  "or N slices (0 skips it)")
       ->check(CLI::Validator(
           [](std::string& value) -> std::string {
-            const bool count = !value.empty() && value.size() < 9 &&
-                               value.find_first_not_of("0123456789") == std::string::npos;
+            const bool count =
+                !value.empty() && value.size() < 9 && value.find_first_not_of("0123456789") == std::string::npos;
             return value == "auto" || value == "all" || count ? "" : "'" + value + "' is not auto, all or a count >= 0";
           },
           "auto|all|N"));
@@ -117,7 +118,9 @@ int main(int argc, char** argv) {
   app.add_option("--decode-sweep", decode_sweep, "time a decode of all views at 1/1, 1/2, 1/4, 1/8");
   CLI11_PARSE(app, argc, argv);
   // -1: whole grid up to 2^30 voxels, else 64; -2: whole grid; else that many slices.
-  const int dense_slices = dense_slices_arg == "auto" ? -1 : dense_slices_arg == "all" ? -2 : std::stoi(dense_slices_arg);
+  const int dense_slices = dense_slices_arg == "auto"  ? -1
+                           : dense_slices_arg == "all" ? -2
+                                                       : std::stoi(dense_slices_arg);
   try {
     const fs::path root = EnsurePlant(cache);
     pipeline::ReconstructOptions options;
@@ -196,12 +199,14 @@ int main(int argc, char** argv) {
       // Dense reference: the whole grid, or single slices spread evenly over z (computed in
       // parallel like the whole grid) scaled by nz / slices.
       const int nz = sfs.grid.dims.z();
-      const bool whole = dense_slices == -2 || (dense_slices == -1 && sfs.grid.VoxelCount() <= (std::uint64_t(1) << 30));
+      const bool whole =
+          dense_slices == -2 || (dense_slices == -1 && sfs.grid.VoxelCount() <= (std::uint64_t(1) << 30));
       row.dense_slices = whole ? nz : std::min(dense_slices == -1 ? 64 : dense_slices, nz);
       row.dense_whole = whole;
       if (row.dense_slices > 0) {
         std::vector<int> slices;
-        for (int s = 0; s < row.dense_slices && !whole; ++s) slices.push_back(int((2 * std::int64_t(s) + 1) * nz / (2 * row.dense_slices)));
+        for (int s = 0; s < row.dense_slices && !whole; ++s)
+          slices.push_back(int((2 * std::int64_t(s) + 1) * nz / (2 * row.dense_slices)));
         std::vector<std::vector<std::uint64_t>> per_slice(slices.size());
         t = Clock::now();
         std::vector<std::uint64_t> dense;
@@ -254,8 +259,8 @@ int main(int argc, char** argv) {
 
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);
-    fmt::print("bench_reconstruct: {} views of {}x{} ({}), {} hardware threads on {}\n", posed.size(),
-               rig.camera.width, rig.camera.height, root.string(), std::thread::hardware_concurrency(), host);
+    fmt::print("bench_reconstruct: {} views of {}x{} ({}), {} hardware threads on {}\n", posed.size(), rig.camera.width,
+               rig.camera.height, root.string(), std::thread::hardware_concurrency(), host);
     fmt::print("image decode, all views (libjpeg DCT scaling):");
     for (const auto& [r, s] : decode) fmt::print("  1/{}: {:.1f} s", r, s);
     fmt::print("\n\n");
@@ -268,12 +273,13 @@ int main(int argc, char** argv) {
           r.dense_whole ? "whole grid" : fmt::format("{} of {} slices", r.dense_slices, int(1000 / r.voxel_mm));
       const std::string avx2 =
           r.avx2_sfs_s < 0 ? "-" : fmt::format("{:.2f}{}", r.avx2_sfs_s, r.avx2_matches ? "" : " (DIFFERENT)");
-      fmt::print("| {} mm | {}x{}x{} | 1/{} | {:.1f} | {:.1f} ({}{}) | {:.2f} | {:.1f}x | {} | {:.2f}{} | {:.1f}x | {} | "
-                 "{:.2f} | {} | {:.2f} |\n",
-                 r.voxel_mm, n, n, int(1000 / r.voxel_mm), r.reduction, r.decode_s, r.dense_s, dense_what,
-                 r.dense_matches ? ", equal" : ", DIFFERENT", r.sfs_s, r.dense_s / r.sfs_s, avx2, r.scalar_sfs_s,
-                 r.scalar_matches ? "" : " (DIFFERENT)", r.dense_s / r.scalar_sfs_s, r.srm, r.ssrm_s, r.ssrm_voxels,
-                 r.rss / 1e9);
+      fmt::print(
+          "| {} mm | {}x{}x{} | 1/{} | {:.1f} | {:.1f} ({}{}) | {:.2f} | {:.1f}x | {} | {:.2f}{} | {:.1f}x | {} | "
+          "{:.2f} | {} | {:.2f} |\n",
+          r.voxel_mm, n, n, int(1000 / r.voxel_mm), r.reduction, r.decode_s, r.dense_s, dense_what,
+          r.dense_matches ? ", equal" : ", DIFFERENT", r.sfs_s, r.dense_s / r.sfs_s, avx2, r.scalar_sfs_s,
+          r.scalar_matches ? "" : " (DIFFERENT)", r.dense_s / r.scalar_sfs_s, r.srm, r.ssrm_s, r.ssrm_voxels,
+          r.rss / 1e9);
     }
     fmt::print("\npeak RSS is cumulative over the rows (VmHWM); hier. SFS is the median of {} runs with the default "
                "voxel test ({}), 'hier. AVX2' and 'hier. scalar' one run each with those; dense SFS on the whole "

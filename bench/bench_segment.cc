@@ -81,8 +81,8 @@ int main(int argc, char** argv) {
   double lite_tiles_per_second = 0;
   for (Architecture a : {Architecture::kSegNetLite, Architecture::kSegNet}) {
     const ArchitectureStats stats = ComputeStats(a);
-    const double rate = a == Architecture::kSegNet ? InferenceTilesPerSecond(a, segnet_tiles, 1)
-                                                   : InferenceTilesPerSecond(a, 48, 8);
+    const double rate =
+        a == Architecture::kSegNet ? InferenceTilesPerSecond(a, segnet_tiles, 1) : InferenceTilesPerSecond(a, 48, 8);
     if (a == Architecture::kSegNetLite) lite_tiles_per_second = rate;
     std::printf("%-12s %12lld %12.2f %14.3f\n", ToString(a).c_str(), static_cast<long long>(stats.parameters),
                 stats.flops_per_tile / 1e9, rate);

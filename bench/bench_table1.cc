@@ -12,12 +12,12 @@
 #include <map>
 #include <mutex>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "panicle3d/core/checksum.h"
 #include "panicle3d/carving/reduced_camera.h"
+#include "panicle3d/core/checksum.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/core/process_memory.h"
@@ -144,8 +144,7 @@ int main(int argc, char** argv) {
       fs::path masks_dir = root / "masks" / "panicle";
       if (source == "model") {
         // Cached per model file and threshold, so a retrained model never meets old masks.
-        masks_dir = root / "masks" /
-                    fmt::format("segnet-{}-t{}", Sha256OfFile(model).substr(0, 16), panicle_threshold);
+        masks_dir = root / "masks" / fmt::format("segnet-{}-t{}", Sha256OfFile(model).substr(0, 16), panicle_threshold);
         if (!fs::exists(masks_dir)) {
           // Staged and renamed when complete: an interrupted run must not leave a cache
           // that looks whole to the next one.
@@ -180,8 +179,8 @@ int main(int argc, char** argv) {
           options.supervoxels.seed_resolution_mm = seed_mm;
           options.classify.coarse_rule = rule;
           options.classify.majority_margin = majority_margin;
-          const auto seg = segmentation3d::SegmentPanicles(model3d.srm, model3d.ssrm,
-                                                           votes.Tally(model3d.srm.indices), options);
+          const auto seg =
+              segmentation3d::SegmentPanicles(model3d.srm, model3d.ssrm, votes.Tally(model3d.srm.indices), options);
           time[row][n].values.push_back(Seconds(t0));
           iou[row][n].values.push_back(evaluation::ComparePanicleLabels(seg.srm_is_panicle, truth).iou);
           std::fprintf(stderr, "plant %d (%s) %s n=%d IoU %.3f\n", p, simulation::ToString(sim.stage).c_str(),

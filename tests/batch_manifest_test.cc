@@ -34,8 +34,8 @@ TEST_F(ManifestTest, ListsEveryFileTheRunReads) {
   const nlohmann::json manifest = BuildManifest(options_, population.plants.at(0));
   std::vector<std::string> files;
   for (const auto& entry : manifest.at("inputs")) files.push_back(entry.at("file"));
-  EXPECT_EQ(files, (std::vector<std::string>{"images/view_000.jpg", "images/view_001.jpg", "rig.yml",
-                                             "timestamps.txt", "model.pt"}));
+  EXPECT_EQ(files, (std::vector<std::string>{"images/view_000.jpg", "images/view_001.jpg", "rig.yml", "timestamps.txt",
+                                             "model.pt"}));
   EXPECT_FALSE(manifest.at("options").contains("images")) << "paths are hashed as the files they name";
   EXPECT_FALSE(manifest.at("options").contains("memory_gb")) << "cannot change the output";
   EXPECT_EQ(manifest.at("options").at("seed_mm"), 6.0);

@@ -132,7 +132,7 @@ TEST(Batch, ComputesResumesAndRecordsFailuresWithoutStopping) {
   // The manifests hash resolved options: defaults spelled out, or a value spelled
   // differently, recompute nothing.
   r = testing::RunCli(BatchArguments(root, rig, out) + " --min-directions 4 --seed-mm 12.0 --min-sum 80 "
-                          "--coarse-rule majority --memory-gb 2",
+                                                       "--coarse-rule majority --memory-gb 2",
                       scratch.path());
   EXPECT_NE(r.stdout_text.find("0 computed, 3 already complete"), std::string::npos) << r.stdout_text << r.stderr_text;
   // A changed mask recomputes just its plant.

@@ -23,7 +23,7 @@ TEST(CalibrationIntrinsicsSteps, MedianOfOddAndEvenCounts) {
 TEST(CalibrationIntrinsicsSteps, OutliersAreFarAboveTheMedianAndAboveTheFloor) {
   IntrinsicsOptions options;  // ratio 3, floor 0.5 px
   const OutlierVerdict verdict = FindOutliers({0.30, 0.35, 0.32, 2.0, 0.31, 0.97}, options);
-  EXPECT_DOUBLE_EQ(verdict.threshold, 3 * 0.335);  // median of six: (0.32 + 0.35) / 2
+  EXPECT_DOUBLE_EQ(verdict.threshold, 3 * 0.335);              // median of six: (0.32 + 0.35) / 2
   EXPECT_EQ(verdict.outliers, (std::vector<std::size_t>{3}));  // 0.97 is below 1.005
   // Small errors: the floor keeps 0.4 px among 0.1 px views.
   const OutlierVerdict small = FindOutliers({0.10, 0.12, 0.40}, options);

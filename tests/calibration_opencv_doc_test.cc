@@ -28,7 +28,8 @@ int CopySamplePhotos(const fs::path& dir) {
       fs::copy_file(kDataDir / name, dir / name);
       ++copied;
     } else if (fs::exists(kDataDir / (name + ".gz"))) {
-      const std::string command = "gzip -dc '" + (kDataDir / (name + ".gz")).string() + "' > '" + (dir / name).string() + "'";
+      const std::string command =
+          "gzip -dc '" + (kDataDir / (name + ".gz")).string() + "' > '" + (dir / name).string() + "'";
       EXPECT_EQ(std::system(command.c_str()), 0) << command;
       ++copied;
     }

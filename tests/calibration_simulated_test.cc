@@ -201,8 +201,8 @@ TEST_F(CalibrationSimulated, PlantPointsProjectCloseToTruthInEveryView) {
       const double dt = view.time_ms - times.front().time_ms;
       const Eigen::Vector2d truth_px =
           truth_->camera.Project(truth_->CameraFromPlant(TurnAngleDeg(truth_->angular_speed_deg_per_s, dt, 0)) * p);
-      const Eigen::Vector2d est_px =
-          estimated.camera.Project(estimated.CameraFromPlant(TurnAngleDeg(estimated.angular_speed_deg_per_s, dt, 0)) * p);
+      const Eigen::Vector2d est_px = estimated.camera.Project(
+          estimated.CameraFromPlant(TurnAngleDeg(estimated.angular_speed_deg_per_s, dt, 0)) * p);
       worst = std::max(worst, (est_px - truth_px).norm());
     }
   }

@@ -99,7 +99,7 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
         o.outside_image_carves = outside_carves;
         // One scene with the scalar voxel test in the leaves, three with AVX2 (where the CPU
         // has it), the others with the fastest.
-        o.voxel_test = scene == 2 ? VoxelTestKernel::kScalar
+        o.voxel_test = scene == 2                                                      ? VoxelTestKernel::kScalar
                        : scene % 2 && VoxelTestKernelAvailable(VoxelTestKernel::kAvx2) ? VoxelTestKernel::kAvx2
                                                                                        : FastestVoxelTestKernel();
         o.top_cell_voxels = scene % 3 == 0 ? 48 : 16;
@@ -108,9 +108,8 @@ TEST(CarvingSfs, HierarchicalEqualsDenseOnRandomScenes) {
         const Occupancy fast = CarveHierarchical(views, o);
         ASSERT_GT(dense.indices.size(), 100u) << "scene " << scene;
         ASSERT_LT(dense.indices.size(), o.grid.VoxelCount() / 4) << "scene " << scene;
-        EXPECT_EQ(fast.indices, dense.indices)
-            << "scene " << scene << " leaf " << leaf << " outside_carves " << outside_carves << " voxel test "
-            << VoxelTestKernelName(o.voxel_test);
+        EXPECT_EQ(fast.indices, dense.indices) << "scene " << scene << " leaf " << leaf << " outside_carves "
+                                               << outside_carves << " voxel test " << VoxelTestKernelName(o.voxel_test);
         ++checked;
       }
   }
@@ -345,44 +344,44 @@ TEST_P(SimdVoxelTest, IsTheScalarTest) {
         const GridInView in_view(view, grid);
         for (const bool outside_carves : {false, true}) {
           for (const int n : {1, 2, 3, 4, 5, 7, 17, 64, 509})
-          for (const bool leaf : {false, true}) {
-            // Scattered over the grid, or a leaf's 8^3 block (then promised near the first
-            // voxel, as the carver does). Past n, up to the multiple of 16, coordinates as
-            // stale as a leaf's: lanes the kernel must ignore.
-            std::uniform_int_distribution<int> corner(0, grid.dims.x() - 8), offset(0, 7);
-            const int ci = corner(rng), cj = corner(rng), ck = corner(rng);
-            std::vector<std::int32_t> i(n + 15), j(n + 15), k(n + 15);
-            for (int a = 0; a < n + 15; ++a) {
-              i[a] = leaf ? ci + offset(rng) : coordinate(rng);
-              j[a] = leaf ? cj + offset(rng) : coordinate(rng);
-              k[a] = leaf ? ck + offset(rng) : coordinate(rng);
+            for (const bool leaf : {false, true}) {
+              // Scattered over the grid, or a leaf's 8^3 block (then promised near the first
+              // voxel, as the carver does). Past n, up to the multiple of 16, coordinates as
+              // stale as a leaf's: lanes the kernel must ignore.
+              std::uniform_int_distribution<int> corner(0, grid.dims.x() - 8), offset(0, 7);
+              const int ci = corner(rng), cj = corner(rng), ck = corner(rng);
+              std::vector<std::int32_t> i(n + 15), j(n + 15), k(n + 15);
+              for (int a = 0; a < n + 15; ++a) {
+                i[a] = leaf ? ci + offset(rng) : coordinate(rng);
+                j[a] = leaf ? cj + offset(rng) : coordinate(rng);
+                k[a] = leaf ? ck + offset(rng) : coordinate(rng);
+              }
+              std::vector<std::int32_t> si = i, sj = j, sk = k;
+              // Lanes beyond the filter's offset limit from the first voxel are outside its
+              // error bound: the exact test must decide them.
+              int far = 0;
+              for (int a = 0; a < n && in_view.filter.usable; ++a) {
+                far += std::max({std::abs(i[a] - i[0]), std::abs(j[a] - j[0]), std::abs(k[a] - k[0])}) >
+                       in_view.filter.max_offset;
+              }
+              VoxelTestStats stats;
+              const int kept_simd =
+                  KeepSurvivors(view, in_view, outside_carves, kernel, i.data(), j.data(), k.data(), n, &stats, leaf);
+              const int kept_scalar = KeepSurvivors(view, in_view, outside_carves, VoxelTestKernel::kScalar, si.data(),
+                                                    sj.data(), sk.data(), n);
+              ASSERT_EQ(kept_simd, kept_scalar) << "n " << n << " distortion " << distortion;
+              ASSERT_GE(stats.exact_lanes, far) << "n " << n << ": lanes far from the first voxel took the shortcut";
+              far_lanes += far;
+              ran.avx2_lanes += stats.avx2_lanes;
+              ran.avx512_lanes += stats.avx512_lanes;
+              for (int a = 0; a < kept_scalar; ++a) {
+                ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a])) << "voxel " << a;
+                ASSERT_TRUE(Survives(view, in_view.At(in_view.RowStart(sj[a], sk[a]), si[a]), outside_carves));
+              }
+              lanes_checked += n;
+              survivors += kept_scalar;
+              carved += n - kept_scalar;
             }
-            std::vector<std::int32_t> si = i, sj = j, sk = k;
-            // Lanes beyond the filter's offset limit from the first voxel are outside its
-            // error bound: the exact test must decide them.
-            int far = 0;
-            for (int a = 0; a < n && in_view.filter.usable; ++a) {
-              far += std::max({std::abs(i[a] - i[0]), std::abs(j[a] - j[0]), std::abs(k[a] - k[0])}) >
-                     in_view.filter.max_offset;
-            }
-            VoxelTestStats stats;
-            const int kept_simd =
-                KeepSurvivors(view, in_view, outside_carves, kernel, i.data(), j.data(), k.data(), n, &stats, leaf);
-            const int kept_scalar = KeepSurvivors(view, in_view, outside_carves, VoxelTestKernel::kScalar, si.data(),
-                                                  sj.data(), sk.data(), n);
-            ASSERT_EQ(kept_simd, kept_scalar) << "n " << n << " distortion " << distortion;
-            ASSERT_GE(stats.exact_lanes, far) << "n " << n << ": lanes far from the first voxel took the shortcut";
-            far_lanes += far;
-            ran.avx2_lanes += stats.avx2_lanes;
-            ran.avx512_lanes += stats.avx512_lanes;
-            for (int a = 0; a < kept_scalar; ++a) {
-              ASSERT_EQ(std::tie(i[a], j[a], k[a]), std::tie(si[a], sj[a], sk[a])) << "voxel " << a;
-              ASSERT_TRUE(Survives(view, in_view.At(in_view.RowStart(sj[a], sk[a]), si[a]), outside_carves));
-            }
-            lanes_checked += n;
-            survivors += kept_scalar;
-            carved += n - kept_scalar;
-          }
         }
       }
     }
@@ -435,8 +434,8 @@ TEST_P(SimdVoxelTest, KeepsLeafLanesOutsideTheImage) {
     n -= leaves % 5;
     for (const bool outside_carves : {false, true}) {
       std::vector<std::int32_t> ni = i, nj = j, nk = k, fi = i, fj = j, fk = k, si = i, sj = j, sk = k;
-      const int near = KeepSurvivors(view, in_view, outside_carves, kernel, ni.data(), nj.data(), nk.data(), n, nullptr,
-                                     true);
+      const int near =
+          KeepSurvivors(view, in_view, outside_carves, kernel, ni.data(), nj.data(), nk.data(), n, nullptr, true);
       const int unpromised =
           KeepSurvivors(view, in_view, outside_carves, kernel, fi.data(), fj.data(), fk.data(), n, &stats);
       const int reference =
@@ -558,8 +557,8 @@ Eigen::Vector4d DoublePrecisionCornerBox(const Camera& camera, const Eigen::Vect
                                          const Eigen::Vector3d& ey, const Eigen::Vector3d& ez) {
   Eigen::Vector4d box(1e300, 1e300, -1e300, -1e300);
   for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d q = q0 + ((c & 1) ? ex : Eigen::Vector3d::Zero()) +
-                              ((c & 2) ? ey : Eigen::Vector3d::Zero()) + ((c & 4) ? ez : Eigen::Vector3d::Zero());
+    const Eigen::Vector3d q = q0 + ((c & 1) ? ex : Eigen::Vector3d::Zero()) + ((c & 2) ? ey : Eigen::Vector3d::Zero()) +
+                              ((c & 4) ? ez : Eigen::Vector3d::Zero());
     EXPECT_GT(q.z(), 0.0);
     const Eigen::Vector2d p = camera.Project(q);
     box = Eigen::Vector4d(std::min(box[0], p.x()), std::min(box[1], p.y()), std::max(box[2], p.x()),

@@ -204,7 +204,8 @@ std::vector<Case> Cases() {
       {true, "GridWithZeroVoxels", Nothing, kReconstruct + " --grid-dims 0,16,16", "--grid-dims"},
       {false, "GridWithNegativeVoxelSize", Nothing, kReconstruct + " --voxel-mm -8", "--voxel-mm"},
       {false, "GridDimsWithTwoValues", Nothing, Replace(kReconstruct, "16,16,16", "16,16"), "--grid-dims"},
-      {false, "GridBeyondAnyIndex", Nothing, kReconstruct + " --grid-dims 2000000000,2000000000,2000000000", "--grid-dims"},
+      {false, "GridBeyondAnyIndex", Nothing, kReconstruct + " --grid-dims 2000000000,2000000000,2000000000",
+       "--grid-dims"},
       {false, "DecodeReductionThree", Nothing, kReconstruct + " --decode-reduction 3", "--decode-reduction"},
       {true, "SilhouettesOfACorruptImage", write_text("images/" + ViewName(3), "not a png"),
        "silhouettes --images {d}/images --out {d}/out", ViewName(3)},
@@ -242,13 +243,11 @@ std::vector<Case> Cases() {
        "evaluate 2d --pred {d}/pred --truth {d}/truth2d --json {d}/out.json", ViewName(3)},
       // --- evaluate 3d (issue 6) -------------------------------------------------------------
       {true, "Evaluate3dCorruptPly", write_text("SRM.ply", "ply\nformat ascii 1.0\nelement vertex 2\nend_header\n"),
-       "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/out.json" + kGrid,
-       "SRM.ply"},
+       "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/out.json" + kGrid, "SRM.ply"},
       {false, "Evaluate3dEmptySrm", [](const fs::path& d) { WritePly(d / "SRM.ply", PointCloud{}); },
-       "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/out.json" + kGrid,
-       "SRM.ply"},
-      {false, "Evaluate3dTruthWithoutLabels", [](const fs::path& d) { fs::copy_file(d / "SRM.ply", d / "truth.ply",
-                                                                             fs::copy_options::overwrite_existing); },
+       "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/out.json" + kGrid, "SRM.ply"},
+      {false, "Evaluate3dTruthWithoutLabels",
+       [](const fs::path& d) { fs::copy_file(d / "SRM.ply", d / "truth.ply", fs::copy_options::overwrite_existing); },
        "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/out.json" + kGrid,
        "truth.ply"},
       // --- outputs that would destroy inputs, and checks made before the work --------------
@@ -265,8 +264,7 @@ std::vector<Case> Cases() {
       {false, "Evaluate3dVertexCountBeyond64Bits",
        write_text("PM.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551617\n"
                             "property float x\nproperty float y\nproperty float z\nend_header\n"),
-       "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/out.json" + kGrid,
-       "PM.ply"},
+       "evaluate 3d --srm {d}/SRM.ply --pred {d}/PM.ply --truth {d}/truth.ply --json {d}/out.json" + kGrid, "PM.ply"},
       {true, "ReconstructWithTheGridBehindEveryCamera",
        [](const fs::path& d) {
          Rig rig = TestRig();
@@ -281,7 +279,8 @@ std::vector<Case> Cases() {
        "calibrate turntable --images {d}/images --timestamps {d}/timestamps.txt --camera {d}/camera.yml "
        "--pattern 9x6 --square-mm 25 --out {d}/out.yml",
        "camera.yml"},
-      {false, "TurntableTimestampsNameAnAbsentFile", write_text("timestamps.txt", Timestamps() + "view_009.png 200000\n"),
+      {false, "TurntableTimestampsNameAnAbsentFile",
+       write_text("timestamps.txt", Timestamps() + "view_009.png 200000\n"),
        "calibrate turntable --images {d}/images --timestamps {d}/timestamps.txt --camera {d}/camera.yml "
        "--pattern 9x6 --square-mm 25 --out {d}/out.yml",
        "view_009.png"},

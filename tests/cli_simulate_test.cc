@@ -10,9 +10,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::RunCli;
 
-int CountLines(const std::string& text) {
-  return int(std::count(text.begin(), text.end(), '\n'));
-}
+int CountLines(const std::string& text) { return int(std::count(text.begin(), text.end(), '\n')); }
 
 void ExpectOneLineError(const testing::CommandResult& r, const std::string& must_mention) {
   EXPECT_EQ(r.exit_code, 1) << r.stderr_text;

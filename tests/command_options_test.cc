@@ -28,8 +28,9 @@ namespace {
 nlohmann::json Changed(const Option& o, const nlohmann::json& value) {
   switch (o.kind) {
     case OptionKind::kBool: return !value.get<bool>();
-    case OptionKind::kInt: return value.is_number_unsigned() ? nlohmann::json(value.get<std::uint64_t>() + 1)
-                                                             : nlohmann::json(value.get<long long>() + 1);
+    case OptionKind::kInt:
+      return value.is_number_unsigned() ? nlohmann::json(value.get<std::uint64_t>() + 1)
+                                        : nlohmann::json(value.get<long long>() + 1);
     case OptionKind::kDouble: return value.get<double>() + 0.5;
     case OptionKind::kText:
     case OptionKind::kPath: return value.get<std::string>() + "1";

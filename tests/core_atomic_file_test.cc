@@ -74,8 +74,14 @@ TEST_F(CoreAtomicFileTest, TempFileIsNextToTargetWithPidInName) {
 
 TEST_F(CoreAtomicFileTest, TempNamesAreUniquePerCall) {
   fs::path first, second;
-  WriteFileAtomically(dir_ / "a", [&](const fs::path& temp) { first = temp; std::ofstream(temp) << 1; });
-  WriteFileAtomically(dir_ / "a", [&](const fs::path& temp) { second = temp; std::ofstream(temp) << 2; });
+  WriteFileAtomically(dir_ / "a", [&](const fs::path& temp) {
+    first = temp;
+    std::ofstream(temp) << 1;
+  });
+  WriteFileAtomically(dir_ / "a", [&](const fs::path& temp) {
+    second = temp;
+    std::ofstream(temp) << 2;
+  });
   EXPECT_NE(first, second);
 }
 
@@ -241,7 +247,8 @@ TEST_F(CoreAtomicFileTest, StagingRemovesWhatDeadRunsLeftBeside) {
   }
   std::vector<std::string> names = Leftovers();
   std::sort(names.begin(), names.end());
-  EXPECT_EQ(names, (std::vector<std::string>{"out", "out.partial-" + alive, "out.partial-x1", "outer.partial-" + dead}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"out", "out.partial-" + alive, "out.partial-x1", "outer.partial-" + dead}));
 
   // A process that died between Commit's two renames left only <out>.old-<pid>: the
   // previous output is put back, not deleted.

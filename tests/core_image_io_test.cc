@@ -27,15 +27,14 @@ class CoreImageIoTest : public testing::ScratchTest {
     cv::Mat image(height, width, CV_8UC3);
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
-        image.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(x * 255 / width),
-                                              static_cast<uchar>(y * 255 / height), 128);
+        image.at<cv::Vec3b>(y, x) =
+            cv::Vec3b(static_cast<uchar>(x * 255 / width), static_cast<uchar>(y * 255 / height), 128);
       }
     }
     return image;
   }
 
-  static void ExpectInputError(const std::function<void()>& call, const std::string& file,
-                               const std::string& needle) {
+  static void ExpectInputError(const std::function<void()>& call, const std::string& file, const std::string& needle) {
     try {
       call();
       ADD_FAILURE() << "expected InputError containing '" << needle << "'";
@@ -133,7 +132,7 @@ TEST_F(CoreImageIoTest, TruncatedJpegIsInputError) {
 
 TEST_F(CoreImageIoTest, MaskRoundTripIs0And255) {
   cv::Mat mask(40, 60, CV_8UC1, cv::Scalar(0));
-  mask(cv::Rect(10, 5, 20, 15)).setTo(1);    // any non-zero is written as foreground
+  mask(cv::Rect(10, 5, 20, 15)).setTo(1);  // any non-zero is written as foreground
   mask(cv::Rect(40, 20, 5, 5)).setTo(200);
   const fs::path path = dir_ / "view.png";
   WriteMask(path, mask);
@@ -174,8 +173,7 @@ TEST_F(CoreImageIoTest, MaskWithOtherValueIsRejected) {
 TEST_F(CoreImageIoTest, MaskWithWrongSizeNamesBothSizes) {
   const fs::path path = dir_ / "small.png";
   WriteMask(path, cv::Mat(400, 600, CV_8UC1, cv::Scalar(255)));
-  ExpectInputError([&] { ReadMask(path, cv::Size(640, 480)); }, "small.png",
-                   "mask is 600x400 but 640x480 is expected");
+  ExpectInputError([&] { ReadMask(path, cv::Size(640, 480)); }, "small.png", "mask is 600x400 but 640x480 is expected");
 }
 
 TEST_F(CoreImageIoTest, MultiChannelOr16BitMaskIsRejected) {
@@ -192,8 +190,7 @@ TEST_F(CoreImageIoTest, WriteMaskRejectsBadInput) {
   ExpectInputError([&] { WriteMask(dir_ / "m.png", cv::Mat(4, 4, CV_8UC3, cv::Scalar(0))); }, "m.png",
                    "8-bit single-channel");
   ExpectInputError([&] { WriteMask(dir_ / "m.png", cv::Mat()); }, "m.png", "8-bit single-channel");
-  ExpectInputError([&] { WriteMask(dir_ / "m.jpg", cv::Mat(4, 4, CV_8UC1, cv::Scalar(0))); }, "m.jpg",
-                   ".png");
+  ExpectInputError([&] { WriteMask(dir_ / "m.jpg", cv::Mat(4, 4, CV_8UC1, cv::Scalar(0))); }, "m.jpg", ".png");
   EXPECT_TRUE(fs::is_empty(dir_));
 }
 
@@ -205,8 +202,8 @@ TEST_F(CoreImageIoTest, WriteImageRejectsUnknownExtensionAndBadType) {
 }
 
 TEST_F(CoreImageIoTest, ListImagesFiltersCaseInsensitivelyAndSortsByName) {
-  for (const char* name : {"b.JPG", "a.png", "c.TiFf", "d.jpeg", "e.tif", "notes.txt", ".hidden.jpg",
-                           "f.bmp", "noext"}) {
+  for (const char* name :
+       {"b.JPG", "a.png", "c.TiFf", "d.jpeg", "e.tif", "notes.txt", ".hidden.jpg", "f.bmp", "noext"}) {
     std::ofstream(dir_ / name) << "x";
   }
   fs::create_directories(dir_ / "sub.jpg");  // a folder, not an image

@@ -5,8 +5,8 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <mutex>
 #include <filesystem>
+#include <mutex>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -94,11 +94,14 @@ TEST(CoreInterrupt, ACallersOwnCallbackCancelsAStage) {
 
 TEST(CoreJsonText, InvalidUtf8InAFileNameIsReplacedNotThrown) {
   nlohmann::json report;
-  report["view"] = std::string("view_\xff\xfe" "2.jpg");
+  report["view"] = std::string("view_\xff\xfe"
+                               "2.jpg");
   std::string text;
   ASSERT_NO_THROW(text = JsonText(report));
-  EXPECT_EQ(text, "{\n  \"view\": \"view_\xef\xbf\xbd\xef\xbf\xbd" "2.jpg\"\n}\n");
-  EXPECT_EQ(JsonText(report, -1), "{\"view\":\"view_\xef\xbf\xbd\xef\xbf\xbd" "2.jpg\"}");
+  EXPECT_EQ(text, "{\n  \"view\": \"view_\xef\xbf\xbd\xef\xbf\xbd"
+                  "2.jpg\"\n}\n");
+  EXPECT_EQ(JsonText(report, -1), "{\"view\":\"view_\xef\xbf\xbd\xef\xbf\xbd"
+                                  "2.jpg\"}");
 }
 
 }  // namespace

@@ -20,7 +20,6 @@ namespace fs = std::filesystem;
 
 class CoreRigIoTest : public testing::ScratchTest {
  protected:
-
   static Camera SampleCamera() {
     Camera camera;
     camera.width = 6000;
@@ -139,8 +138,7 @@ TEST_F(CoreRigIoTest, CameraWithoutRmsOmitsTheKey) {
 TEST_F(CoreRigIoTest, RigRoundTripIsBitExact) {
   Rig rig;
   rig.camera = SampleCamera();
-  rig.R_camera_from_world =
-      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  rig.R_camera_from_world = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   rig.t_camera_from_world_mm = Eigen::Vector3d(1.0 / 7.0, -512.25, 1234.5678901234567);
   rig.angular_speed_deg_per_s = -2.0000000000000004;
   const fs::path path = dir_ / "rig.yml";
@@ -173,10 +171,10 @@ TEST_F(CoreRigIoTest, ReadsHandWrittenFilesWithoutYamlDirective) {
 }
 
 TEST_F(CoreRigIoTest, FourDistortionCoefficientsMeanK3Zero) {
-  const Camera camera = ReadCameraYaml(WriteText(
-      "camera.yml", CameraText("distortion_coefficients",
-                               "distortion_coefficients: !!opencv-matrix {rows: 4, cols: 1, dt: d, "
-                               "data: [0.1, -0.2, 0.001, 0.002]}")));
+  const Camera camera = ReadCameraYaml(
+      WriteText("camera.yml", CameraText("distortion_coefficients",
+                                         "distortion_coefficients: !!opencv-matrix {rows: 4, cols: 1, dt: d, "
+                                         "data: [0.1, -0.2, 0.001, 0.002]}")));
   EXPECT_EQ(camera.k1, 0.1);
   EXPECT_EQ(camera.p2, 0.002);
   EXPECT_EQ(camera.k3, 0.0);
@@ -246,8 +244,8 @@ TEST_F(CoreRigIoTest, UnsupportedDistortionModelsAreRejected) {
     std::string data;
     for (int i = 0; i < count; ++i) data += (i ? ", " : "") + std::string("0.01");
     ExpectCameraError(CameraText("distortion_coefficients",
-                                 "distortion_coefficients: !!opencv-matrix {rows: 1, cols: " +
-                                     std::to_string(count) + ", dt: d, data: [" + data + "]}"),
+                                 "distortion_coefficients: !!opencv-matrix {rows: 1, cols: " + std::to_string(count) +
+                                     ", dt: d, data: [" + data + "]}"),
                       "got 1x" + std::to_string(count));
   }
 }
@@ -274,16 +272,16 @@ TEST_F(CoreRigIoTest, CameraAndRigChecksApply) {
                                                 "data: [-500, 0, 300, 0, 510, 200, 0, 0, 1]}"),
                     "focal lengths");
   ExpectCameraError(CameraText("image_width", "image_width: 0"), "image size 0x400");
-  ExpectRigError(RigText("R_camera_from_world",
-                         "R_camera_from_world: !!opencv-matrix {rows: 3, cols: 3, dt: d, "
-                         "data: [1, 0, 0, 0, 1, 0, 0, 0, 2]}"),
+  ExpectRigError(RigText("R_camera_from_world", "R_camera_from_world: !!opencv-matrix {rows: 3, cols: 3, dt: d, "
+                                                "data: [1, 0, 0, 0, 1, 0, 0, 0, 2]}"),
                  "not a rotation matrix");
 }
 
 // Found by fuzz/fuzz_camera_yml: "rows:w3" left rows unset and OpenCV's own matrix reader
 // asked for 48 GB; absurd sizes are now refused before anything is allocated.
 TEST_F(CoreRigIoTest, MatrixHeadersAreCheckedBeforeAllocating) {
-  const std::string k = "camera_matrix: !!opencv-matrix {rows: 3, cols: 3, dt: d, data: [500, 0, 300, 0, 510, 200, 0, 0, 1]}";
+  const std::string k =
+      "camera_matrix: !!opencv-matrix {rows: 3, cols: 3, dt: d, data: [500, 0, 300, 0, 510, 200, 0, 0, 1]}";
   auto with = [&](const std::string& from, const std::string& to) {
     std::string line = k;
     line.replace(line.find(from), from.size(), to);
@@ -367,32 +365,31 @@ TEST_F(CoreRigIoTest, TheYamlSubsetCoversWhatOpenCvAndPeopleWrite) {
   ExpectSameCamera(ReadCameraYaml(written), SampleCamera());
   // Hand-written: no directive, comments everywhere, CRLF line ends, quoted strings,
   // blank lines inside a block matrix, a flow map over several lines.
-  const std::string hand =
-      "# camera of booth 2\r\n"
-      "image_width: 600   # px\r\n"
-      "image_height: 400\r\n"
-      "operator: 'J. Doe'\r\n"
-      "note: \"re-calibrated [after] the lens swap\"\r\n"
-      "camera_matrix: !!opencv-matrix\r\n"
-      "   rows: 3\r\n"
-      "\r\n"
-      "   cols: 3   # 3x3\r\n"
-      "   dt: d\r\n"
-      "   data: [ 500., 0., 300.,   # row 1\r\n"
-      "       0., 510., 200.,\r\n"
-      "       0., 0., 1. ]\r\n"
-      "distortion_coefficients: !!opencv-matrix {rows: 1, cols: 5,\r\n"
-      "    dt: d, data: [0.1, -0.2, 1e-3, +2e-3, 0.03]}\r\n"
-      // What calibrate writes after the camera: OpenCV's block sequence of maps.
-      "views_used: 2\r\n"
-      "per_view_errors:\r\n"
-      "   -\r\n"
-      "      image: view_000.png\r\n"
-      "      rms_px: 6.9e-02\r\n"
-      "   -\r\n"
-      "      image: \"view 001.png\"\r\n"
-      "      reason: no 9x6 chessboard found (ok)   # unquoted, as OpenCV writes it\r\n"
-      "   - 7\r\n";
+  const std::string hand = "# camera of booth 2\r\n"
+                           "image_width: 600   # px\r\n"
+                           "image_height: 400\r\n"
+                           "operator: 'J. Doe'\r\n"
+                           "note: \"re-calibrated [after] the lens swap\"\r\n"
+                           "camera_matrix: !!opencv-matrix\r\n"
+                           "   rows: 3\r\n"
+                           "\r\n"
+                           "   cols: 3   # 3x3\r\n"
+                           "   dt: d\r\n"
+                           "   data: [ 500., 0., 300.,   # row 1\r\n"
+                           "       0., 510., 200.,\r\n"
+                           "       0., 0., 1. ]\r\n"
+                           "distortion_coefficients: !!opencv-matrix {rows: 1, cols: 5,\r\n"
+                           "    dt: d, data: [0.1, -0.2, 1e-3, +2e-3, 0.03]}\r\n"
+                           // What calibrate writes after the camera: OpenCV's block sequence of maps.
+                           "views_used: 2\r\n"
+                           "per_view_errors:\r\n"
+                           "   -\r\n"
+                           "      image: view_000.png\r\n"
+                           "      rms_px: 6.9e-02\r\n"
+                           "   -\r\n"
+                           "      image: \"view 001.png\"\r\n"
+                           "      reason: no 9x6 chessboard found (ok)   # unquoted, as OpenCV writes it\r\n"
+                           "   - 7\r\n";
   const Camera camera = ReadCameraYaml(WriteText("hand.yml", hand));
   EXPECT_EQ(camera.fy, 510);
   EXPECT_EQ(camera.p2, 0.002);

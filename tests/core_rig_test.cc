@@ -88,7 +88,6 @@ TEST(VoxelGrid, CheckRejectsImpossibleGrids) {
 }  // namespace
 }  // namespace panicle3d
 
-
 namespace panicle3d {
 namespace {
 

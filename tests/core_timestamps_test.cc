@@ -42,14 +42,13 @@ class CoreTimestampsTest : public testing::ScratchTest {
 };
 
 TEST_F(CoreTimestampsTest, ReadsCommentsBlankLinesAnyOrderSortedByTime) {
-  const auto images = ReadTimestamps(WriteText("timestamps.txt",
-                                               "# capture log\n"
-                                               "\n"
-                                               "IMG_0003.jpg 4000   # third\n"
-                                               "  IMG_0001.jpg\t1000.5\r\n"
-                                               "IMG_0002.jpg 2.5e3\n"
-                                               "   \n"
-                                               "IMG_0000.jpg -20\n"));
+  const auto images = ReadTimestamps(WriteText("timestamps.txt", "# capture log\n"
+                                                                 "\n"
+                                                                 "IMG_0003.jpg 4000   # third\n"
+                                                                 "  IMG_0001.jpg\t1000.5\r\n"
+                                                                 "IMG_0002.jpg 2.5e3\n"
+                                                                 "   \n"
+                                                                 "IMG_0000.jpg -20\n"));
   ASSERT_EQ(images.size(), 4u);
   EXPECT_EQ(images[0].file_name, "IMG_0000.jpg");
   EXPECT_EQ(images[0].time_ms, -20.0);
@@ -62,8 +61,8 @@ TEST_F(CoreTimestampsTest, ReadsCommentsBlankLinesAnyOrderSortedByTime) {
 }
 
 TEST_F(CoreTimestampsTest, WriteRoundTripsWithIntegerMilliseconds) {
-  const std::vector<TimedImage> images = {{"b.jpg", 2000}, {"a.jpg", 0}, {"c.jpg", 2000.25},
-                                          {"d.jpg", 1.0 / 3.0}, {"e.jpg", 1700000000123.0}};
+  const std::vector<TimedImage> images = {
+      {"b.jpg", 2000}, {"a.jpg", 0}, {"c.jpg", 2000.25}, {"d.jpg", 1.0 / 3.0}, {"e.jpg", 1700000000123.0}};
   const fs::path path = dir_ / "timestamps.txt";
   WriteTimestamps(path, images);
   const std::string text = Slurp(path);
@@ -176,7 +175,8 @@ TEST_F(CoreTimestampsTest, ViewsFromTimestampsRejectsAnOverflowingAngle) {
     ViewsFromTimestamps({{"a.jpg", -1e15}, {"b.jpg", 1e15}}, 1e300);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("'b.jpg' at 1000000000000000 ms is 2000000000000000 ms after the first view"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("'b.jpg' at 1000000000000000 ms is 2000000000000000 ms after the first view"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -215,8 +215,7 @@ TEST_F(CoreTimestampsTest, ViewsEvenlyCountMustMatch) {
     ViewsEvenly({"a.jpg", "b.jpg", "c.jpg"}, 4);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("`views_evenly` 4: the folder holds 3 images"),
-              std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("`views_evenly` 4: the folder holds 3 images"), std::string::npos) << e.what();
   }
   EXPECT_THROW(ViewsEvenly({"a.jpg"}, 0), InputError);
   EXPECT_THROW(ViewsEvenly({}, 0), InputError);

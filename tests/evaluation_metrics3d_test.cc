@@ -33,7 +33,7 @@ TEST(Metrics3d, HullExcessTakesTheNearestTruthLabel) {
   // Truth: a plant voxel at x = 5 and a panicle voxel at x = 12 (row y = z = 8).
   const std::vector<std::uint64_t> truth{grid.Index(5, 8, 8), grid.Index(12, 8, 8)};
   const std::vector<std::uint8_t> truth_panicle{0, 1};
-  std::vector<std::uint64_t> srm{grid.Index(5, 8, 8), grid.Index(7, 8, 8), grid.Index(10, 9, 8),
+  std::vector<std::uint64_t> srm{grid.Index(5, 8, 8),  grid.Index(7, 8, 8),  grid.Index(10, 9, 8),
                                  grid.Index(12, 8, 8), grid.Index(20, 8, 8), grid.Index(30, 30, 30)};
   std::sort(srm.begin(), srm.end());
   std::uint64_t transferred = 0;

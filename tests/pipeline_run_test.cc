@@ -5,8 +5,8 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/ply.h"
@@ -57,7 +57,8 @@ TEST(Run, SegmentsTheSimulatedPanicles) {
   const fs::path plant = Plant();
   testing::ScratchDir scratch;
   const RunResult r = RunPipeline(TruthMaskRun(plant, scratch / "out"));
-  for (const char* file : {"SRM.ply", "SSRM.ply", "PM.ply", "SPM.ply", "report.json", "masks/silhouette/view_000.png"}) {
+  for (const char* file :
+       {"SRM.ply", "SSRM.ply", "PM.ply", "SPM.ply", "report.json", "masks/silhouette/view_000.png"}) {
     EXPECT_TRUE(fs::exists(scratch / "out" / file)) << file;
   }
   EXPECT_EQ(r.views, 18u);

@@ -98,9 +98,9 @@ TEST(Provenance, RunReplaysToByteIdenticalClouds) {
 TEST(Provenance, ReconstructReplaysAndRefusesAnotherCommandsReport) {
   const fs::path plant = SmallPlant();
   testing::ScratchDir scratch;
-  auto r = testing::RunCli(
-      fmt::format("-q reconstruct {} {} --min-sum 90 --out {}", Inputs(plant), kGrid, (scratch / "a").string()),
-      scratch.path());
+  auto r = testing::RunCli(fmt::format("-q reconstruct {} {} --min-sum 90 --out {}", Inputs(plant), kGrid,
+                                       (scratch / "a").string()),
+                           scratch.path());
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   r = testing::RunCli(fmt::format("-q reconstruct --options {} --out {}", (scratch / "a" / "report.json").string(),
                                   (scratch / "b").string()),

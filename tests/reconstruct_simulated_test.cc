@@ -9,10 +9,10 @@
 #include <unordered_set>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <nlohmann/json.hpp>
 
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
@@ -168,7 +168,8 @@ TEST(ReconstructSimulated, TruthRigAndSilhouettesMeetAccuracyTargets) {
   std::unordered_map<std::uint64_t, Reference> reference;
   for (int vi = 0; vi < int(views.size()); ++vi) {
     const cv::Mat bgr = ReadImage(views[vi].image_path);
-    const cv::Mat mask = ReadMask(root / "masks" / "silhouette" / (fs::path(views[vi].file_name).stem().string() + ".png"));
+    const cv::Mat mask =
+        ReadMask(root / "masks" / "silhouette" / (fs::path(views[vi].file_name).stem().string() + ".png"));
     const Eigen::Vector3d origin = rig.CameraCentreInPlant(views[vi].theta_deg);
     const Eigen::Matrix3d plant_from_camera = rig.CameraFromPlant(views[vi].theta_deg).linear().transpose();
     for (int y = 0; y < mask.rows; ++y)
@@ -212,18 +213,18 @@ TEST(ReconstructCli, BadInputIsReportedInOneLine) {
   small.write_truth_voxels = false;
   const fs::path root = testing::CachedSimulation(small, "reconstruct-bad");
   testing::ScratchDir scratch;
-  const std::string base = "-q reconstruct --images " + (root / "images").string() + " --timestamps " +
-                           (root / "timestamps.txt").string();
+  const std::string base =
+      "-q reconstruct --images " + (root / "images").string() + " --timestamps " + (root / "timestamps.txt").string();
   const std::string rig = " --rig " + (root / "truth" / "rig.yml").string();
 
   // Works, with the default eq. 1 silhouettes, and refuses to overwrite.
   const fs::path out = scratch / "ok";
-  const auto ok = testing::RunCli(base + rig + " --grid-dims 256,256,250 --voxel-mm 4 --out " + out.string(),
-                                  scratch.path());
+  const auto ok =
+      testing::RunCli(base + rig + " --grid-dims 256,256,250 --voxel-mm 4 --out " + out.string(), scratch.path());
   ASSERT_EQ(ok.exit_code, 0) << ok.stderr_text;
   EXPECT_TRUE(fs::exists(out / "SSRM.ply"));
-  const auto again = testing::RunCli(base + rig + " --grid-dims 256,256,250 --voxel-mm 4 --out " + out.string(),
-                                     scratch.path());
+  const auto again =
+      testing::RunCli(base + rig + " --grid-dims 256,256,250 --voxel-mm 4 --out " + out.string(), scratch.path());
   EXPECT_EQ(again.exit_code, 1);
   EXPECT_NE(again.stderr_text.find("--overwrite"), std::string::npos);
 
@@ -234,9 +235,8 @@ TEST(ReconstructCli, BadInputIsReportedInOneLine) {
   other.camera.fx *= 2;
   other.camera.fy *= 2;
   WriteRigYaml(scratch / "other.yml", other);
-  const auto mismatch =
-      testing::RunCli(base + " --rig " + (scratch / "other.yml").string() + " --out " + (scratch / "a").string(),
-                      scratch.path());
+  const auto mismatch = testing::RunCli(
+      base + " --rig " + (scratch / "other.yml").string() + " --out " + (scratch / "a").string(), scratch.path());
   EXPECT_EQ(mismatch.exit_code, 1);
   EXPECT_NE(mismatch.stderr_text.find("rig"), std::string::npos) << mismatch.stderr_text;
 
@@ -257,14 +257,18 @@ TEST(ReconstructCli, BadInputIsReportedInOneLine) {
         << away.stderr_text;
   }
   // Far beside the turntable: in front of some cameras, behind others, in no image.
-  const auto beside = testing::RunCli(base + rig + " --grid-origin 5000,5000,5000 --grid-dims 64,64,64 --voxel-mm 4 "
-                                               "--out " + (scratch / "c").string(),
+  const auto beside = testing::RunCli(base + rig +
+                                          " --grid-origin 5000,5000,5000 --grid-dims 64,64,64 --voxel-mm 4 "
+                                          "--out " +
+                                          (scratch / "c").string(),
                                       scratch.path());
   EXPECT_EQ(beside.exit_code, 1);
   EXPECT_NE(beside.stderr_text.find("no view sees the voxel grid"), std::string::npos) << beside.stderr_text;
   // Silhouettes that carve everything while the grid is in view.
-  const auto carved = testing::RunCli(base + rig + " --grid-origin 300,300,0 --grid-dims 50,50,50 --voxel-mm 4 "
-                                               "--out " + (scratch / "c").string(),
+  const auto carved = testing::RunCli(base + rig +
+                                          " --grid-origin 300,300,0 --grid-dims 50,50,50 --voxel-mm 4 "
+                                          "--out " +
+                                          (scratch / "c").string(),
                                       scratch.path());
   EXPECT_EQ(carved.exit_code, 1);
   EXPECT_NE(carved.stderr_text.find("carve away every voxel"), std::string::npos) << carved.stderr_text;
@@ -277,9 +281,9 @@ TEST(ReconstructCli, BadInputIsReportedInOneLine) {
   EXPECT_NE(huge.stderr_text.find("--grid-dims"), std::string::npos) << huge.stderr_text;
 
   // A grid cutting the plant: warning about the border, still a result.
-  const auto cut = testing::RunCli(base + rig + " --grid-origin -256,-256,300 --grid-dims 128,128,25 --voxel-mm 4 --out " +
-                                       (scratch / "e").string(),
-                                   scratch.path());
+  const auto cut = testing::RunCli(
+      base + rig + " --grid-origin -256,-256,300 --grid-dims 128,128,25 --voxel-mm 4 --out " + (scratch / "e").string(),
+      scratch.path());
   EXPECT_EQ(cut.exit_code, 0) << cut.stderr_text;
   EXPECT_NE(cut.stderr_text.find("grid border"), std::string::npos) << cut.stderr_text;
   for (const char* partial : {"a", "b", "c", "d"}) EXPECT_FALSE(fs::exists(scratch / partial)) << partial;

@@ -1,7 +1,7 @@
 // SegNet model handle: parameter count, save/load round trip, bad model files, and a
 // tiny training run that must overfit (loss falls, IoU rises) and resume exactly.
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -9,8 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
-#include "panicle3d/core/options.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
 #include "panicle3d/segmentation2d/train.h"
 #include "test_support.h"
@@ -104,8 +104,8 @@ void WriteToySet(const std::filesystem::path& dir, int images) {
       cv::circle(label, centre, 30, cv::Scalar(255), cv::FILLED);
       cv::circle(image, centre, 30, cv::Scalar(60, 170, 190), cv::FILLED);
       for (int g = 0; g < 40; ++g) {
-        cv::circle(image, centre + cv::Point(rng.uniform(-26, 26), rng.uniform(-26, 26)), 3,
-                   cv::Scalar(80, 200, 230), cv::FILLED);
+        cv::circle(image, centre + cv::Point(rng.uniform(-26, 26), rng.uniform(-26, 26)), 3, cv::Scalar(80, 200, 230),
+                   cv::FILLED);
       }
     }
     const std::string stem = "toy_" + std::to_string(i);
@@ -115,8 +115,7 @@ void WriteToySet(const std::filesystem::path& dir, int images) {
 }
 
 // Training on the toy set in `dir`, one tile per SGD step, IoU on the training tiles.
-TrainOptions ToyTrainOptions(const testing::ScratchDir& dir, const std::string& model, int epochs,
-                             std::uint64_t seed) {
+TrainOptions ToyTrainOptions(const testing::ScratchDir& dir, const std::string& model, int epochs, std::uint64_t seed) {
   TrainOptions options;
   options.images_dir = dir / "images";
   options.labels_dir = dir / "labels";

@@ -13,8 +13,8 @@ TEST(Segmentation2dSegmentSteps, OnlyTilesWithASilhouettePixelAreInferred) {
   ASSERT_EQ(layout.count(), 4);
   cv::Mat silhouette = cv::Mat::zeros(layout.padded_size, CV_8UC1);
   EXPECT_TRUE(TilesToInfer(layout, silhouette).empty());
-  silhouette.at<std::uint8_t>(0, 0) = 255;                              // tile 0's corner
-  silhouette.at<std::uint8_t>(kTileHeight + 5, kTileWidth) = 1;         // tile 3's first column
+  silhouette.at<std::uint8_t>(0, 0) = 255;                       // tile 0's corner
+  silhouette.at<std::uint8_t>(kTileHeight + 5, kTileWidth) = 1;  // tile 3's first column
   EXPECT_EQ(TilesToInfer(layout, silhouette), (std::vector<int>{0, 3}));
   EXPECT_EQ(TilesToInfer(layout, cv::Mat()), (std::vector<int>{0, 1, 2, 3}));  // no silhouette: all
 }

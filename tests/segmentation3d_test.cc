@@ -277,7 +277,8 @@ TEST(SegmentPanicles, RecoversTheUnseenInsideOfAPanicle) {
   const PanicleSegmentation result = SegmentPanicles(srm, ssrm, votes, options);
   const evaluation::Metrics3d m = evaluation::ComparePanicleLabels(result.srm_is_panicle, truth);
   EXPECT_GT(m.iou, 0.9) << "tp " << m.tp << " fp " << m.fp << " fn " << m.fn;
-  EXPECT_GT(result.internal_supervoxels, 0u) << result.supervoxels << " supervoxels, " << result.coarse_supervoxels << " coarse, iou " << m.iou;
+  EXPECT_GT(result.internal_supervoxels, 0u)
+      << result.supervoxels << " supervoxels, " << result.coarse_supervoxels << " coarse, iou " << m.iou;
   // PM is within the SRM, and SPM is exactly PM intersected with the SSRM.
   for (std::uint64_t v : result.pm_indices) {
     EXPECT_TRUE(std::binary_search(srm.indices.begin(), srm.indices.end(), v));

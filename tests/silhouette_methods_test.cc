@@ -6,8 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/error.h"
-#include "panicle3d/core/options.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/silhouette/silhouette.h"
 #include "panicle3d/silhouette/silhouettes_stage.h"
 #include "test_support.h"
@@ -53,12 +53,12 @@ TEST(SilhouetteEq1, ImageMaskMatchesThePixelRule) {
 
 TEST(SilhouetteMethods, HsvRangeKeepsGreenAndYellowOnly) {
   cv::Mat bgr(2, 3, CV_8UC3);
-  bgr.at<cv::Vec3b>(0, 0) = {40, 180, 60};   // green
-  bgr.at<cv::Vec3b>(0, 1) = {30, 200, 220};  // yellow
-  bgr.at<cv::Vec3b>(0, 2) = {200, 60, 30};   // blue
-  bgr.at<cv::Vec3b>(1, 0) = {20, 25, 22};    // dark
-  bgr.at<cv::Vec3b>(1, 1) = {220, 220, 220}; // white wall
-  bgr.at<cv::Vec3b>(1, 2) = {40, 40, 200};   // red
+  bgr.at<cv::Vec3b>(0, 0) = {40, 180, 60};    // green
+  bgr.at<cv::Vec3b>(0, 1) = {30, 200, 220};   // yellow
+  bgr.at<cv::Vec3b>(0, 2) = {200, 60, 30};    // blue
+  bgr.at<cv::Vec3b>(1, 0) = {20, 25, 22};     // dark
+  bgr.at<cv::Vec3b>(1, 1) = {220, 220, 220};  // white wall
+  bgr.at<cv::Vec3b>(1, 2) = {40, 40, 200};    // red
   SilhouetteOptions o;
   o.method = SilhouetteMethod::kHsv;
   const cv::Mat mask = ComputeSilhouette(bgr, o);
@@ -133,14 +133,14 @@ TEST(SilhouetteStage, FolderAndCli) {
   EXPECT_NE(r.warnings[0].find("b.png"), std::string::npos);
   EXPECT_EQ(cv::countNonZero(ReadMask(scratch / "masks" / "a.png")), 28);
 
-  const auto ok = testing::RunCli("silhouettes --images " + images.string() + " --out " +
-                                      (scratch / "cli").string() + " --min-sum 100",
+  const auto ok = testing::RunCli("silhouettes --images " + images.string() + " --out " + (scratch / "cli").string() +
+                                      " --min-sum 100",
                                   scratch.path());
   EXPECT_EQ(ok.exit_code, 0) << ok.stderr_text;
   EXPECT_TRUE(std::filesystem::exists(scratch / "cli" / "b.png"));
   EXPECT_NE(ok.stderr_text.find("b.png: no plant pixel"), std::string::npos) << ok.stderr_text;
-  const auto bad = testing::RunCli("silhouettes --images " + images.string() + " --out " +
-                                       (scratch / "bad").string() + " --method background",
+  const auto bad = testing::RunCli("silhouettes --images " + images.string() + " --out " + (scratch / "bad").string() +
+                                       " --method background",
                                    scratch.path());
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.stderr_text.find("--background"), std::string::npos) << bad.stderr_text;

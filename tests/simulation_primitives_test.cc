@@ -20,8 +20,7 @@ std::vector<Primitive> RandomScene(int count, std::uint32_t seed) {
     switch (i % 4) {
       case 0: scene.push_back(MakeCapsule(a, a + 10 * d, size(random))); break;
       case 1: {
-        const Eigen::Matrix3d axes =
-            Eigen::AngleAxisd(3 * unit(random), d.normalized()).toRotationMatrix().transpose();
+        const Eigen::Matrix3d axes = Eigen::AngleAxisd(3 * unit(random), d.normalized()).toRotationMatrix().transpose();
         scene.push_back(MakeEllipsoid(a, axes, {size(random), size(random), size(random)}));
         break;
       }

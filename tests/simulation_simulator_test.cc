@@ -71,9 +71,8 @@ fs::path* SimulatedPlant::root_ = nullptr;
 nlohmann::json* SimulatedPlant::summary_ = nullptr;
 
 TEST_F(SimulatedPlant, WritesTheDocumentedLayout) {
-  for (const char* file : {"timestamps.txt", "truth/rig.yml", "truth/camera.yml", "truth/voxels.ply",
-                           "simulation.json", "images/view_000.jpg", "masks/silhouette/view_005.png",
-                           "masks/panicle/view_005.png"}) {
+  for (const char* file : {"timestamps.txt", "truth/rig.yml", "truth/camera.yml", "truth/voxels.ply", "simulation.json",
+                           "images/view_000.jpg", "masks/silhouette/view_005.png", "masks/panicle/view_005.png"}) {
     EXPECT_TRUE(fs::exists(Root() / file)) << file;
   }
   EXPECT_EQ(ListImages(Root() / "images").size(), 6u);

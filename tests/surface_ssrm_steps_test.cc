@@ -95,12 +95,12 @@ TEST(SurfaceSsrmSteps, RayBoxEntryIsTheSlabDistance) {
   EXPECT_DOUBLE_EQ(entry({-5, 0.5, 0.5}, {1, 0, 0}), 5.0);
   EXPECT_DOUBLE_EQ(entry({-5, 0.5, 0.5}, {2, 0, 0}), 2.5);  // in units of the direction
   EXPECT_DOUBLE_EQ(entry({0.5, 1, 10}, {0, 0, -0.5}), 14.0);
-  EXPECT_DOUBLE_EQ(entry({-1, -1, -1}, {1, 1, 1}), 1.0);     // through the corner
-  EXPECT_EQ(entry({0.5, 1, 1}, {0, 0, 1}), 0.0);             // from inside
-  EXPECT_EQ(entry({-5, 0.5, 0.5}, {-1, 0, 0}), kInf);        // pointing away
-  EXPECT_EQ(entry({-5, 2.5, 0.5}, {1, 0, 0}), kInf);         // passing beside
-  EXPECT_DOUBLE_EQ(entry({-5, 0, 0.5}, {1, 0, 0}), 5.0);     // along the face y = 0
-  EXPECT_EQ(entry({-5, -1e-9, 0.5}, {1, 0, 0}), kInf);       // just outside that face
+  EXPECT_DOUBLE_EQ(entry({-1, -1, -1}, {1, 1, 1}), 1.0);  // through the corner
+  EXPECT_EQ(entry({0.5, 1, 1}, {0, 0, 1}), 0.0);          // from inside
+  EXPECT_EQ(entry({-5, 0.5, 0.5}, {-1, 0, 0}), kInf);     // pointing away
+  EXPECT_EQ(entry({-5, 2.5, 0.5}, {1, 0, 0}), kInf);      // passing beside
+  EXPECT_DOUBLE_EQ(entry({-5, 0, 0.5}, {1, 0, 0}), 5.0);  // along the face y = 0
+  EXPECT_EQ(entry({-5, -1e-9, 0.5}, {1, 0, 0}), kInf);    // just outside that face
 }
 
 TEST(SurfaceSsrmSteps, JacobianBoundOfNoDistortionIsTheIdentity) {
@@ -197,8 +197,8 @@ TEST(SurfaceSsrmSteps, FootprintHoldsEveryPixelWhoseRayMeetsTheVoxel) {
         ++hits;
         ASSERT_TRUE(any) << "trial " << trial << ": pixel " << u << "," << v << " sees the voxel";
         ASSERT_TRUE(u >= f.u0 && u <= f.u1 && v >= f.v0 && v <= f.v1)
-            << "trial " << trial << ": pixel " << u << "," << v << " outside " << f.u0 << ".." << f.u1 << " x "
-            << f.v0 << ".." << f.v1;
+            << "trial " << trial << ": pixel " << u << "," << v << " outside " << f.u0 << ".." << f.u1 << " x " << f.v0
+            << ".." << f.v1;
       }
     if (hits == 0) continue;
     ++voxels_seen;
@@ -217,11 +217,11 @@ TEST(SurfaceSsrmSteps, OnlyFacesWithAnEmptyNeighbourTowardTheCameraFaceIt) {
   const Eigen::Vector3d lo(0, 0, 0), hi(1, 1, 1);
   const std::uint8_t minus_x = 1, plus_x = 2, plus_z = 32;
   EXPECT_TRUE(FacesCamera(minus_x, lo, hi, {-3, 0.5, 0.5}));
-  EXPECT_FALSE(FacesCamera(plus_x, lo, hi, {-3, 0.5, 0.5}));   // the empty side looks away
-  EXPECT_TRUE(FacesCamera(plus_x, lo, hi, {4, 9, -9}));        // seen obliquely
-  EXPECT_FALSE(FacesCamera(minus_x, lo, hi, {0, 0.5, 0.5}));   // in the face's plane
+  EXPECT_FALSE(FacesCamera(plus_x, lo, hi, {-3, 0.5, 0.5}));  // the empty side looks away
+  EXPECT_TRUE(FacesCamera(plus_x, lo, hi, {4, 9, -9}));       // seen obliquely
+  EXPECT_FALSE(FacesCamera(minus_x, lo, hi, {0, 0.5, 0.5}));  // in the face's plane
   EXPECT_TRUE(FacesCamera(minus_x | plus_z, lo, hi, {0.5, 0.5, 2}));
-  EXPECT_FALSE(FacesCamera(0, lo, hi, {-3, -3, -3}));          // an inner voxel
+  EXPECT_FALSE(FacesCamera(0, lo, hi, {-3, -3, -3}));  // an inner voxel
 }
 
 TEST(SurfaceSsrmSteps, DepthBufferIsIndexedLikeTheColoursAndGivesHitsInRasterOrder) {

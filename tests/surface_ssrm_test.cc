@@ -26,7 +26,8 @@ Occupancy RandomOccupancy(std::mt19937* rng, const VoxelGrid& g) {
     for (int j = 0; j < g.dims.y(); ++j)
       for (int i = 0; i < g.dims.x(); ++i) {
         bool in = false;
-        for (const auto& [centre, radius] : balls) in = in || (Eigen::Vector3i(i, j, k) - centre).squaredNorm() <= radius * radius;
+        for (const auto& [centre, radius] : balls)
+          in = in || (Eigen::Vector3i(i, j, k) - centre).squaredNorm() <= radius * radius;
         // A slab with holes makes concavities and occluders.
         in = in || (k == 10 && (i + j) % 5 != 0);
         if (in) occ.indices.push_back(g.Index(i, j, k));
@@ -69,10 +70,9 @@ TEST(SurfaceSsrm, SplattingEqualsRayMarching) {
     const Occupancy occ = RandomOccupancy(&rng, g);
     const Scene scene = RandomViews(&rng, 5, 320, trial == 2 ? 1200 : 600);
     std::vector<std::uint64_t> callback_hits(scene.views.size(), 0);
-    const SurfaceModel fast = ColourSurface(scene.views, scene.colours, occ,
-                                            [&](int view, const std::vector<FirstHit>& hits) {
-                                              callback_hits[view] = hits.size();
-                                            });
+    const SurfaceModel fast =
+        ColourSurface(scene.views, scene.colours, occ,
+                      [&](int view, const std::vector<FirstHit>& hits) { callback_hits[view] = hits.size(); });
     const SurfaceModel reference = ColourSurfaceByDda(scene.views, scene.colours, occ);
     ASSERT_GT(reference.indices.size(), 500u);
     EXPECT_EQ(fast.indices, reference.indices) << "trial " << trial;
@@ -163,7 +163,8 @@ TEST(SurfaceSsrm, VoxelsStraddlingTheCameraPlaneAreHandled) {
     const Eigen::Vector3i v = g.Coordinates(index);
     double z0 = 1e9, z1 = -1e9;
     for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d corner = g.origin_mm + (v + Eigen::Vector3i(c & 1, (c >> 1) & 1, (c >> 2) & 1)).cast<double>() * g.voxel_mm;
+      const Eigen::Vector3d corner =
+          g.origin_mm + (v + Eigen::Vector3i(c & 1, (c >> 1) & 1, (c >> 2) & 1)).cast<double>() * g.voxel_mm;
       const double z = views[0].ToCamera(corner).z();
       z0 = std::min(z0, z);
       z1 = std::max(z1, z);

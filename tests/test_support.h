@@ -71,8 +71,8 @@ struct CommandResult {
 // Runs `panicle3d <arguments>` with output captured.
 inline CommandResult RunCli(const std::string& arguments, const std::filesystem::path& scratch) {
   const auto out = scratch / "cli.stdout", err = scratch / "cli.stderr";
-  const std::string command = std::string(PANICLE3D_CLI_PATH) + " " + arguments + " >" + out.string() + " 2>" +
-                              err.string() + " </dev/null";
+  const std::string command =
+      std::string(PANICLE3D_CLI_PATH) + " " + arguments + " >" + out.string() + " 2>" + err.string() + " </dev/null";
   const int status = std::system(command.c_str());
   CommandResult result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -1,3 +1,5 @@
+// The layout of these cases is what the scanner is tested on, so clang-format keeps off:
+// clang-format off
 // Cases for scripts/check-function-size.sh --expect: every function defined here, in
 // order, with its length from the first line of its declaration to its closing brace.
 // expect: Short 3

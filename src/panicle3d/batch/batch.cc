@@ -111,7 +111,9 @@ std::vector<std::string> ChildArguments(const BatchOptions& o, const PlantInput&
 void RecordFailure(const BatchOptions& o, PlantRow* row, const std::string& reason) {
   row->status = PlantStatus::kFailed;
   row->reason = reason;
-  const nlohmann::json record = {{"plant", row->plant}, {"reason", reason}, {"parameters_hash", row->parameters_hash},
+  const nlohmann::json record = {{"plant", row->plant},
+                                 {"reason", reason},
+                                 {"parameters_hash", row->parameters_hash},
                                  {"log", LogPath(o, row->plant).string()}};
   WriteBytesAtomically(FailedRecord(o, row->plant), JsonText(record));
 }
@@ -148,7 +150,8 @@ bool FoundComplete(const BatchOptions& o, const std::string& plant, const nlohma
 std::string DescribeFailedChild(const ChildExit& exit, const fs::path& log) {
   const std::string line = LastErrorLine(log);
   if (exit.signal != 0) {
-    return fmt::format("killed by signal {} ({}){}", exit.signal, strsignal(exit.signal), line.empty() ? "" : ": " + line);
+    return fmt::format("killed by signal {} ({}){}", exit.signal, strsignal(exit.signal),
+                       line.empty() ? "" : ": " + line);
   }
   if (!line.empty()) return line;
   return fmt::format("panicle3d run exited with code {}; see {}", exit.exit_code, log.string());

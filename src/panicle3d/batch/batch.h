@@ -44,9 +44,9 @@ struct BatchOptions {
   // The run options every plant shares; batch sets images, rig, model or masks, the
   // view source when none is given, and out for each plant.
   pipeline::RunOptions run;
-  std::filesystem::path executable;   // the panicle3d binary that runs each plant
-  int jobs = 1;                       // plants computed at once
-  std::string only_plant;             // just this plant (a Slurm array task)
+  std::filesystem::path executable;  // the panicle3d binary that runs each plant
+  int jobs = 1;                      // plants computed at once
+  std::string only_plant;            // just this plant (a Slurm array task)
 
   // plants, rig, model, panicle_masks_subdir, out, jobs and only_plant; the `run` options
   // are `run`'s own, and the executable is the caller's.
@@ -60,15 +60,15 @@ std::string ToString(PlantStatus status);
 struct PlantRow {
   std::string plant;
   PlantStatus status = PlantStatus::kPending;
-  std::string reason;                  // failed: the child's error line
-  bool computed_now = false;           // done by this invocation (not found complete)
-  nlohmann::json report;               // OUT/<plant>/report.json when done
+  std::string reason;         // failed: the child's error line
+  bool computed_now = false;  // done by this invocation (not found complete)
+  nlohmann::json report;      // OUT/<plant>/report.json when done
   std::string parameters_hash;
 };
 
 struct BatchResult {
-  std::vector<PlantRow> rows;          // one per plant, population order
-  std::vector<std::string> ignored;    // sub-folders without images
+  std::vector<PlantRow> rows;        // one per plant, population order
+  std::vector<std::string> ignored;  // sub-folders without images
   std::size_t computed = 0, skipped_complete = 0, failed = 0;
   double seconds = 0;
 };

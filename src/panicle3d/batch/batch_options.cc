@@ -36,7 +36,7 @@ void BatchOptions::Check() const {
   }
   if (model_path.empty() == panicle_masks_subdir.empty()) {
     ThrowOptionError("model", "give exactly one of `model` model.pt or `panicle_masks_subdir` REL (masks in each "
-                     "plant folder)");
+                              "plant folder)");
   }
   if (!model_path.empty() && !fs::is_regular_file(model_path)) {
     ThrowOptionError("model", "{}: file not found; give a model trained by `panicle3d train`", model_path.string());
@@ -45,10 +45,12 @@ void BatchOptions::Check() const {
     ThrowInputError("panicle3d binary {} is not executable", executable.string());
   }
   // Batch sets these for every plant itself.
-  const std::vector<std::pair<const char*, bool>> per_plant{
-      {"images", !run.reconstruct.images_dir.empty()}, {"rig", !run.reconstruct.rig_path.empty()},
-      {"model", !run.model_path.empty()},             {"panicle_masks", !run.panicle_masks_dir.empty()},
-      {"out", !run.out_dir.empty()},                  {"overwrite", run.overwrite}};
+  const std::vector<std::pair<const char*, bool>> per_plant{{"images", !run.reconstruct.images_dir.empty()},
+                                                            {"rig", !run.reconstruct.rig_path.empty()},
+                                                            {"model", !run.model_path.empty()},
+                                                            {"panicle_masks", !run.panicle_masks_dir.empty()},
+                                                            {"out", !run.out_dir.empty()},
+                                                            {"overwrite", run.overwrite}};
   for (const auto& [option, given] : per_plant) {
     if (given) ThrowOptionError(option, "batch sets this `run` option itself for every plant; remove it");
   }

@@ -12,9 +12,9 @@ namespace panicle3d::batch {
 
 struct ChildExit {
   pid_t pid = -1;
-  int exit_code = -1;     // when exited normally
-  int signal = 0;         // when killed by a signal
-  long max_rss_kb = 0;    // the child's peak resident memory
+  int exit_code = -1;   // when exited normally
+  int signal = 0;       // when killed by a signal
+  long max_rss_kb = 0;  // the child's peak resident memory
 };
 
 // Starts argv[0] (a path) with argv. Descriptors are not inherited (they are opened

@@ -44,8 +44,8 @@ nlohmann::json BuildManifest(const BatchOptions& options, const PlantInput& plan
     const fs::path file = entry["file"].get<std::string>();
     if (file.is_absolute()) entry["file"] = file.filename().string();
   }
-  nlohmann::json manifest = {{"plant", plant.name}, {"options", resolved}, {"inputs", inputs},
-                             {"panicle3d_version", PANICLE3D_VERSION}};
+  nlohmann::json manifest = {
+      {"plant", plant.name}, {"options", resolved}, {"inputs", inputs}, {"panicle3d_version", PANICLE3D_VERSION}};
   manifest["parameters_hash"] = ParametersHash(manifest);
   return manifest;
 }

@@ -16,7 +16,8 @@ namespace panicle3d::batch {
 
 // The run options of one plant: the shared ones plus its images, rig, model or masks,
 // timestamps (unless the shared options give the views) and out folder.
-pipeline::RunOptions PlantRunOptions(const BatchOptions& options, const PlantInput& plant, const std::filesystem::path& out);
+pipeline::RunOptions PlantRunOptions(const BatchOptions& options, const PlantInput& plant,
+                                     const std::filesystem::path& out);
 
 // Checksums every input of `plant`.
 nlohmann::json BuildManifest(const BatchOptions& options, const PlantInput& plant);

@@ -53,9 +53,10 @@ Population DiscoverPlants(const fs::path& root, const std::string& panicle_masks
     population.plants.push_back(std::move(plant));
   }
   if (population.plants.empty()) {
-    ThrowOptionError("plants", "{}: no sub-folder holds images (each plant is ROOT/<plant>/images/*.jpg or "
-                    "ROOT/<plant>/*.jpg)",
-                    root.string());
+    ThrowOptionError("plants",
+                     "{}: no sub-folder holds images (each plant is ROOT/<plant>/images/*.jpg or "
+                     "ROOT/<plant>/*.jpg)",
+                     root.string());
   }
   return population;
 }

@@ -10,12 +10,12 @@
 namespace panicle3d::batch {
 
 struct PlantInput {
-  std::string name;                        // the sub-folder's name: OUT/<name>/
-  std::filesystem::path dir;               // ROOT/<name>
-  std::filesystem::path images_dir;        // <dir>/images if present, else <dir>
-  std::vector<std::filesystem::path> images;  // sorted by file name
+  std::string name;                                 // the sub-folder's name: OUT/<name>/
+  std::filesystem::path dir;                        // ROOT/<name>
+  std::filesystem::path images_dir;                 // <dir>/images if present, else <dir>
+  std::vector<std::filesystem::path> images;        // sorted by file name
   std::optional<std::filesystem::path> timestamps;  // <dir>/timestamps.txt (or in images_dir) when present
-  std::filesystem::path panicle_masks_dir;  // <dir>/<masks subdir> when one is asked for
+  std::filesystem::path panicle_masks_dir;          // <dir>/<masks subdir> when one is asked for
 };
 
 // Plants in file-name order. Sub-folders without images (and dot-folders) are not plants

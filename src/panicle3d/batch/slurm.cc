@@ -30,11 +30,13 @@ SlurmSubmission SubmitSlurmBatch(const BatchOptions& options, const SlurmOptions
   EnsureWritableDirectory(out / "slurm", "`out`");
   fs::create_directories(out / "logs");
 
-  std::string task = fmt::format("exec {} -q batch --plants {} --rig {} --out {}", ShellQuote(fs::absolute(options.executable)),
-                                 ShellQuote(fs::absolute(options.plants_root)), ShellQuote(fs::absolute(options.rig_path)),
-                                 ShellQuote(out));
+  std::string task =
+      fmt::format("exec {} -q batch --plants {} --rig {} --out {}", ShellQuote(fs::absolute(options.executable)),
+                  ShellQuote(fs::absolute(options.plants_root)), ShellQuote(fs::absolute(options.rig_path)),
+                  ShellQuote(out));
   if (!options.model_path.empty()) task += " --model " + ShellQuote(fs::absolute(options.model_path));
-  if (!options.panicle_masks_subdir.empty()) task += " --panicle-masks-subdir " + ShellQuote(options.panicle_masks_subdir);
+  if (!options.panicle_masks_subdir.empty())
+    task += " --panicle-masks-subdir " + ShellQuote(options.panicle_masks_subdir);
   task += " --only-plant \"${plants[$SLURM_ARRAY_TASK_ID]}\"";
   for (const std::string& a : options.run_arguments) task += " " + ShellQuote(a);
 

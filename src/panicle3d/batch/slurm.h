@@ -12,10 +12,10 @@
 namespace panicle3d::batch {
 
 struct SlurmOptions {
-  std::string partition;        // empty = the cluster's default
-  int array_limit = 0;          // at most this many tasks at once; 0 = no limit
-  int cpus_per_task = 2;        // cores each plant gets
-  bool submit = true;           // false: only write the script
+  std::string partition;  // empty = the cluster's default
+  int array_limit = 0;    // at most this many tasks at once; 0 = no limit
+  int cpus_per_task = 2;  // cores each plant gets
+  bool submit = true;     // false: only write the script
 
   void Declare(OptionSet& set);  // partition, array_limit, cpus_per_task, no_submit
   void Check() const;
@@ -35,9 +35,9 @@ struct BatchCommandOptions {
 };
 
 struct SlurmSubmission {
-  std::filesystem::path script;  // OUT/slurm/batch.sbatch
+  std::filesystem::path script;     // OUT/slurm/batch.sbatch
   std::vector<std::string> plants;  // array task i = plants[i]
-  std::string job_id;            // from sbatch --parsable; empty when not submitted
+  std::string job_id;               // from sbatch --parsable; empty when not submitted
 };
 
 // Plants already complete (manifest matches) are left out of the array.

@@ -9,7 +9,8 @@ namespace panicle3d::batch {
 namespace {
 
 // Stage names as `run` reports them, in pipeline order.
-const char* const kStages[] = {"silhouettes", "segment2d", "voting_masks", "decode", "sfs", "ssrm", "segment3d", "write"};
+const char* const kStages[] = {"silhouettes", "segment2d", "voting_masks", "decode",
+                               "sfs",         "ssrm",      "segment3d",    "write"};
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
@@ -53,10 +54,13 @@ void WriteSummary(const BatchOptions& options, const BatchResult& result) {
     csv += "," + Field<double>(r, P("/traits/panicle_volume_mm3"), "{:.0f}");
     for (const char* s : kStages) csv += stage_seconds.count(s) ? fmt::format(",{:.2f}", stage_seconds[s]) : ",";
     csv += r.is_object() ? fmt::format(",{:.2f}", total) : ",";
-    csv += r.contains("peak_rss_bytes") ? fmt::format(",{:.0f}", r.at("peak_rss_bytes").get<double>() / (1 << 20)) : ",";
+    csv +=
+        r.contains("peak_rss_bytes") ? fmt::format(",{:.0f}", r.at("peak_rss_bytes").get<double>() / (1 << 20)) : ",";
     csv += "," + (r.contains("version") ? r.at("version").get<std::string>() : std::string());
     csv += "," + row.parameters_hash + "\n";
-    nlohmann::json entry = {{"plant", row.plant}, {"status", ToString(row.status)}, {"reason", row.reason},
+    nlohmann::json entry = {{"plant", row.plant},
+                            {"status", ToString(row.status)},
+                            {"reason", row.reason},
                             {"parameters_hash", row.parameters_hash}};
     if (r.is_object()) {
       entry["counts"] = r.value("counts", nlohmann::json::object());

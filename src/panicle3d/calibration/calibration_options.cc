@@ -31,8 +31,8 @@ void ChessboardPattern::Declare(OptionSet& set) {
 void ChessboardPattern::Check() const {
   CheckDeclaredRanges(*this);
   if (inner_x < 2 || inner_y < 2 || inner_x > 100 || inner_y > 100) {
-    ThrowOptionError("pattern", "{}x{}: give the inner corners per row and column, 2 to 100 each (e.g. 14x9)",
-                     inner_x, inner_y);
+    ThrowOptionError("pattern", "{}x{}: give the inner corners per row and column, 2 to 100 each (e.g. 14x9)", inner_x,
+                     inner_y);
   }
   if (square_mm == 0) ThrowOptionError("square_mm", "give the printed square size in mm (e.g. 30)");
 }

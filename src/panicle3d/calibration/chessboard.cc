@@ -5,9 +5,9 @@
 #include <cmath>
 #include <limits>
 
+#include <tbb/parallel_for.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
-#include <tbb/parallel_for.h>
 
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"

@@ -161,8 +161,8 @@ IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const Pro
   options.Check();
   IntrinsicsResult result;
   auto start = Clock::now();
-  const std::vector<DetectedBoard> boards = DetectChessboards(ListImages(options.images_dir), options.pattern,
-                                                              progress);
+  const std::vector<DetectedBoard> boards =
+      DetectChessboards(ListImages(options.images_dir), options.pattern, progress);
   RequireSameImageSize(boards);
   result.seconds_detect = SecondsSince(start);
   for (const auto& b : boards) result.views.push_back({b.file_name, b.found, b.reason, -1});
@@ -171,8 +171,8 @@ IntrinsicsResult CalibrateIntrinsics(const IntrinsicsOptions& options, const Pro
   start = Clock::now();
   const Solve solve = SolveDroppingOutliers(boards, options, &result);
   result.seconds_solve = SecondsSince(start);
-  result.used_views = int(std::count_if(result.views.begin(), result.views.end(),
-                                        [](const CalibrationView& v) { return v.used; }));
+  result.used_views =
+      int(std::count_if(result.views.begin(), result.views.end(), [](const CalibrationView& v) { return v.used; }));
   RequireTiltSpread(solve.tilt_spread_deg, result.used_views, options);
   result.camera = CameraFromCalibration(boards.front().image_size, solve.K, solve.dist);
   result.camera.Check("calibrated camera");
@@ -189,9 +189,11 @@ void WriteCalibratedCameraYaml(const std::filesystem::path& path, const Intrinsi
   storage << "distortion_coefficients" << cv::Mat(cv::Matx<double, 1, 5>(c.k1, c.k2, c.p1, c.p2, c.k3));
   storage << "rms_reprojection_error_px" << result.rms_px;
   storage << "views_used" << result.used_views;
-  storage << "per_view_errors" << "[";
+  storage << "per_view_errors"
+          << "[";
   for (const auto& v : result.views) {
-    storage << "{" << "image" << v.file_name << "used" << int(v.used) << "rms_px" << v.rms_px;
+    storage << "{"
+            << "image" << v.file_name << "used" << int(v.used) << "rms_px" << v.rms_px;
     if (!v.reason.empty()) storage << "reason" << v.reason;
     storage << "}";
   }

@@ -17,14 +17,14 @@ class OptionSet;
 namespace panicle3d::calibration {
 
 struct IntrinsicsOptions {
-  std::filesystem::path images_dir;   // every image in it is a calibration view
+  std::filesystem::path images_dir;  // every image in it is a calibration view
   // The paper's board has 14x9 inner corners; the square size must be given (0 until it is).
   ChessboardPattern pattern{14, 9, 0.0};
   std::filesystem::path out = "camera.yml";  // empty: nothing written
-  int min_views = 5;                  // fewer usable views than this is an error
-  double outlier_ratio = 3.0;         // a view is dropped when its RMS > ratio x the median view RMS ...
-  double outlier_min_px = 0.5;        // ... and above this many pixels (no dropping of 0.2 px vs 0.07 px)
-  int max_rounds = 5;                 // drop-and-resolve rounds at most
+  int min_views = 5;                         // fewer usable views than this is an error
+  double outlier_ratio = 3.0;                // a view is dropped when its RMS > ratio x the median view RMS ...
+  double outlier_min_px = 0.5;               // ... and above this many pixels (no dropping of 0.2 px vs 0.07 px)
+  int max_rounds = 5;                        // drop-and-resolve rounds at most
   // Boards whose planes all lie within this angle of each other leave the focal length
   // undetermined (Zhang's method needs the board tilted in different directions): an
   // error rather than a plausible-looking camera. Copies of one photo give 0.
@@ -37,16 +37,16 @@ struct IntrinsicsOptions {
 struct CalibrationView {
   std::string file_name;
   bool used = false;
-  std::string reason;       // why skipped or dropped; empty when used
-  double rms_px = -1;       // reprojection RMS of this view in the last solve it took part in; -1 if none
+  std::string reason;  // why skipped or dropped; empty when used
+  double rms_px = -1;  // reprojection RMS of this view in the last solve it took part in; -1 if none
 };
 
 struct IntrinsicsResult {
   Camera camera;
-  double rms_px = 0;                    // over all corners of the used views
-  std::vector<CalibrationView> views;   // in file-name order
+  double rms_px = 0;                   // over all corners of the used views
+  std::vector<CalibrationView> views;  // in file-name order
   int used_views = 0;
-  int rounds = 0;                       // calibrateCamera solves
+  int rounds = 0;  // calibrateCamera solves
   double seconds_detect = 0, seconds_solve = 0;
 };
 

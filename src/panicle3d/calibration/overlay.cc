@@ -3,8 +3,8 @@
 #include <atomic>
 
 #include <fmt/format.h>
-#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
+#include <opencv2/imgproc.hpp>
 
 #include "panicle3d/calibration/board_pose.h"
 #include "panicle3d/core/atomic_file.h"
@@ -80,11 +80,10 @@ CheckResult CheckCalibration(const CheckOptions& options, const ProgressCallback
       cv::line(image, c - cv::Point2f(0, float(size)), c + cv::Point2f(0, float(size)), cv::Scalar(0, 0, 255), 1,
                cv::LINE_AA);
     }
-    const std::string label =
-        view.found ? fmt::format("{}  theta {:.2f} deg  rms {:.3f} px  max {:.3f} px", view.file_name, view.theta_deg,
-                                 view.rms_px, view.max_px)
-                   : fmt::format("{}  theta {:.2f} deg  board not detected (prediction only)", view.file_name,
-                                 view.theta_deg);
+    const std::string label = view.found ? fmt::format("{}  theta {:.2f} deg  rms {:.3f} px  max {:.3f} px",
+                                                       view.file_name, view.theta_deg, view.rms_px, view.max_px)
+                                         : fmt::format("{}  theta {:.2f} deg  board not detected (prediction only)",
+                                                       view.file_name, view.theta_deg);
     const double scale = std::max(0.4, image.cols / 1500.0);
     cv::putText(image, label, cv::Point(10, int(30 * scale)), cv::FONT_HERSHEY_SIMPLEX, 0.8 * scale,
                 cv::Scalar(0, 255, 255), std::max(1, int(2 * scale)), cv::LINE_AA);

@@ -17,11 +17,11 @@ class OptionSet;
 namespace panicle3d::calibration {
 
 struct CheckOptions {
-  std::filesystem::path rig_yml;     // rig.yml from `calibrate turntable`
-  std::filesystem::path images_dir;  // the turntable board sequence
-  std::filesystem::path timestamps;  // capture times of those images
+  std::filesystem::path rig_yml;          // rig.yml from `calibrate turntable`
+  std::filesystem::path images_dir;       // the turntable board sequence
+  std::filesystem::path timestamps;       // capture times of those images
   ChessboardPattern pattern{14, 9, 0.0};  // the square size must be given (0 until it is)
-  std::filesystem::path out_dir;     // one overlay JPEG per view (created)
+  std::filesystem::path out_dir;          // one overlay JPEG per view (created)
 
   void Declare(OptionSet& set);
   void Check() const;
@@ -32,13 +32,13 @@ struct CheckView {
   std::filesystem::path overlay;  // written image
   double theta_deg = 0;
   bool found = false;
-  double rms_px = -1;             // detected vs predicted corners; -1 when not detected
+  double rms_px = -1;  // detected vs predicted corners; -1 when not detected
   double max_px = -1;
 };
 
 struct CheckResult {
-  std::vector<CheckView> views;   // capture order
-  double rms_px = 0;              // over all detected corners
+  std::vector<CheckView> views;  // capture order
+  double rms_px = 0;             // over all detected corners
   double max_px = 0;
 };
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <map>
 
-#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
+#include <Eigen/Eigenvalues>
 
 #include "panicle3d/calibration/board_pose.h"
 #include "panicle3d/calibration/least_squares.h"
@@ -178,8 +178,8 @@ std::vector<DetectedBoard> DetectTurntableBoards(const TurntableOptions& options
 // The views whose board was found, with their poses; records every view, and the used
 // ones' names and times, in `result`. Throws InputError for fewer than options.min_views.
 std::vector<BoardView> UsableBoardViews(const TurntableOptions& options, const Camera& camera,
-                                        const std::vector<DetectedBoard>& boards,
-                                        const std::vector<PosedView>& posed, TurntableResult* result) {
+                                        const std::vector<DetectedBoard>& boards, const std::vector<PosedView>& posed,
+                                        TurntableResult* result) {
   std::vector<BoardView> views;
   std::vector<std::string> failed;
   for (std::size_t i = 0; i < boards.size(); ++i) {
@@ -192,9 +192,10 @@ std::vector<BoardView> UsableBoardViews(const TurntableOptions& options, const C
                      SolveBoardPose(camera, options.pattern, boards[i].corners)});
   }
   if (int(views.size()) < options.min_views) {
-    ThrowInputError("{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check `pattern` or the images",
-                    options.images_dir.string(), views.size(), boards.size(), options.pattern.ToString(),
-                    options.min_views, FirstFewViews(failed));
+    ThrowInputError(
+        "{}: only {} of {} images show a {} chessboard (need {}); failed: {}; check `pattern` or the images",
+        options.images_dir.string(), views.size(), boards.size(), options.pattern.ToString(), options.min_views,
+        FirstFewViews(failed));
   }
   for (const auto& v : views) {
     result->used_files.push_back(v.file_name);
@@ -311,8 +312,8 @@ std::vector<double> SecondsSinceFirst(const std::vector<BoardView>& views) {
 }
 
 double CheckTurnSpan(const std::vector<double>& angles_deg, const TurntableOptions& options) {
-  const double span = *std::max_element(angles_deg.begin(), angles_deg.end()) -
-                      *std::min_element(angles_deg.begin(), angles_deg.end());
+  const double span =
+      *std::max_element(angles_deg.begin(), angles_deg.end()) - *std::min_element(angles_deg.begin(), angles_deg.end());
   if (span < options.min_turn_deg) {
     ThrowInputError("{}: the usable views span only {:.1f} deg of the turn (need {:.0f}); the axis is ill-conditioned: "
                     "capture the board over a larger part of the turn",

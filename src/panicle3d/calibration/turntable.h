@@ -38,41 +38,41 @@ class OptionSet;
 namespace panicle3d::calibration {
 
 struct TurntableOptions {
-  std::filesystem::path images_dir;      // the board on the turntable
-  std::filesystem::path timestamps;      // capture times of those images
-  std::filesystem::path camera_yml;      // camera.yml from `calibrate intrinsics`
+  std::filesystem::path images_dir;       // the board on the turntable
+  std::filesystem::path timestamps;       // capture times of those images
+  std::filesystem::path camera_yml;       // camera.yml from `calibrate intrinsics`
   ChessboardPattern pattern{14, 9, 0.0};  // the square size must be given (0 until it is)
-  double nominal_speed_deg_per_s = 2.0;  // paper: 2 deg/s; warned about if off by > 1 %
-  double table_offset_mm = 0.0;          // lowest inner corner row above the table top
+  double nominal_speed_deg_per_s = 2.0;   // paper: 2 deg/s; warned about if off by > 1 %
+  double table_offset_mm = 0.0;           // lowest inner corner row above the table top
   std::filesystem::path out = "rig.yml";  // empty: nothing written
-  int min_views = 5;                     // fewest images with a detected board
-  double min_turn_deg = 90.0;            // smallest turn the usable views must span
-  double speed_warning_fraction = 0.01;  // warn when the estimated speed differs more than this
-  double max_angle_residual_deg = 2.0;   // a view further off the constant-speed fit is a timestamps error
+  int min_views = 5;                      // fewest images with a detected board
+  double min_turn_deg = 90.0;             // smallest turn the usable views must span
+  double speed_warning_fraction = 0.01;   // warn when the estimated speed differs more than this
+  double max_angle_residual_deg = 2.0;    // a view further off the constant-speed fit is a timestamps error
 
   void Declare(OptionSet& set);
   void Check() const;
 };
 
 struct AxisEstimate {
-  std::string method;                        // "paper" or "least-squares"
-  Rig rig;                                   // rig (docs/formats.md#rig-keys) with this estimate's axis and speed
-  std::vector<double> view_angles_deg;       // per usable view, turn angle since the first usable view
-  double rms_px = 0;                         // corner reprojection RMS over all usable views
-  double max_px = 0;                         // largest corner error
-  std::vector<double> view_rms_px;           // per usable view
+  std::string method;                   // "paper" or "least-squares"
+  Rig rig;                              // rig (docs/formats.md#rig-keys) with this estimate's axis and speed
+  std::vector<double> view_angles_deg;  // per usable view, turn angle since the first usable view
+  double rms_px = 0;                    // corner reprojection RMS over all usable views
+  double max_px = 0;                    // largest corner error
+  std::vector<double> view_rms_px;      // per usable view
 };
 
 struct TurntableResult {
-  Rig rig;                                   // the chosen estimate's rig (written to options.out)
+  Rig rig;  // the chosen estimate's rig (written to options.out)
   std::string chosen_method;
   AxisEstimate paper, least_squares;
-  std::vector<CalibrationView> views;        // every image in capture order
-  std::vector<std::string> used_files;       // usable views, capture order
-  std::vector<double> used_times_ms;         // their capture times
-  double turn_span_deg = 0;                  // angle covered by the usable views
-  double axis_difference_deg = 0;            // angle between the two methods' axes
-  double estimated_speed_deg_per_s = 0;      // chosen method, fitted over angles vs times
+  std::vector<CalibrationView> views;    // every image in capture order
+  std::vector<std::string> used_files;   // usable views, capture order
+  std::vector<double> used_times_ms;     // their capture times
+  double turn_span_deg = 0;              // angle covered by the usable views
+  double axis_difference_deg = 0;        // angle between the two methods' axes
+  double estimated_speed_deg_per_s = 0;  // chosen method, fitted over angles vs times
   std::vector<std::string> warnings;
   double seconds_detect = 0, seconds_solve = 0;
 };

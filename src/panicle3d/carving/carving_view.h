@@ -42,7 +42,7 @@ class CarvingView {
   const Eigen::Vector3d& translation() const { return translation_; }  // mm
   const cv::Rect& box() const { return box_; }                         // foreground bounding box
   std::uint64_t foreground_pixels() const { return foreground_; }
-  const cv::Mat& mask_crop() const { return mask_; }                   // 0/1 over box()
+  const cv::Mat& mask_crop() const { return mask_; }  // 0/1 over box()
   // Bit tiles of the mask over box(), as IsForeground reads them.
   const std::uint64_t* tiles() const { return tiles_.data(); }
   int tiles_per_row() const { return tiles_per_row_; }
@@ -118,14 +118,14 @@ class CarvingView {
   Eigen::Matrix3d rotation_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation_ = Eigen::Vector3d::Zero();
   cv::Rect box_;
-  cv::Mat mask_;      // CV_8UC1 0/1 over box_
+  cv::Mat mask_;  // CV_8UC1 0/1 over box_
   // The same mask as 8x8-pixel tiles of one bit per pixel (bit 8 * row + column), tiles
   // row-major: a carved cell's few-pixel footprint then spans a few cache lines instead of
   // one line per image row.
   std::vector<std::uint64_t> tiles_;
   int tiles_per_row_ = 0;
-  int block_shift_ = 3;  // block side = 1 << block_shift_ pixels
-  cv::Mat integral_;  // CV_32S, (blocks_y + 1) x (blocks_x + 1), blocks anchored at the image origin
+  int block_shift_ = 3;              // block side = 1 << block_shift_ pixels
+  cv::Mat integral_;                 // CV_32S, (blocks_y + 1) x (blocks_x + 1), blocks anchored at the image origin
   int block_x0_ = 0, block_y0_ = 0;  // first block covered by integral_
   std::uint64_t foreground_ = 0;
 };

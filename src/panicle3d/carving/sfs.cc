@@ -20,7 +20,8 @@ void SfsOptions::Declare(OptionSet& set) {
   set.Flag("outside_image_carves", &outside_image_carves,
            "a voxel outside a view's image is carved (default: only views that see it carve)");
   // The cell sizes and the voxel test change how fast, never which voxels survive.
-  set.Int("sfs_top_cell", &top_cell_voxels, "side of the top-level carving cells, voxels").Range(1, 1024)
+  set.Int("sfs_top_cell", &top_cell_voxels, "side of the top-level carving cells, voxels")
+      .Range(1, 1024)
       .NoEffectOnOutput();
   set.Int("sfs_leaf_cell", &leaf_cell_voxels, "cells at most this many voxels a side test voxel by voxel")
       .Range(1, 1024)
@@ -28,9 +29,10 @@ void SfsOptions::Declare(OptionSet& set) {
   set.Number("sfs_pad_px", &pad_px, "padding of a projected cell rectangle, px on each side").Min(0).Max(1e6);
   set.Number("sfs_pad_fraction", &pad_fraction, "padding of a projected cell rectangle, share of its larger side")
       .Range(0, 10);
-  set.Enum("voxel_test", &voxel_test,
-           {{VoxelTestKernel::kScalar, "scalar"}, {VoxelTestKernel::kAvx2, "avx2"}, {VoxelTestKernel::kAvx512, "avx512"}},
-           "voxel test of the carving leaves (same voxels with each; default: the widest this CPU has)")
+  set.Enum(
+         "voxel_test", &voxel_test,
+         {{VoxelTestKernel::kScalar, "scalar"}, {VoxelTestKernel::kAvx2, "avx2"}, {VoxelTestKernel::kAvx512, "avx512"}},
+         "voxel test of the carving leaves (same voxels with each; default: the widest this CPU has)")
       .NoEffectOnOutput();
 }
 
@@ -38,8 +40,8 @@ void SfsOptions::Check() const {
   CheckDeclaredRanges(*this);
   grid.CheckDeclared();
   if (leaf_cell_voxels > top_cell_voxels) {
-    ThrowOptionError("sfs_leaf_cell", "{} is larger than `sfs_top_cell` {}; give at most the top cell", leaf_cell_voxels,
-                     top_cell_voxels);
+    ThrowOptionError("sfs_leaf_cell", "{} is larger than `sfs_top_cell` {}; give at most the top cell",
+                     leaf_cell_voxels, top_cell_voxels);
   }
   if (!VoxelTestKernelAvailable(voxel_test)) {
     ThrowOptionError("voxel_test", "{}: this CPU does not have it; give scalar{} (same voxels with each)",
@@ -220,7 +222,8 @@ class HierarchicalCarver {
     // (The pointers live in their own block: the arrays are read through others below.)
     int n = 0;
     {
-      const int i0 = cell.lo.x(), row = size.x(), j0 = cell.lo.y(), j1 = cell.hi.y(), k0 = cell.lo.z(), k1 = cell.hi.z();
+      const int i0 = cell.lo.x(), row = size.x(), j0 = cell.lo.y(), j1 = cell.hi.y(), k0 = cell.lo.z(),
+                k1 = cell.hi.z();
       std::int32_t* __restrict ii = alive.i.data();
       std::int32_t* __restrict jj = alive.j.data();
       std::int32_t* __restrict kk = alive.k.data();
@@ -281,7 +284,7 @@ class HierarchicalCarver {
     }
   }
 
-  struct Scratch {  // per recursion depth, reused across cells
+  struct Scratch {                               // per recursion depth, reused across cells
     std::vector<std::pair<float, int>> by_fill;  // (fill, position in the parent's view list)
     std::vector<int> views;
   };
@@ -377,7 +380,7 @@ std::vector<std::uint64_t> JoinAscending(std::vector<std::vector<std::uint64_t>>
       const std::uint64_t* next;
       const std::uint64_t* end;
     };
-    std::vector<Cursor> cursors;                      // non-empty cells by (cy, cx)
+    std::vector<Cursor> cursors;                                     // non-empty cells by (cy, cx)
     std::vector<std::size_t> row_begin(std::size_t(cells.y()) + 1);  // cursors of cell row cy
     for (int cy = 0; cy < cells.y(); ++cy) {
       row_begin[std::size_t(cy)] = cursors.size();
@@ -426,7 +429,8 @@ Occupancy CarveHierarchical(const std::vector<CarvingView>& views, const SfsOpti
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cell_count, 1), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<HierarchicalCarver::Scratch> scratch;
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      const Eigen::Vector3i ci(int(c % cells.x()), int((c / cells.x()) % cells.y()), int(c / (std::size_t(cells.x()) * cells.y())));
+      const Eigen::Vector3i ci(int(c % cells.x()), int((c / cells.x()) % cells.y()),
+                               int(c / (std::size_t(cells.x()) * cells.y())));
       Cell cell;
       cell.lo = ci * s;
       cell.hi = (cell.lo.array() + s).min(g.dims.array()).matrix();

@@ -75,7 +75,6 @@ Occupancy CarveHierarchical(const std::vector<CarvingView>& views, const SfsOpti
 
 // Reference: every voxel of slices k in [k_begin, k_end) (k_end < 0: to the top) tested
 // against every view. The benchmark times a block of slices and extrapolates.
-Occupancy CarveDense(const std::vector<CarvingView>& views, const SfsOptions& options, int k_begin = 0,
-                     int k_end = -1);
+Occupancy CarveDense(const std::vector<CarvingView>& views, const SfsOptions& options, int k_begin = 0, int k_end = -1);
 
 }  // namespace panicle3d::carving

@@ -58,8 +58,8 @@ SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const G
   // beyond it (outside the image) take the exact test.
   const double hx = (std::max(c.cx, c.width - c.cx) + 1.0) / c.fx, hy = (std::max(c.cy, c.height - c.cy) + 1.0) / c.fy;
   const double rho = 1.25 * std::sqrt(hx * hx + hy * hy), r2 = rho * rho;
-  const double step = std::max({g.step_i.lpNorm<Eigen::Infinity>(), g.step_j.lpNorm<Eigen::Infinity>(),
-                                g.step_k.lpNorm<Eigen::Infinity>()});
+  const double step = std::max(
+      {g.step_i.lpNorm<Eigen::Infinity>(), g.step_j.lpNorm<Eigen::Infinity>(), g.step_k.lpNorm<Eigen::Infinity>()});
   const double ms = f.max_offset * step, z = f.min_depth_mm;
   // A sure lane has |x| <= rho, so its anchor |X0| <= rho + c_max.
   const double c_max = 3 * ms * (1 + rho) / z, anchor_rho = rho + c_max;
@@ -73,8 +73,8 @@ SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const G
   const double evaluation = bound.magnitude, lipschitz = bound.lipschitz;
   const double rounding = FloatDistortionRounding(bound, rho);
   const auto margin = [&](double focal, double centre) {
-    const double reference = focal * lipschitz * 16 * d * extent * (1 + rho) / z +
-                             10 * d * (focal * evaluation + std::abs(centre) + 1);
+    const double reference =
+        focal * lipschitz * 16 * d * extent * (1 + rho) / z + 10 * d * (focal * evaluation + std::abs(centre) + 1);
     const double bound =
         focal * (lipschitz * e + rounding) + 2 * u * (focal * evaluation + std::abs(centre) + 1) + reference;
     return 2 * bound;
@@ -91,8 +91,8 @@ SinglePrecisionFilter MakeSinglePrecisionFilter(const CarvingView& view, const G
   return f;
 }
 
-int KeepSurvivorsScalar(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
-                        std::int32_t* i, std::int32_t* j, std::int32_t* k, int n) {
+int KeepSurvivorsScalar(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, std::int32_t* i,
+                        std::int32_t* j, std::int32_t* k, int n) {
   int kept = 0;
   int row_j = 0, row_k = 0;
   Eigen::Vector3d row_start = in_view.RowStart(row_j, row_k);
@@ -132,8 +132,8 @@ struct LensFloats {
   float k1, k2, k3, p1, p2, two_p1, two_p2;
 };
 LensFloats LensFloatsOf(const Camera& cam) {
-  return {float(cam.k1), float(cam.k2), float(cam.k3), float(cam.p1), float(cam.p2), float(2 * cam.p1),
-          float(2 * cam.p2)};
+  return {float(cam.k1), float(cam.k2),     float(cam.k3),    float(cam.p1),
+          float(cam.p2), float(2 * cam.p1), float(2 * cam.p2)};
 }
 
 // OpenCV's distortion of normalised coordinates, eight at a time in float (the voxel test
@@ -143,8 +143,8 @@ struct FloatDistortion {
   __m256 one, k1, k2, k3, p1, p2, two_p1, two_p2;
 };
 __attribute__((target("avx2,fma"))) inline FloatDistortion MakeFloatDistortion(const LensFloats& l) {
-  return {_mm256_set1_ps(1.0f),    _mm256_set1_ps(l.k1), _mm256_set1_ps(l.k2),     _mm256_set1_ps(l.k3),
-          _mm256_set1_ps(l.p1),    _mm256_set1_ps(l.p2), _mm256_set1_ps(l.two_p1), _mm256_set1_ps(l.two_p2)};
+  return {_mm256_set1_ps(1.0f), _mm256_set1_ps(l.k1), _mm256_set1_ps(l.k2),     _mm256_set1_ps(l.k3),
+          _mm256_set1_ps(l.p1), _mm256_set1_ps(l.p2), _mm256_set1_ps(l.two_p1), _mm256_set1_ps(l.two_p2)};
 }
 __attribute__((target("avx2,fma"))) inline void Distort(const FloatDistortion& c, __m256 x, __m256 y, __m256 r2,
                                                         __m256* dx, __m256* dy) {
@@ -178,8 +178,8 @@ __attribute__((target("avx2,fma"))) inline __m256i MaskBits(const int* words, __
   const __m256i one = _mm256_set1_epi32(1), three = _mm256_set1_epi32(3), seven = _mm256_set1_epi32(7);
   const __m256i tile =
       _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(by, 3), tiles_per_row), _mm256_srli_epi32(bx, 3));
-  const __m256i word = _mm256_and_si256(
-      valid, _mm256_add_epi32(_mm256_slli_epi32(tile, 1), _mm256_and_si256(_mm256_srli_epi32(by, 2), one)));
+  const __m256i word = _mm256_and_si256(valid, _mm256_add_epi32(_mm256_slli_epi32(tile, 1),
+                                                                _mm256_and_si256(_mm256_srli_epi32(by, 2), one)));
   const __m256i shift = _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(by, three), 3), _mm256_and_si256(bx, seven));
   const __m256i bits = _mm256_srlv_epi32(_mm256_i32gather_epi32(words, word, 4), shift);
   return _mm256_srai_epi32(_mm256_slli_epi32(bits, 31), 31);
@@ -319,10 +319,10 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     // conditions are unsure of everything; the others only of a pixel coordinate whose
     // fraction is within its margin of a border, and then only between that pixel and
     // its neighbour across the border.
-    const __m256i unbounded = _mm256_or_si256(
-        _mm256_castps_si256(
-            _mm256_or_ps(_mm256_cmp_ps(qz, min_depth, _CMP_NGE_UQ), _mm256_cmp_ps(r2, max_r2, _CMP_NLE_UQ))),
-        far_from_anchor);
+    const __m256i unbounded =
+        _mm256_or_si256(_mm256_castps_si256(_mm256_or_ps(_mm256_cmp_ps(qz, min_depth, _CMP_NGE_UQ),
+                                                         _mm256_cmp_ps(r2, max_r2, _CMP_NLE_UQ))),
+                        far_from_anchor);
     const __m256i low_u = _mm256_castps_si256(_mm256_cmp_ps(frac_u, margin_u, _CMP_NGE_UQ)),
                   high_u = _mm256_castps_si256(_mm256_cmp_ps(frac_u, far_u, _CMP_NLE_UQ)),
                   low_v = _mm256_castps_si256(_mm256_cmp_ps(frac_v, margin_v, _CMP_NGE_UQ)),
@@ -362,11 +362,11 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
           _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(bx2, minus_one), _mm256_cmpgt_epi32(by2, minus_one)),
                            _mm256_and_si256(_mm256_cmpgt_epi32(box_w, bx2), _mm256_cmpgt_epi32(box_h, by2)));
       // (A margin of 0.5 or more would let a lane be near both borders: then it is not.)
-      const __m256i one_coordinate = _mm256_andnot_si256(
-          _mm256_or_si256(_mm256_and_si256(low_u, high_u), _mm256_and_si256(low_v, high_v)),
-          _mm256_xor_si256(unsure_u, unsure_v));
-      const __m256i candidates = _mm256_andnot_si256(
-          unbounded, _mm256_and_si256(one_coordinate, _mm256_and_si256(in_box, in_box2)));
+      const __m256i one_coordinate =
+          _mm256_andnot_si256(_mm256_or_si256(_mm256_and_si256(low_u, high_u), _mm256_and_si256(low_v, high_v)),
+                              _mm256_xor_si256(unsure_u, unsure_v));
+      const __m256i candidates =
+          _mm256_andnot_si256(unbounded, _mm256_and_si256(one_coordinate, _mm256_and_si256(in_box, in_box2)));
       const __m256i foreground2 = _mm256_and_si256(candidates, MaskBits(words, bx2, by2, candidates, tiles_per_row));
       const __m256i agree = _mm256_andnot_si256(_mm256_xor_si256(foreground, foreground2), candidates);
       const int decided = _mm256_movemask_ps(_mm256_castsi256_ps(agree)) & unsure_lanes;
@@ -381,8 +381,8 @@ __attribute__((target("avx2,fma"))) int KeepSurvivorsFiltered(const CarvingView&
     }
     // Compact the survivors' coordinates in registers; the 32-byte stores end at most at
     // lane a + 7, inside what this step has read.
-    const __m256i order = _mm256_cvtepu8_epi32(
-        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(kCompactTable.rows[survivors])));
+    const __m256i order =
+        _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(kCompactTable.rows[survivors])));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(i + kept), _mm256_permutevar8x32_epi32(i8, order));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(j + kept), _mm256_permutevar8x32_epi32(j8, order));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(k + kept), _mm256_permutevar8x32_epi32(k8, order));
@@ -401,12 +401,12 @@ struct FloatDistortion16 {
 };
 __attribute__((target("avx512f,avx512dq,avx2,fma"))) inline FloatDistortion16 MakeFloatDistortion16(
     const LensFloats& l) {
-  return {_mm512_set1_ps(1.0f),    _mm512_set1_ps(l.k1), _mm512_set1_ps(l.k2),     _mm512_set1_ps(l.k3),
-          _mm512_set1_ps(l.p1),    _mm512_set1_ps(l.p2), _mm512_set1_ps(l.two_p1), _mm512_set1_ps(l.two_p2)};
+  return {_mm512_set1_ps(1.0f), _mm512_set1_ps(l.k1), _mm512_set1_ps(l.k2),     _mm512_set1_ps(l.k3),
+          _mm512_set1_ps(l.p1), _mm512_set1_ps(l.p2), _mm512_set1_ps(l.two_p1), _mm512_set1_ps(l.two_p2)};
 }
 __attribute__((target("avx512f,avx512dq,avx2,fma"))) inline void Distort16(const FloatDistortion16& c, __m512 x,
-                                                                            __m512 y, __m512 r2, __m512* dx,
-                                                                            __m512* dy) {
+                                                                           __m512 y, __m512 r2, __m512* dx,
+                                                                           __m512* dy) {
   const __m512 radial = _mm512_fmadd_ps(r2, _mm512_fmadd_ps(r2, _mm512_fmadd_ps(r2, c.k3, c.k2), c.k1), c.one);
   const __m512 xy = _mm512_mul_ps(x, y);
   *dx = _mm512_fmadd_ps(
@@ -417,8 +417,7 @@ __attribute__((target("avx512f,avx512dq,avx2,fma"))) inline void Distort16(const
 
 // DistortPoints8 sixteen lanes at a time.
 __attribute__((target("avx512f,avx512dq,avx2,fma"))) void DistortPoints16(const Camera& camera, const float* x,
-                                                                          const float* y, int n, float* dx,
-                                                                          float* dy) {
+                                                                          const float* y, int n, float* dx, float* dy) {
   const FloatDistortion16 c = MakeFloatDistortion16(LensFloatsOf(camera));
   for (int a = 0; a < n; a += 16) {
     const __m512 px = _mm512_loadu_ps(x + a), py = _mm512_loadu_ps(y + a);
@@ -508,8 +507,8 @@ __attribute__((target("avx512f,avx512dq,avx2,fma"))) int KeepSurvivorsFiltered16
     const __m512 pu = _mm512_roundscale_ps(tu, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC),
                  pv = _mm512_roundscale_ps(tv, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
     const __m512 frac_u = _mm512_sub_ps(tu, pu), frac_v = _mm512_sub_ps(tv, pv);
-    const __mmask16 unbounded = _mm512_cmp_ps_mask(qz, min_depth, _CMP_NGE_UQ) |
-                                _mm512_cmp_ps_mask(r2, max_r2, _CMP_NLE_UQ) | far_from_anchor;
+    const __mmask16 unbounded =
+        _mm512_cmp_ps_mask(qz, min_depth, _CMP_NGE_UQ) | _mm512_cmp_ps_mask(r2, max_r2, _CMP_NLE_UQ) | far_from_anchor;
     const __mmask16 low_u = _mm512_cmp_ps_mask(frac_u, margin_u, _CMP_NGE_UQ),
                     high_u = _mm512_cmp_ps_mask(frac_u, far_u, _CMP_NLE_UQ),
                     low_v = _mm512_cmp_ps_mask(frac_v, margin_v, _CMP_NGE_UQ),
@@ -568,10 +567,10 @@ __attribute__((target("avx2,fma"))) bool ProjectedCornerBoundsAvx2(const Camera&
                m4 = _mm256_setr_ps(0, 0, 0, 0, 1, 1, 1, 1);
   __m256 q[3];
   for (int axis = 0; axis < 3; ++axis) {
-    q[axis] = _mm256_fmadd_ps(m1, _mm256_set1_ps(float(ex[axis])),
-                              _mm256_fmadd_ps(m2, _mm256_set1_ps(float(ey[axis])),
-                                              _mm256_fmadd_ps(m4, _mm256_set1_ps(float(ez[axis])),
-                                                              _mm256_set1_ps(float(q0[axis])))));
+    q[axis] = _mm256_fmadd_ps(
+        m1, _mm256_set1_ps(float(ex[axis])),
+        _mm256_fmadd_ps(m2, _mm256_set1_ps(float(ey[axis])),
+                        _mm256_fmadd_ps(m4, _mm256_set1_ps(float(ez[axis])), _mm256_set1_ps(float(q0[axis])))));
   }
   const __m256 qx = q[0], qy = q[1], qz = q[2];
   // In front with room for the rounding of qz (a few ulps of |q0| + |e|).
@@ -596,8 +595,8 @@ __attribute__((target("avx2,fma"))) bool ProjectedCornerBoundsAvx2(const Camera&
   // with the rounded focal length and centre adds 2u (f |d| + |c| + 1). 0.01 px covers the
   // double reference's rounding.
   const double ulp = std::ldexp(1.0, -24);
-  const double magnitude = q0.lpNorm<Eigen::Infinity>() + ex.lpNorm<Eigen::Infinity>() +
-                           ey.lpNorm<Eigen::Infinity>() + ez.lpNorm<Eigen::Infinity>();
+  const double magnitude = q0.lpNorm<Eigen::Infinity>() + ex.lpNorm<Eigen::Infinity>() + ey.lpNorm<Eigen::Infinity>() +
+                           ez.lpNorm<Eigen::Infinity>();
   const double z_min = HorizontalMin(qz), r2_max = -HorizontalMin(_mm256_xor_ps(r2, sign)), r_max = std::sqrt(r2_max);
   if (!(z_min >= 1e-4 * magnitude)) return false;
   const DistortionBound bound = BoundDistortion(cam, r2_max);
@@ -702,9 +701,8 @@ const char* VoxelTestKernelName(VoxelTestKernel kernel) {
   return "?";
 }
 
-int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
-                  VoxelTestKernel kernel, std::int32_t* i, std::int32_t* j, std::int32_t* k, int n,
-                  VoxelTestStats* stats, bool near_first) {
+int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, VoxelTestKernel kernel,
+                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats, bool near_first) {
   VoxelTestStats counts;
   int kept = -1;
 #ifndef NDEBUG

@@ -21,10 +21,10 @@ namespace panicle3d::carving {
 // agree; other lanes run Survives. The margins are twice an a-priori rounding-error bound
 // (see MakeSinglePrecisionFilter).
 struct SinglePrecisionFilter {
-  bool usable = false;   // false: every lane runs the double-precision test
-  float min_depth_mm = 0;  // lanes nearer the camera plane than this are unsure
-  float max_r2 = 0;        // ... and lanes whose normalised radius^2 exceeds this
-  int max_offset = 0;      // ... and lanes more voxels than this from the anchor on an axis
+  bool usable = false;               // false: every lane runs the double-precision test
+  float min_depth_mm = 0;            // lanes nearer the camera plane than this are unsure
+  float max_r2 = 0;                  // ... and lanes whose normalised radius^2 exceeds this
+  int max_offset = 0;                // ... and lanes more voxels than this from the anchor on an axis
   float margin_u = 0, margin_v = 0;  // px
 };
 
@@ -87,7 +87,7 @@ bool DistortAsKernel(VoxelTestKernel kernel, const Camera& camera, const float* 
 // double-precision test (the single-precision shortcut decides the rest).
 struct VoxelTestStats {
   std::int64_t lanes = 0, exact_lanes = 0;
-  std::int64_t two_pixel_lanes = 0;  // unsure lanes decided by the two pixels they may be
+  std::int64_t two_pixel_lanes = 0;               // unsure lanes decided by the two pixels they may be
   std::int64_t avx2_lanes = 0, avx512_lanes = 0;  // lanes given to the eight- / sixteen-wide kernel
 };
 
@@ -103,8 +103,8 @@ struct VoxelTestStats {
 // that every voxel is within filter.max_offset of the first on each axis (a leaf of at most
 // max_offset + 1 voxels a side), which spares the kernel that check per lane; a false
 // promise would run the shortcut outside its error bound (debug builds check it).
-int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves,
-                  VoxelTestKernel kernel, std::int32_t* i, std::int32_t* j, std::int32_t* k, int n,
-                  VoxelTestStats* stats = nullptr, bool near_first = false);
+int KeepSurvivors(const CarvingView& view, const GridInView& in_view, bool outside_image_carves, VoxelTestKernel kernel,
+                  std::int32_t* i, std::int32_t* j, std::int32_t* k, int n, VoxelTestStats* stats = nullptr,
+                  bool near_first = false);
 
 }  // namespace panicle3d::carving

@@ -37,8 +37,7 @@ fs::path DirectoryOf(const fs::path& path) {
 [[noreturn]] void ThrowWriteError(const fs::path& path, int error_number) {
   const std::string reason = std::strerror(error_number);
   if (IsDiskFailure(error_number)) {
-    ThrowInternalError("{}: cannot write ({}); free disk space or choose another folder",
-                       path.string(), reason);
+    ThrowInternalError("{}: cannot write ({}); free disk space or choose another folder", path.string(), reason);
   }
   ThrowInputError("{}: cannot write ({}); choose a writable folder", path.string(), reason);
 }
@@ -62,13 +61,13 @@ void CheckWritableFile(const fs::path& path) {
   const fs::path dir = DirectoryOf(path);
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    ThrowInputError("{}: folder {} does not exist; create it or choose another output path",
-                    path.string(), dir.string());
+    ThrowInputError("{}: folder {} does not exist; create it or choose another output path", path.string(),
+                    dir.string());
   }
   // Checked up front so the message names the folder rather than a temp file name.
   if (::access(dir.c_str(), W_OK | X_OK) != 0) {
-    ThrowInputError("{}: folder {} is not writable ({}); choose a writable folder",
-                    path.string(), dir.string(), std::strerror(errno));
+    ThrowInputError("{}: folder {} is not writable ({}); choose a writable folder", path.string(), dir.string(),
+                    std::strerror(errno));
   }
   const fs::file_status status = fs::status(path, ec);
   if (fs::is_directory(status)) {
@@ -88,8 +87,7 @@ void CheckWritableFile(const fs::path& path) {
   }
 }
 
-void WriteFileAtomically(const fs::path& path,
-                         const std::function<void(const fs::path& temp_path)>& write) {
+void WriteFileAtomically(const fs::path& path, const std::function<void(const fs::path& temp_path)>& write) {
   CheckWritableFile(path);
   const fs::path dir = DirectoryOf(path);
   std::error_code ec;
@@ -97,14 +95,13 @@ void WriteFileAtomically(const fs::path& path,
   try {
     write(temp);
     if (!fs::is_regular_file(temp, ec)) {
-      ThrowInternalError("{}: the writer did not create its temporary file {}", path.string(),
-                         temp.string());
+      ThrowInternalError("{}: the writer did not create its temporary file {}", path.string(), temp.string());
     }
     ThrowIfInterrupted();  // commands without progress reports (evaluate) stop here
     fs::rename(temp, path, ec);
     if (ec) {
-      ThrowInputError("{}: cannot replace it with the new file ({}); check the folder's permissions",
-                      path.string(), ec.message());
+      ThrowInputError("{}: cannot replace it with the new file ({}); check the folder's permissions", path.string(),
+                      ec.message());
     }
   } catch (...) {
     RemoveQuietly(temp);
@@ -131,26 +128,25 @@ void EnsureWritableDirectory(const fs::path& dir, const std::string& option_name
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {
-    ThrowInputError("{} {}: cannot create directory ({}); choose a writable folder", option_name,
-                    dir.string(), ec.message());
+    ThrowInputError("{} {}: cannot create directory ({}); choose a writable folder", option_name, dir.string(),
+                    ec.message());
   }
   if (!fs::is_directory(dir, ec)) {
-    ThrowInputError("{} {}: exists but is not a directory; choose a folder", option_name,
-                    dir.string());
+    ThrowInputError("{} {}: exists but is not a directory; choose a folder", option_name, dir.string());
   }
   // access() can disagree with reality (root on a read-only mount, ACLs, network file
   // systems), so actually create a file.
   const fs::path probe = dir / (".panicle3d-write-probe-" + UniqueSuffix());
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
   if (fd < 0) {
-    ThrowInputError("{} {}: directory is not writable ({}); choose a writable folder",
-                    option_name, dir.string(), std::strerror(errno));
+    ThrowInputError("{} {}: directory is not writable ({}); choose a writable folder", option_name, dir.string(),
+                    std::strerror(errno));
   }
   ::close(fd);
   fs::remove(probe, ec);
   if (ec) {
-    ThrowInputError("{} {}: cannot remove probe file {} ({}); check the folder's permissions",
-                    option_name, dir.string(), probe.filename().string(), ec.message());
+    ThrowInputError("{} {}: cannot remove probe file {} ({}); check the folder's permissions", option_name,
+                    dir.string(), probe.filename().string(), ec.message());
   }
 }
 

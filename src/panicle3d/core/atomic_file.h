@@ -30,7 +30,8 @@ std::size_t MaxNameLength(const std::filesystem::path& dir);
 void WriteBytesAtomically(const std::filesystem::path& path, std::string_view bytes);
 
 // Creates `dir` (and its parents) if needed and proves it is writable by creating and
-// removing a probe file. `option_name` (e.g. "`out`", an option in backquotes, which the CLI shows as its flag) starts the InputError message.
+// removing a probe file. `option_name` (e.g. "`out`", an option in backquotes, which the CLI shows as its flag) starts
+// the InputError message.
 void EnsureWritableDirectory(const std::filesystem::path& dir, const std::string& option_name);
 
 }  // namespace panicle3d

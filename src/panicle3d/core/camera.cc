@@ -9,8 +9,8 @@ namespace panicle3d {
 
 void Camera::Check(const std::string& source) const {
   if (width <= 0 || height <= 0 || width > 100000 || height > 100000) {
-    ThrowInputError("{}: image size {}x{} is impossible; give image_width and image_height in pixels",
-                    source, width, height);
+    ThrowInputError("{}: image size {}x{} is impossible; give image_width and image_height in pixels", source, width,
+                    height);
   }
   for (double v : {fx, fy, cx, cy, k1, k2, p1, p2, k3}) {
     if (!std::isfinite(v)) {

@@ -9,10 +9,10 @@
 namespace panicle3d {
 
 struct Camera {
-  int width = 0;   // image size in pixels
+  int width = 0;  // image size in pixels
   int height = 0;
-  double fx = 0, fy = 0, cx = 0, cy = 0;              // camera matrix, pixels
-  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;      // OpenCV distortion coefficients
+  double fx = 0, fy = 0, cx = 0, cy = 0;          // camera matrix, pixels
+  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  // OpenCV distortion coefficients
 
   // Throws InputError (naming `source`) when sizes or focal lengths are impossible or
   // any value is not finite.
@@ -55,8 +55,7 @@ struct Camera {
   Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const;
 
   bool InImage(const Eigen::Vector2d& pixel) const {
-    return pixel.x() >= -0.5 && pixel.y() >= -0.5 && pixel.x() < width - 0.5 &&
-           pixel.y() < height - 0.5;
+    return pixel.x() >= -0.5 && pixel.y() >= -0.5 && pixel.x() < width - 0.5 && pixel.y() < height - 0.5;
   }
   bool HasDistortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }
 };

@@ -72,8 +72,7 @@ cv::Mat Decode(const std::vector<unsigned char>& bytes, int flags) {
 
 cv::Mat ReadImage(const fs::path& path, int reduction) {
   if (reduction != 1 && reduction != 2 && reduction != 4 && reduction != 8) {
-    ThrowInputError("{}: image reduction {} is not 1, 2, 4 or 8; choose one of those", path.string(),
-                    reduction);
+    ThrowInputError("{}: image reduction {} is not 1, 2, 4 or 8; choose one of those", path.string(), reduction);
   }
   const std::vector<unsigned char> bytes = ReadFileBytes(path, "image");
   if (bytes.empty()) ThrowCannotDecode(path, "the file is empty");
@@ -111,12 +110,11 @@ cv::Mat ReadMask(const fs::path& path, cv::Size expected_size) {
     ThrowInputError("{}: cannot decode the mask; re-export it as 8-bit single-channel PNG", source);
   }
   if (mask.channels() != 1) {
-    ThrowInputError("{}: mask has {} channels; save it as 8-bit single-channel (greyscale) PNG",
-                    source, mask.channels());
+    ThrowInputError("{}: mask has {} channels; save it as 8-bit single-channel (greyscale) PNG", source,
+                    mask.channels());
   }
   if (mask.depth() != CV_8U) {
-    ThrowInputError("{}: mask is not 8-bit; save it as 8-bit single-channel PNG with 0 and 255",
-                    source);
+    ThrowInputError("{}: mask is not 8-bit; save it as 8-bit single-channel PNG with 0 and 255", source);
   }
   if (!expected_size.empty() && mask.size() != expected_size) {
     ThrowInputError("{}: mask is {}x{} but {}x{} is expected (its view's size); masks must have the views' size",
@@ -132,7 +130,8 @@ cv::Mat ReadMask(const fs::path& path, cv::Size expected_size) {
         // Typically an anti-aliased or JPEG-compressed mask: guessing a threshold would
         // silently move the silhouette.
         ThrowInputError("{}: mask has value {} at pixel ({}, {}); use 0 = background and 255 (or "
-                        "1) = foreground, without anti-aliasing", source, v, x, y);
+                        "1) = foreground, without anti-aliasing",
+                        source, v, x, y);
       }
     }
   }
@@ -177,8 +176,7 @@ void WriteImage(const fs::path& path, const cv::Mat& bgr, int jpeg_quality) {
     ok = false;
   }
   if (!ok) ThrowInternalError("{}: encoding the image as {} failed", source, ext);
-  WriteBytesAtomically(path,
-                       std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
+  WriteBytesAtomically(path, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
 }
 
 std::vector<fs::path> ListImages(const fs::path& dir) {
@@ -202,8 +200,7 @@ std::vector<fs::path> ListImages(const fs::path& dir) {
   }
   if (ec) ThrowInputError("{}: cannot list the folder ({}); check its permissions", source, ec.message());
   if (images.empty()) {
-    ThrowInputError("{}: holds no image (.jpg .jpeg .png .tif .tiff); give the folder of a plant's views",
-                    source);
+    ThrowInputError("{}: holds no image (.jpg .jpeg .png .tif .tiff); give the folder of a plant's views", source);
   }
   std::sort(images.begin(), images.end(),
             [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });

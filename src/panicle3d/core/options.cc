@@ -232,8 +232,7 @@ OptionBuilder OptionSet::Path(const std::string& name, std::filesystem::path* fi
   return OptionBuilder(&o);
 }
 
-OptionBuilder OptionSet::TextList(const std::string& name, std::vector<std::string>* field,
-                                  const std::string& help) {
+OptionBuilder OptionSet::TextList(const std::string& name, std::vector<std::string>* field, const std::string& help) {
   Option& o = Add(name, OptionKind::kTextList, help);
   o.get = [field] { return nlohmann::json(*field); };
   o.set = [field, name](const nlohmann::json& j) {

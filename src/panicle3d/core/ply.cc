@@ -72,8 +72,8 @@ class BlockWriter {
   [[noreturn]] void Fail(int error_number) {
     const std::string reason = std::strerror(error_number);
     if (IsDiskFailure(error_number)) {
-      ThrowInternalError("{}: cannot write ({}); free disk space or choose another folder",
-                         destination_.string(), reason);
+      ThrowInternalError("{}: cannot write ({}); free disk space or choose another folder", destination_.string(),
+                         reason);
     }
     ThrowInputError("{}: cannot write ({}); choose a writable folder", destination_.string(), reason);
   }
@@ -151,8 +151,7 @@ void WriteAsciiBody(BlockWriter& out, const PointCloud& cloud) {
     // "{}" prints the shortest text that reads back to the same float.
     fmt::format_to(sink, FMT_COMPILE("{} {} {}"), q.x(), q.y(), q.z());
     if (coloured) {
-      fmt::format_to(sink, FMT_COMPILE(" {} {} {}"), cloud.colors[i][0], cloud.colors[i][1],
-                     cloud.colors[i][2]);
+      fmt::format_to(sink, FMT_COMPILE(" {} {} {}"), cloud.colors[i][0], cloud.colors[i][1], cloud.colors[i][2]);
     }
     for (const PlyScalarField& field : cloud.scalars) {
       const double v = field.values[i];
@@ -177,14 +176,15 @@ void WriteAsciiBody(BlockWriter& out, const PointCloud& cloud) {
 enum class Kind { kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kFloat32, kFloat64 };
 
 bool KindFromName(std::string_view name, Kind& kind) {
-  struct Entry { std::string_view name; Kind kind; };
+  struct Entry {
+    std::string_view name;
+    Kind kind;
+  };
   static constexpr Entry kTable[] = {
-      {"char", Kind::kInt8},     {"int8", Kind::kInt8},       {"uchar", Kind::kUInt8},
-      {"uint8", Kind::kUInt8},   {"short", Kind::kInt16},     {"int16", Kind::kInt16},
-      {"ushort", Kind::kUInt16}, {"uint16", Kind::kUInt16},   {"int", Kind::kInt32},
-      {"int32", Kind::kInt32},   {"uint", Kind::kUInt32},     {"uint32", Kind::kUInt32},
-      {"float", Kind::kFloat32}, {"float32", Kind::kFloat32}, {"double", Kind::kFloat64},
-      {"float64", Kind::kFloat64}};
+      {"char", Kind::kInt8},     {"int8", Kind::kInt8},       {"uchar", Kind::kUInt8},    {"uint8", Kind::kUInt8},
+      {"short", Kind::kInt16},   {"int16", Kind::kInt16},     {"ushort", Kind::kUInt16},  {"uint16", Kind::kUInt16},
+      {"int", Kind::kInt32},     {"int32", Kind::kInt32},     {"uint", Kind::kUInt32},    {"uint32", Kind::kUInt32},
+      {"float", Kind::kFloat32}, {"float32", Kind::kFloat32}, {"double", Kind::kFloat64}, {"float64", Kind::kFloat64}};
   for (const Entry& entry : kTable) {
     if (entry.name == name) {
       kind = entry.kind;
@@ -196,9 +196,13 @@ bool KindFromName(std::string_view name, Kind& kind) {
 
 std::size_t KindSize(Kind kind) {
   switch (kind) {
-    case Kind::kInt8: case Kind::kUInt8: return 1;
-    case Kind::kInt16: case Kind::kUInt16: return 2;
-    case Kind::kInt32: case Kind::kUInt32: case Kind::kFloat32: return 4;
+    case Kind::kInt8:
+    case Kind::kUInt8: return 1;
+    case Kind::kInt16:
+    case Kind::kUInt16: return 2;
+    case Kind::kInt32:
+    case Kind::kUInt32:
+    case Kind::kFloat32: return 4;
     case Kind::kFloat64: return 8;
   }
   return 0;
@@ -222,13 +226,34 @@ bool IsIntegerKind(Kind kind) { return kind != Kind::kFloat32 && kind != Kind::k
 
 void IntegerRange(Kind kind, double& low, double& high) {
   switch (kind) {
-    case Kind::kInt8: low = -128; high = 127; return;
-    case Kind::kUInt8: low = 0; high = 255; return;
-    case Kind::kInt16: low = -32768; high = 32767; return;
-    case Kind::kUInt16: low = 0; high = 65535; return;
-    case Kind::kInt32: low = -2147483648.0; high = 2147483647.0; return;
-    case Kind::kUInt32: low = 0; high = 4294967295.0; return;
-    default: low = -HUGE_VAL; high = HUGE_VAL; return;
+    case Kind::kInt8:
+      low = -128;
+      high = 127;
+      return;
+    case Kind::kUInt8:
+      low = 0;
+      high = 255;
+      return;
+    case Kind::kInt16:
+      low = -32768;
+      high = 32767;
+      return;
+    case Kind::kUInt16:
+      low = 0;
+      high = 65535;
+      return;
+    case Kind::kInt32:
+      low = -2147483648.0;
+      high = 2147483647.0;
+      return;
+    case Kind::kUInt32:
+      low = 0;
+      high = 4294967295.0;
+      return;
+    default:
+      low = -HUGE_VAL;
+      high = HUGE_VAL;
+      return;
   }
 }
 
@@ -243,7 +268,8 @@ struct Element {
   std::uint64_t count = 0;
   std::vector<Property> properties;
   bool HasList() const {
-    for (const Property& p : properties) if (p.is_list) return true;
+    for (const Property& p : properties)
+      if (p.is_list) return true;
     return false;
   }
   std::uint64_t RecordSize() const {
@@ -300,13 +326,15 @@ Format ParseFormatLine(const std::vector<std::string_view>& tokens, const std::s
                        const std::string& source) {
   if (tokens.size() != 3 || tokens[2] != "1.0") {
     ThrowInputError("{}: header line {} {} is not 'format <ascii|binary_little_endian> 1.0'; "
-                    "re-export the file", source, line_number, Quote(line));
+                    "re-export the file",
+                    source, line_number, Quote(line));
   }
   if (tokens[1] == "ascii") return Format::kAscii;
   if (tokens[1] == "binary_little_endian") return Format::kBinaryLittleEndian;
   if (tokens[1] == "binary_big_endian") {
     ThrowInputError("{}: binary_big_endian PLY is not supported; convert it to "
-                    "binary_little_endian or ascii (e.g. save it again in CloudCompare)", source);
+                    "binary_little_endian or ascii (e.g. save it again in CloudCompare)",
+                    source);
   }
   ThrowInputError("{}: unknown PLY format {}; use ascii or binary_little_endian", source, Quote(tokens[1]));
 }
@@ -321,8 +349,8 @@ Element ParseElementLine(const std::vector<std::string_view>& tokens, const std:
   const auto parsed = tokens.size() == 3 ? std::from_chars(tokens[2].data(), end, count)
                                          : std::from_chars_result{nullptr, std::errc::invalid_argument};
   if (tokens.size() != 3 || parsed.ptr != end || parsed.ec != std::errc()) {
-    ThrowInputError("{}: header line {} {} is not 'element <name> <count>'; the file is corrupt",
-                    source, line_number, Quote(line));
+    ThrowInputError("{}: header line {} {} is not 'element <name> <count>'; the file is corrupt", source, line_number,
+                    Quote(line));
   }
   return Element{std::string(tokens[1]), count, {}};
 }
@@ -355,14 +383,14 @@ Header ParseHeader(std::istream& in, const std::string& source) {
   std::string line;
   std::vector<std::string_view> tokens;
   if (!ReadHeaderLine(in, line) || line != "ply") {
-    ThrowInputError("{}: not a PLY file (the first line is not 'ply'); give a .ply point cloud",
-                    source);
+    ThrowInputError("{}: not a PLY file (the first line is not 'ply'); give a .ply point cloud", source);
   }
   header.line_count = 1;
   for (;;) {
     if (!ReadHeaderLine(in, line)) {
       ThrowInputError("{}: PLY header has no end_header line (or a line over 4096 characters); "
-                      "the file is truncated or corrupt, re-export it", source);
+                      "the file is truncated or corrupt, re-export it",
+                      source);
     }
     ++header.line_count;
     if (header.line_count > 100000) {
@@ -380,12 +408,13 @@ Header ParseHeader(std::istream& in, const std::string& source) {
     } else if (keyword == "property") {
       if (header.elements.empty()) {
         ThrowInputError("{}: header line {} declares a property before any element; the file is "
-                        "corrupt", source, header.line_count);
+                        "corrupt",
+                        source, header.line_count);
       }
       header.elements.back().properties.push_back(ParsePropertyLine(tokens, line, header.line_count, source));
     } else {
-      ThrowInputError("{}: header line {} {} is not a PLY header line; the file is corrupt", source,
-                      header.line_count, Quote(line));
+      ThrowInputError("{}: header line {} {} is not a PLY header line; the file is corrupt", source, header.line_count,
+                      Quote(line));
     }
   }
   if (header.format == Format::kNone) {
@@ -405,20 +434,19 @@ struct Slot {
 
 class VertexSink {
  public:
-  VertexSink(const Element& vertex, const std::string& source, PointCloud& cloud)
-      : source_(source), cloud_(cloud) {
+  VertexSink(const Element& vertex, const std::string& source, PointCloud& cloud) : source_(source), cloud_(cloud) {
     int x = -1, y = -1, z = -1, red = -1, green = -1, blue = -1;
     std::size_t offset = 0;
     for (std::size_t i = 0; i < vertex.properties.size(); ++i) {
       const Property& p = vertex.properties[i];
       if (p.is_list) {
         ThrowInputError("{}: vertex property '{}' is a list; only fixed-size vertex properties "
-                        "are supported, remove it or export the points only", source, p.name);
+                        "are supported, remove it or export the points only",
+                        source, p.name);
       }
       for (std::size_t j = 0; j < i; ++j) {
         if (vertex.properties[j].name == p.name) {
-          ThrowInputError("{}: vertex property '{}' is declared twice; the file is corrupt",
-                          source, p.name);
+          ThrowInputError("{}: vertex property '{}' is declared twice; the file is corrupt", source, p.name);
         }
       }
       const int index = static_cast<int>(i);
@@ -436,16 +464,14 @@ class VertexSink {
     }
     for (auto [index, name] : {std::pair{x, "x"}, std::pair{y, "y"}, std::pair{z, "z"}}) {
       if (index < 0) {
-        ThrowInputError("{}: vertex element has no '{}' property; a point cloud needs x, y and z",
-                        source, name);
+        ThrowInputError("{}: vertex element has no '{}' property; a point cloud needs x, y and z", source, name);
       }
     }
     slots_[x].target = Target::kX;
     slots_[y].target = Target::kY;
     slots_[z].target = Target::kZ;
     coloured_ = red >= 0 && green >= 0 && blue >= 0 && vertex.properties[red].kind == Kind::kUInt8 &&
-                vertex.properties[green].kind == Kind::kUInt8 &&
-                vertex.properties[blue].kind == Kind::kUInt8;
+                vertex.properties[green].kind == Kind::kUInt8 && vertex.properties[blue].kind == Kind::kUInt8;
     if (coloured_) {
       slots_[red].target = Target::kRed;
       slots_[green].target = Target::kGreen;
@@ -488,8 +514,7 @@ class VertexSink {
   // Decodes property `i` of n binary records starting at `records` into vertices
   // first..first+n-1. Column by column, so the type switch runs once per chunk rather
   // than once per value: this is what makes reading 10M points take about a second.
-  void DecodeColumn(std::size_t i, const char* records, std::size_t record_size, std::size_t first,
-                    std::size_t n) {
+  void DecodeColumn(std::size_t i, const char* records, std::size_t record_size, std::size_t first, std::size_t n) {
     const Slot& slot = slots_[i];
     const char* p = records + slot.offset;
     switch (slot.kind) {
@@ -509,7 +534,8 @@ class VertexSink {
     // Also rejects finite doubles beyond float range, which would become inf.
     if (!(std::abs(value) <= std::numeric_limits<float>::max())) {
       ThrowInputError("{}: vertex {} has a non-finite or out-of-range {} coordinate ({}); remove "
-                      "such points and re-export", source_, v, "xyz"[axis], value);
+                      "such points and re-export",
+                      source_, v, "xyz"[axis], value);
     }
     cloud_.points[v][axis] = static_cast<float>(value);
   }
@@ -521,7 +547,8 @@ class VertexSink {
     if (slot.kind == Kind::kFloat64 && std::isfinite(value) &&
         !(std::abs(value) <= std::numeric_limits<float>::max())) {
       ThrowInputError("{}: vertex {}: property '{}' = {} is beyond float range; scale it or drop the "
-                      "property and re-export", source_, v, cloud_.scalars[slot.scalar].name, value);
+                      "property and re-export",
+                      source_, v, cloud_.scalars[slot.scalar].name, value);
     }
     cloud_.scalars[slot.scalar].values[v] = value;
   }
@@ -535,12 +562,16 @@ class VertexSink {
       return value;
     };
     switch (slot.target) {
-      case Target::kX: case Target::kY: case Target::kZ: {
+      case Target::kX:
+      case Target::kY:
+      case Target::kZ: {
         const int axis = slot.target == Target::kX ? 0 : slot.target == Target::kY ? 1 : 2;
         for (std::size_t k = 0; k < n; ++k) SetCoordinate(first + k, axis, static_cast<double>(load(k)));
         break;
       }
-      case Target::kRed: case Target::kGreen: case Target::kBlue: {
+      case Target::kRed:
+      case Target::kGreen:
+      case Target::kBlue: {
         const int channel = slot.target == Target::kRed ? 0 : slot.target == Target::kGreen ? 1 : 2;
         for (std::size_t k = 0; k < n; ++k) {
           cloud_.colors[first + k][channel] = static_cast<std::uint8_t>(load(k));
@@ -566,24 +597,26 @@ class VertexSink {
 };
 
 [[noreturn]] void ThrowTruncated(const std::string& source, std::uint64_t read, std::uint64_t total) {
-  ThrowInputError("{}: file ends after {} of {} vertices; the file is truncated or corrupt, re-export it",
-                  source, read, total);
+  ThrowInputError("{}: file ends after {} of {} vertices; the file is truncated or corrupt, re-export it", source, read,
+                  total);
 }
 
-void ReadBinaryVertices(std::istream& in, const Header& header, std::size_t vertex_index,
-                        std::uint64_t data_bytes, VertexSink& sink, const std::string& source) {
+void ReadBinaryVertices(std::istream& in, const Header& header, std::size_t vertex_index, std::uint64_t data_bytes,
+                        VertexSink& sink, const std::string& source) {
   // Elements before the vertex element (rare) are skipped by size.
   std::uint64_t skip = 0;
   for (std::size_t e = 0; e < vertex_index; ++e) {
     const Element& element = header.elements[e];
     if (element.HasList()) {
       ThrowInputError("{}: element '{}' before the vertex element has list properties; put the "
-                      "vertex element first and re-export", source, element.name);
+                      "vertex element first and re-export",
+                      source, element.name);
     }
     const std::uint64_t record = element.RecordSize();
     if (record != 0 && element.count > (data_bytes - skip) / record) {
       ThrowInputError("{}: file ends inside element '{}' before the vertices; the file is truncated, "
-                      "re-export it", source, element.name);
+                      "re-export it",
+                      source, element.name);
     }
     skip += element.count * record;
   }
@@ -624,8 +657,8 @@ bool ParseNumber(std::string_view token, Kind kind, double& value) {
   return kind == Kind::kFloat32 ? ParseAs<float>(token, value) : ParseAs<double>(token, value);
 }
 
-void ReadAsciiVertices(std::istream& in, const Header& header, std::size_t vertex_index,
-                       std::uint64_t data_bytes, VertexSink& sink, const std::string& source) {
+void ReadAsciiVertices(std::istream& in, const Header& header, std::size_t vertex_index, std::uint64_t data_bytes,
+                       VertexSink& sink, const std::string& source) {
   std::string line;
   std::vector<std::string_view> tokens;
   int line_number = header.line_count;
@@ -643,7 +676,8 @@ void ReadAsciiVertices(std::istream& in, const Header& header, std::size_t verte
     for (std::uint64_t n = 0; n < header.elements[e].count; ++n) {
       if (!next_line()) {
         ThrowInputError("{}: file ends inside element '{}' before the vertices; the file is "
-                        "truncated, re-export it", source, header.elements[e].name);
+                        "truncated, re-export it",
+                        source, header.elements[e].name);
       }
     }
   }
@@ -660,7 +694,8 @@ void ReadAsciiVertices(std::istream& in, const Header& header, std::size_t verte
     if (v == capacity || !next_line()) ThrowTruncated(source, v, vertex.count);
     if (tokens.size() != properties) {
       ThrowInputError("{}: line {}: expected {} values for a vertex, found {}; the file is corrupt, "
-                      "re-export it", source, line_number, properties, tokens.size());
+                      "re-export it",
+                      source, line_number, properties, tokens.size());
     }
     for (std::size_t i = 0; i < properties; ++i) {
       double value = 0;
@@ -672,8 +707,8 @@ void ReadAsciiVertices(std::istream& in, const Header& header, std::size_t verte
       }
       if (!ok) {
         ThrowInputError("{}: line {}: {} is not a valid {} for property '{}'; the file is corrupt, "
-                        "re-export it", source, line_number, Quote(tokens[i]),
-                        KindName(slots[i].kind), vertex.properties[i].name);
+                        "re-export it",
+                        source, line_number, Quote(tokens[i]), KindName(slots[i].kind), vertex.properties[i].name);
       }
       sink.Set(i, v, value);
     }
@@ -692,8 +727,8 @@ const PlyScalarField* PointCloud::FindScalar(const std::string& name) const {
 void PointCloud::Check(const std::string& source) const {
   const std::size_t n = points.size();
   if (!colors.empty() && colors.size() != n) {
-    ThrowInputError("{}: point cloud has {} points but {} colours; give one colour per point or none",
-                    source, n, colors.size());
+    ThrowInputError("{}: point cloud has {} points but {} colours; give one colour per point or none", source, n,
+                    colors.size());
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!points[i].allFinite()) {
@@ -705,17 +740,17 @@ void PointCloud::Check(const std::string& source) const {
     if (field.name.empty() || field.name.find_first_of(" \t\r\n") != std::string::npos ||
         IsCoordinateName(field.name) || (IsColourName(field.name) && !colors.empty())) {
       ThrowInputError("{}: scalar name '{}' is empty, contains whitespace or clashes with x/y/z or the "
-                      "red/green/blue colour; rename it", source, field.name);
+                      "red/green/blue colour; rename it",
+                      source, field.name);
     }
     for (std::size_t t = 0; t < s; ++t) {
       if (scalars[t].name == field.name) {
-        ThrowInputError("{}: scalar '{}' appears twice; give each scalar a unique name", source,
-                        field.name);
+        ThrowInputError("{}: scalar '{}' appears twice; give each scalar a unique name", source, field.name);
       }
     }
     if (field.values.size() != n) {
-      ThrowInputError("{}: scalar '{}' has {} values for {} points; give one value per point",
-                      source, field.name, field.values.size(), n);
+      ThrowInputError("{}: scalar '{}' has {} values for {} points; give one value per point", source, field.name,
+                      field.values.size(), n);
     }
     if (IsColourName(field.name) && field.type == PlyScalarType::kUChar && colors.empty()) {
       // Written out, uchar red, green and blue scalars would read back as the colour.
@@ -725,7 +760,8 @@ void PointCloud::Check(const std::string& source) const {
       }
       if (uchar_colour_scalars == 3) {
         ThrowInputError("{}: uchar scalars red, green and blue would be read back as the colour; store them "
-                        "in `colors` instead", source);
+                        "in `colors` instead",
+                        source);
       }
     }
     double low = -HUGE_VAL, high = HUGE_VAL;
@@ -742,7 +778,8 @@ void PointCloud::Check(const std::string& source) const {
       }
       if (!ok) {
         ThrowInputError("{}: scalar '{}' value {} at point {} does not fit a PLY {}; fix the value or "
-                        "the type", source, field.name, v, i, TypeKeyword(field.type));
+                        "the type",
+                        source, field.name, v, i, TypeKeyword(field.type));
       }
     }
   }

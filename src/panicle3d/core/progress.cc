@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 
-
 namespace panicle3d {
 
 StderrProgress::StderrProgress(bool quiet) : quiet_(quiet), is_terminal_(isatty(fileno(stderr)) != 0) {}
@@ -27,8 +26,8 @@ void StderrProgress::operator()(const std::string& stage, std::size_t done, std:
   const double elapsed = std::chrono::duration<double>(now - stage_start_).count();
   const double fraction = total > 0 ? double(done) / double(total) : 0.0;
   const double eta = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-  const std::string line = fmt::format("{:<14} {:>7}/{:<7} {:5.1f}%  {:6.1f}s  ETA {:6.1f}s", stage, done,
-                                       total, 100.0 * fraction, elapsed, eta);
+  const std::string line = fmt::format("{:<14} {:>7}/{:<7} {:5.1f}%  {:6.1f}s  ETA {:6.1f}s", stage, done, total,
+                                       100.0 * fraction, elapsed, eta);
   if (is_terminal_) {
     std::fprintf(stderr, "\r%s%s", line.c_str(), finished ? "\n" : "");
   } else {

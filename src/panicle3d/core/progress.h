@@ -17,8 +17,8 @@ namespace panicle3d {
 using ProgressCallback = std::function<void(const std::string& stage, std::size_t done, std::size_t total)>;
 
 // Every stage reports through this, which is also where a stop request stops it.
-inline void ReportProgress(const ProgressCallback& callback, const std::string& stage,
-                           std::size_t done, std::size_t total) {
+inline void ReportProgress(const ProgressCallback& callback, const std::string& stage, std::size_t done,
+                           std::size_t total) {
   ThrowIfInterrupted();
   if (callback) callback(stage, done, total);
   ThrowIfInterrupted();

@@ -47,8 +47,8 @@ nlohmann::json ChecksumInputs(const OptionSet& set, const fs::path& name_relativ
       const fs::path relative = path.lexically_relative(name_relative_to);
       if (!relative.empty() && *relative.begin() != "..") name = relative.string();
     }
-    entries[i] = {{"option", files[i].option}, {"file", name}, {"bytes", std::uint64_t(bytes)},
-                  {"sha256", Sha256OfFile(path)}};
+    entries[i] = {
+        {"option", files[i].option}, {"file", name}, {"bytes", std::uint64_t(bytes)}, {"sha256", Sha256OfFile(path)}};
   });
   return entries;
 }
@@ -77,8 +77,8 @@ nlohmann::json ReadOptionsFile(const fs::path& path, const std::string& command)
   if (!j.contains("options")) return j;
   const std::string written_by = j.value("command", command);
   if (written_by != command) {
-    ThrowInputError("{}: written by `panicle3d {}`; replay it with `panicle3d {} --options`", path.string(),
-                    written_by, written_by);
+    ThrowInputError("{}: written by `panicle3d {}`; replay it with `panicle3d {} --options`", path.string(), written_by,
+                    written_by);
   }
   return j.at("options");
 }

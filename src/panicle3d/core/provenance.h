@@ -14,8 +14,8 @@
 namespace panicle3d {
 
 struct InputFile {
-  std::string option;           // the option naming it (for a folder: the folder's option)
-  std::filesystem::path path;   // as the option gives it
+  std::string option;          // the option naming it (for a folder: the folder's option)
+  std::filesystem::path path;  // as the option gives it
 };
 
 // The files the options' inputs are: a file option its file, a folder option the images in

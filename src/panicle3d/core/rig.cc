@@ -16,11 +16,12 @@ void Rig::Check(const std::string& source) const {
       !std::isfinite(angular_speed_deg_per_s)) {
     ThrowInputError("{}: rig pose contains a non-finite value; recalibrate the turntable", source);
   }
-  const double orthogonality = (R_camera_from_world * R_camera_from_world.transpose() -
-                                Eigen::Matrix3d::Identity()).norm();
+  const double orthogonality =
+      (R_camera_from_world * R_camera_from_world.transpose() - Eigen::Matrix3d::Identity()).norm();
   if (orthogonality > 1e-6 || R_camera_from_world.determinant() < 0) {
     ThrowInputError("{}: R_camera_from_world is not a rotation matrix (|R R^T - I| = {:.2e}); "
-                    "recalibrate the turntable", source, orthogonality);
+                    "recalibrate the turntable",
+                    source, orthogonality);
   }
 }
 

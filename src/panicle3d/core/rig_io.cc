@@ -80,13 +80,13 @@ cv::FileStorage OpenYaml(const fs::path& path) {
   }
   if (!storage.isOpened() || !storage.root().isMap()) {
     ThrowInputError("{}: not valid OpenCV YAML (no top-level map of keys); fix the syntax or "
-                    "recreate it", source);
+                    "recreate it",
+                    source);
   }
   return storage;
 }
 
-cv::FileNode RequireKey(const cv::FileStorage& storage, const std::string& key,
-                        const std::string& source) {
+cv::FileNode RequireKey(const cv::FileStorage& storage, const std::string& key, const std::string& source) {
   cv::FileNode node = storage[key];
   if (node.empty() || node.isNone()) {
     ThrowInputError("{}: missing key '{}'; add it (see docs/formats.md#camera-and-rig-yml)", source, key);
@@ -124,8 +124,7 @@ constexpr int kMaxMatrixSide = 16;
 
 // Parsed here rather than with `node >> cv::Mat`: OpenCV allocates rows x cols before it
 // looks at the data, so a damaged "rows: 2000000000" would ask for gigabytes.
-cv::Mat ReadMatrix(const cv::FileStorage& storage, const std::string& key,
-                   const std::string& source) {
+cv::Mat ReadMatrix(const cv::FileStorage& storage, const std::string& key, const std::string& source) {
   const cv::FileNode node = RequireKey(storage, key, source);
   if (!node.isMap()) {
     ThrowInputError("{}: {} is not an !!opencv-matrix {{rows, cols, dt, data}}; fix it", source, key);
@@ -167,11 +166,9 @@ cv::Mat ReadMatrix(const cv::FileStorage& storage, const std::string& key,
   return matrix;
 }
 
-void RequireSize(const cv::Mat& matrix, int rows, int cols, const std::string& key,
-                 const std::string& source) {
+void RequireSize(const cv::Mat& matrix, int rows, int cols, const std::string& key, const std::string& source) {
   if (matrix.rows != rows || matrix.cols != cols) {
-    ThrowInputError("{}: {} must be {}x{}, got {}x{}; fix it", source, key, rows, cols, matrix.rows,
-                    matrix.cols);
+    ThrowInputError("{}: {} must be {}x{}, got {}x{}; fix it", source, key, rows, cols, matrix.rows, matrix.cols);
   }
 }
 
@@ -185,12 +182,13 @@ Camera ReadCamera(const cv::FileStorage& storage, const std::string& source) {
   // Camera has no skew term, so a skewed matrix cannot be represented faithfully.
   if (k.at<double>(0, 1) != 0) {
     ThrowInputError("{}: camera_matrix has non-zero skew ({}); panicle3d needs "
-                    "[fx 0 cx; 0 fy cy; 0 0 1], recalibrate without skew", source, k.at<double>(0, 1));
+                    "[fx 0 cx; 0 fy cy; 0 0 1], recalibrate without skew",
+                    source, k.at<double>(0, 1));
   }
-  if (k.at<double>(1, 0) != 0 || k.at<double>(2, 0) != 0 || k.at<double>(2, 1) != 0 ||
-      k.at<double>(2, 2) != 1) {
+  if (k.at<double>(1, 0) != 0 || k.at<double>(2, 0) != 0 || k.at<double>(2, 1) != 0 || k.at<double>(2, 2) != 1) {
     ThrowInputError("{}: camera_matrix is not of the form [fx 0 cx; 0 fy cy; 0 0 1]; fix it or "
-                    "recalibrate", source);
+                    "recalibrate",
+                    source);
   }
   camera.fx = k.at<double>(0, 0);
   camera.cx = k.at<double>(0, 2);
@@ -201,8 +199,8 @@ Camera ReadCamera(const cv::FileStorage& storage, const std::string& source) {
   const int count = static_cast<int>(d.total());
   if ((d.rows != 1 && d.cols != 1) || (count != 4 && count != 5)) {
     ThrowInputError("{}: distortion_coefficients must be 1x4 or 1x5 (k1 k2 p1 p2 [k3]), got {}x{}; "
-                    "recalibrate without the rational/thin-prism/tilted models", source, d.rows,
-                    d.cols);
+                    "recalibrate without the rational/thin-prism/tilted models",
+                    source, d.rows, d.cols);
   }
   const double* c = d.ptr<double>();  // continuous: freshly converted
   camera.k1 = c[0];
@@ -236,8 +234,7 @@ Rig ReadRig(const cv::FileStorage& storage, const std::string& source) {
 }
 
 cv::FileStorage OpenYamlForWriting() {
-  return cv::FileStorage(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY |
-                                     cv::FileStorage::FORMAT_YAML);
+  return cv::FileStorage(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
 }
 
 void WriteCamera(cv::FileStorage& storage, const Camera& camera) {
@@ -262,13 +259,11 @@ Camera ReadCameraYaml(const fs::path& path) {
   return WithYamlErrors(path.string(), [&] { return ReadCamera(storage, path.string()); });
 }
 
-void WriteCameraYaml(const fs::path& path, const Camera& camera,
-                     std::optional<double> rms_reprojection_error_px) {
+void WriteCameraYaml(const fs::path& path, const Camera& camera, std::optional<double> rms_reprojection_error_px) {
   camera.Check(path.string());
-  if (rms_reprojection_error_px && !(*rms_reprojection_error_px >= 0 &&
-                                     std::isfinite(*rms_reprojection_error_px))) {
-    ThrowInputError("{}: rms_reprojection_error_px {} must be finite and non-negative",
-                    path.string(), *rms_reprojection_error_px);
+  if (rms_reprojection_error_px && !(*rms_reprojection_error_px >= 0 && std::isfinite(*rms_reprojection_error_px))) {
+    ThrowInputError("{}: rms_reprojection_error_px {} must be finite and non-negative", path.string(),
+                    *rms_reprojection_error_px);
   }
   cv::FileStorage storage = OpenYamlForWriting();
   WriteCamera(storage, camera);

@@ -89,8 +89,8 @@ void CheckOutputSparesInputs(const fs::path& out, const std::vector<fs::path>& i
   }
 }
 
-void StagingDirectory::CheckDestination(const fs::path& destination, bool overwrite, const std::vector<fs::path>& inputs,
-                                        const std::string& option) {
+void StagingDirectory::CheckDestination(const fs::path& destination, bool overwrite,
+                                        const std::vector<fs::path>& inputs, const std::string& option) {
   if (destination.empty()) ThrowInputError("{}: give an output folder", option);
   const fs::path resolved = ResolvedOutput(destination);
   CheckOutputSparesInputs(destination, inputs, true, option);

@@ -71,7 +71,8 @@ std::vector<Entry> ReadNameValueFile(const fs::path& path, const char* what) {
     if (tokens.empty()) continue;
     if (tokens.size() != 2) {
       ThrowInputError("{}: line {} has {} fields; expected '<file name> <{}>' (file names cannot "
-                      "contain spaces)", source, line_number, tokens.size(), what);
+                      "contain spaces)",
+                      source, line_number, tokens.size(), what);
     }
     double value = 0;
     if (!ParseFiniteNumber(tokens[1], value)) {
@@ -81,8 +82,8 @@ std::vector<Entry> ReadNameValueFile(const fs::path& path, const char* what) {
     std::string name(tokens[0]);
     const auto [it, inserted] = line_of_name.emplace(name, line_number);
     if (!inserted) {
-      ThrowInputError("{}: line {}: '{}' is already listed on line {}; keep one line per image",
-                      source, line_number, name, it->second);
+      ThrowInputError("{}: line {}: '{}' is already listed on line {}; keep one line per image", source, line_number,
+                      name, it->second);
     }
     entries.push_back({std::move(name), value, line_number});
   }
@@ -107,15 +108,14 @@ std::vector<TimedImage> ReadTimestamps(const fs::path& path) {
                       path.string(), entry.line, entry.value, entry.file_name);
     }
   }
-  std::stable_sort(entries.begin(), entries.end(),
-                   [](const Entry& a, const Entry& b) { return a.value < b.value; });
+  std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.value < b.value; });
   for (std::size_t i = 1; i < entries.size(); ++i) {
     if (entries[i].value == entries[i - 1].value) {
       const Entry& first = entries[i - 1].line < entries[i].line ? entries[i - 1] : entries[i];
       const Entry& second = entries[i - 1].line < entries[i].line ? entries[i] : entries[i - 1];
       ThrowInputError("{}: line {}: time {} ms of '{}' equals that of '{}' on line {}; two views "
-                      "cannot have the same capture time, fix the times", path.string(), second.line,
-                      second.value, second.file_name, first.file_name, first.line);
+                      "cannot have the same capture time, fix the times",
+                      path.string(), second.line, second.value, second.file_name, first.file_name, first.line);
     }
   }
   std::vector<TimedImage> images;
@@ -132,11 +132,11 @@ void WriteTimestamps(const fs::path& path, const std::vector<TimedImage>& images
     const TimedImage& image = images[i];
     if (image.file_name.empty() || image.file_name.find_first_of(" \t\r\n#") != std::string::npos) {
       ThrowInputError("{}: file name '{}' is empty or contains whitespace or '#', which "
-                      "timestamps.txt cannot hold; rename the image", source, image.file_name);
+                      "timestamps.txt cannot hold; rename the image",
+                      source, image.file_name);
     }
     if (!std::isfinite(image.time_ms)) {
-      ThrowInputError("{}: time of '{}' is not finite; give a capture time in ms", source,
-                      image.file_name);
+      ThrowInputError("{}: time of '{}' is not finite; give a capture time in ms", source, image.file_name);
     }
     if (!seen.emplace(image.file_name, i).second) {
       ThrowInputError("{}: '{}' is listed twice; keep one entry per image", source, image.file_name);
@@ -160,12 +160,12 @@ std::vector<ImageAngle> ReadAnglesFile(const fs::path& path) {
   return angles;
 }
 
-std::vector<ViewPose> ViewsFromTimestamps(const std::vector<TimedImage>& images,
-                                          double angular_speed_deg_per_s) {
+std::vector<ViewPose> ViewsFromTimestamps(const std::vector<TimedImage>& images, double angular_speed_deg_per_s) {
   if (images.empty()) ThrowInputError("timestamps: no images; list one line per image");
   if (!std::isfinite(angular_speed_deg_per_s) || angular_speed_deg_per_s == 0) {
     ThrowInputError("angular_speed_deg_per_s = {}: must be a non-zero number, or every view "
-                    "would have the same angle; fix it in rig.yml", angular_speed_deg_per_s);
+                    "would have the same angle; fix it in rig.yml",
+                    angular_speed_deg_per_s);
   }
   std::vector<TimedImage> sorted = images;
   std::stable_sort(sorted.begin(), sorted.end(),
@@ -179,8 +179,8 @@ std::vector<ViewPose> ViewsFromTimestamps(const std::vector<TimedImage>& images,
     // would silently poison every pose.
     if (!std::isfinite(theta)) {
       ThrowInputError("timestamps: '{}' at {} ms is {} ms after the first view, which at {} deg/s is not a "
-                      "finite turn angle; give capture times in ms", image.file_name, image.time_ms,
-                      image.time_ms - first, angular_speed_deg_per_s);
+                      "finite turn angle; give capture times in ms",
+                      image.file_name, image.time_ms, image.time_ms - first, angular_speed_deg_per_s);
     }
     views.push_back({image.file_name, theta, image.time_ms});
   }

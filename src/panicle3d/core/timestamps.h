@@ -38,8 +38,7 @@ struct ViewPose {
 
 // theta = omega * (t - t_first) / 1000, ordered by time. Throws InputError if `images` is
 // empty, omega is zero or not finite (all views would coincide), or an angle overflows.
-std::vector<ViewPose> ViewsFromTimestamps(const std::vector<TimedImage>& images,
-                                          double angular_speed_deg_per_s);
+std::vector<ViewPose> ViewsFromTimestamps(const std::vector<TimedImage>& images, double angular_speed_deg_per_s);
 // Ordered by theta (stable for equal angles); time_ms is NaN.
 std::vector<ViewPose> ViewsFromAngles(const std::vector<ImageAngle>& angles);
 // Sorted by file name, view i at 360 * i / n degrees. Throws InputError unless n equals

@@ -20,8 +20,10 @@ void ViewSourceOptions::Check() const {
   CheckDeclaredRanges(*this);
   const int given = int(!timestamps.empty()) + int(!angles_file.empty()) + int(views_evenly != 0);
   if (given != 1) {
-    ThrowOptionError("timestamps", "give exactly one of `timestamps` FILE, `angles_file` FILE or `views_evenly` N "
-                     "(got {})", given);
+    ThrowOptionError("timestamps",
+                     "give exactly one of `timestamps` FILE, `angles_file` FILE or `views_evenly` N "
+                     "(got {})",
+                     given);
   }
 }
 
@@ -57,8 +59,8 @@ std::vector<PosedView> ResolveViews(const std::filesystem::path& images_dir, con
   }
   for (const std::string& name : present) {
     if (!listed.count(name)) {
-      ThrowInputError("{}: image {} has no entry in {}; add its line or move the image away", images_dir.string(),
-                      name, listing);
+      ThrowInputError("{}: image {} has no entry in {}; add its line or move the image away", images_dir.string(), name,
+                      listing);
     }
   }
   // Per-view outputs (silhouettes, panicle masks) are named by stem: a.jpg and a.png

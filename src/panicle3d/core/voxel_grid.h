@@ -30,16 +30,12 @@ struct VoxelGrid {
     return origin_mm + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix() * voxel_mm;
   }
   // Linear index with x fastest, then y, then z.
-  std::uint64_t Index(int i, int j, int k) const {
-    return (std::uint64_t(k) * dims.y() + j) * dims.x() + i;
-  }
+  std::uint64_t Index(int i, int j, int k) const { return (std::uint64_t(k) * dims.y() + j) * dims.x() + i; }
   Eigen::Vector3i Coordinates(std::uint64_t index) const {
     const std::uint64_t nx = dims.x(), ny = dims.y();
     return {int(index % nx), int((index / nx) % ny), int(index / (nx * ny))};
   }
-  bool Contains(const Eigen::Vector3i& v) const {
-    return (v.array() >= 0).all() && (v.array() < dims.array()).all();
-  }
+  bool Contains(const Eigen::Vector3i& v) const { return (v.array() >= 0).all() && (v.array() < dims.array()).all(); }
   // Voxel containing a point (may be outside the grid; check with Contains).
   Eigen::Vector3i VoxelOf(const Eigen::Vector3d& point_mm) const {
     const Eigen::Vector3d f = (point_mm - origin_mm) / voxel_mm;

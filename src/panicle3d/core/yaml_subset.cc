@@ -75,7 +75,7 @@ class SubsetChecker {
 
  private:
   // Returns true when the entry opens a block (an !!opencv-matrix or a key without a value:
-// its fields or "-" items follow, indented).
+  // its fields or "-" items follow, indented).
   bool ParseTopLevelEntry() {
     const std::string key = ParseKey("key");
     if (!keys_.insert(key).second) Fail(fmt::format("key '{}' appears twice; keep one", key));

@@ -26,18 +26,22 @@ void FillRatios(MaskMetrics* m) {
 }
 
 nlohmann::json MetricsJson(const MaskMetrics& m) {
-  return {{"precision", m.precision},     {"recall", m.recall},
-          {"iou", m.iou},                 {"f_measure", m.f_measure},
-          {"true_positive", m.true_positive}, {"false_positive", m.false_positive},
-          {"false_negative", m.false_negative}, {"true_negative", m.true_negative}};
+  return {{"precision", m.precision},
+          {"recall", m.recall},
+          {"iou", m.iou},
+          {"f_measure", m.f_measure},
+          {"true_positive", m.true_positive},
+          {"false_positive", m.false_positive},
+          {"false_negative", m.false_negative},
+          {"true_negative", m.true_negative}};
 }
 
 }  // namespace
 
 MaskMetrics CompareMasks(const cv::Mat& predicted, const cv::Mat& truth) {
   if (predicted.type() != CV_8UC1 || truth.type() != CV_8UC1 || predicted.size() != truth.size()) {
-    ThrowInputError("masks to compare must be 8-bit single-channel of one size (got {}x{} and {}x{})",
-                    predicted.cols, predicted.rows, truth.cols, truth.rows);
+    ThrowInputError("masks to compare must be 8-bit single-channel of one size (got {}x{} and {}x{})", predicted.cols,
+                    predicted.rows, truth.cols, truth.rows);
   }
   MaskMetrics m;
   for (int y = 0; y < truth.rows; ++y) {

@@ -23,7 +23,8 @@ std::vector<std::uint64_t> VoxelIndicesOf(const PointCloud& cloud, const VoxelGr
     const Eigen::Vector3i v = grid.VoxelOf(p.cast<double>());
     if (!grid.Contains(v)) {
       ThrowInputError("{}: point ({:.1f}, {:.1f}, {:.1f}) mm is outside the voxel grid; pass the grid the cloud was "
-                      "made on (`grid_origin`, `grid_dims`, `voxel_mm`)", source.string(), p.x(), p.y(), p.z());
+                      "made on (`grid_origin`, `grid_dims`, `voxel_mm`)",
+                      source.string(), p.x(), p.y(), p.z());
     }
     // A fifth of a voxel: clouds of another grid (a half or a quarter voxel off) are caught,
     // float coordinates and ASCII with a few decimals from other tools pass.
@@ -45,8 +46,8 @@ double Ratio(std::uint64_t a, std::uint64_t b) { return b == 0 ? 0.0 : double(a)
 
 std::vector<std::uint8_t> TransferTruthLabels(const VoxelGrid& grid, const std::vector<std::uint64_t>& srm,
                                               const std::vector<std::uint64_t>& truth_indices,
-                                              const std::vector<std::uint8_t>& truth_is_panicle,
-                                              int max_search_voxels, std::uint64_t* transferred) {
+                                              const std::vector<std::uint8_t>& truth_is_panicle, int max_search_voxels,
+                                              std::uint64_t* transferred) {
   if (truth_indices.size() != truth_is_panicle.size()) {
     ThrowInternalError("TransferTruthLabels: {} truth voxels but {} labels", truth_indices.size(),
                        truth_is_panicle.size());
@@ -108,12 +109,14 @@ TruthVoxels ReadTruthVoxels(const std::filesystem::path& truth_ply, const VoxelG
   grid.Check();
   const PointCloud truth_cloud = ReadPly(truth_ply);
   const PlyScalarField* label = truth_cloud.FindScalar("label");
-  if (!label) ThrowInputError("{}: has no 'label' property (0 plant, 1 panicle); use the simulator's truth/voxels.ply",
-                              truth_ply.string());
+  if (!label)
+    ThrowInputError("{}: has no 'label' property (0 plant, 1 panicle); use the simulator's truth/voxels.ply",
+                    truth_ply.string());
   const std::vector<std::uint64_t> truth_unsorted = VoxelIndicesOf(truth_cloud, grid, truth_ply, false);
   std::vector<std::size_t> order(truth_unsorted.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return truth_unsorted[a] < truth_unsorted[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return truth_unsorted[a] < truth_unsorted[b]; });
   // On a coarser grid than the truth's, several truth voxels share one voxel: it is
   // panicle if any of them is.
   TruthVoxels truth;
@@ -174,9 +177,16 @@ Metrics3d EvaluatePanicleFiles(const std::filesystem::path& srm_ply, const std::
 }
 
 nlohmann::json ToJson(const Metrics3d& m) {
-  return {{"srm_voxels", m.srm_voxels}, {"tp", m.tp}, {"fp", m.fp}, {"fn", m.fn}, {"tn", m.tn},
-          {"labels_transferred", m.labels_transferred}, {"iou", m.iou}, {"precision", m.precision},
-          {"recall", m.recall}, {"f_measure", m.f_measure}};
+  return {{"srm_voxels", m.srm_voxels},
+          {"tp", m.tp},
+          {"fp", m.fp},
+          {"fn", m.fn},
+          {"tn", m.tn},
+          {"labels_transferred", m.labels_transferred},
+          {"iou", m.iou},
+          {"precision", m.precision},
+          {"recall", m.recall},
+          {"f_measure", m.f_measure}};
 }
 
 Metrics3d Evaluate3d(const Evaluate3dOptions& options) {

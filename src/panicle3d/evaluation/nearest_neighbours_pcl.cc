@@ -20,16 +20,18 @@ void NearestNeighbours(const std::vector<Eigen::Vector3f>& references, const std
   tree.setInputCloud(cloud);
   nearest->assign(queries.size(), 0);
   squared_distance->assign(queries.size(), 0.0f);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::vector<int> index(1);
-    std::vector<float> distance(1);
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const pcl::PointXYZ q(queries[i].x(), queries[i].y(), queries[i].z());
-      if (tree.nearestKSearch(q, 1, index, distance) != 1) ThrowInternalError("k-d tree search found nothing");
-      (*nearest)[i] = std::uint32_t(index[0]);
-      (*squared_distance)[i] = distance[0];
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      std::vector<int> index(1);
+                      std::vector<float> distance(1);
+                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const pcl::PointXYZ q(queries[i].x(), queries[i].y(), queries[i].z());
+                        if (tree.nearestKSearch(q, 1, index, distance) != 1)
+                          ThrowInternalError("k-d tree search found nothing");
+                        (*nearest)[i] = std::uint32_t(index[0]);
+                        (*squared_distance)[i] = distance[0];
+                      }
+                    });
 }
 
 }  // namespace panicle3d::evaluation

@@ -11,8 +11,8 @@
 #include <limits>
 
 #include <fmt/format.h>
-#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
+#include <opencv2/imgproc.hpp>
 
 #include "panicle3d/carving/reduced_camera.h"
 #include "panicle3d/core/atomic_file.h"
@@ -49,8 +49,8 @@ double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const V
   for (const PosedView& view : views) {
     const Eigen::Isometry3d pose = rig.CameraFromPlant(view.theta_deg);
     for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d corner = grid.origin_mm + Eigen::Vector3d((c & 1) ? size.x() : 0, (c & 2) ? size.y() : 0,
-                                                                      (c & 4) ? size.z() : 0);
+      const Eigen::Vector3d corner =
+          grid.origin_mm + Eigen::Vector3d((c & 1) ? size.x() : 0, (c & 2) ? size.y() : 0, (c & 4) ? size.z() : 0);
       max_depth = std::max(max_depth, (pose * corner).z());
     }
   }
@@ -68,8 +68,9 @@ bool SeesGrid(const carving::CarvingView& view, const VoxelGrid& grid) {
   std::array<Eigen::Vector3d, 8> q;
   for (int c = 0; c < 8; ++c) {
     const Eigen::Vector3d corner =
-        grid.origin_mm + Eigen::Vector3d((c & 1) ? grid.dims.x() : 0, (c & 2) ? grid.dims.y() : 0,
-                                         (c & 4) ? grid.dims.z() : 0) * grid.voxel_mm;
+        grid.origin_mm +
+        Eigen::Vector3d((c & 1) ? grid.dims.x() : 0, (c & 2) ? grid.dims.y() : 0, (c & 4) ? grid.dims.z() : 0) *
+            grid.voxel_mm;
     q[c] = view.ToCamera(corner);
   }
   const Camera& cam = view.camera();
@@ -231,8 +232,8 @@ int ResolveDecodeReduction(const ReconstructOptions& options, const Rig& rig, co
 // per surviving voxel while carving and colouring).
 carving::SfsOptions BudgetCarving(const ReconstructOptions& options, const Camera& reduced, std::size_t views) {
   const VoxelGrid& grid = options.sfs.grid;
-  const std::uint64_t budget = options.memory_gb > 0 ? std::uint64_t(options.memory_gb * double(1ull << 30))
-                                                     : PhysicalMemoryBytes() / 4 * 3;
+  const std::uint64_t budget =
+      options.memory_gb > 0 ? std::uint64_t(options.memory_gb * double(1ull << 30)) : PhysicalMemoryBytes() / 4 * 3;
   const double pixels = double(reduced.width) * reduced.height;
   const double fixed = double(carving::BrickOccupancy::TableBytes(grid)) + double(views) * pixels * 1.3 +
                        pixels * 16.0 + 2.0 * pixels * 12.0;
@@ -379,9 +380,8 @@ ReconstructResult ReconstructAndWrite(const ReconstructCommandOptions& options, 
   report["stages"] = StagesJson(result.stages);
   report["peak_rss_bytes"] = PeakRssBytes();
   report["decode_reduction"] = result.decode_reduction;
-  report["counts"] = {{"views", result.view_names.size()},
-                      {"SRM", result.srm.indices.size()},
-                      {"SSRM", result.ssrm.indices.size()}};
+  report["counts"] = {
+      {"views", result.view_names.size()}, {"SRM", result.srm.indices.size()}, {"SSRM", result.ssrm.indices.size()}};
   report["warnings"] = result.warnings;
   WriteBytesAtomically(staging.path() / "report.json", JsonText(report));
   staging.Commit();

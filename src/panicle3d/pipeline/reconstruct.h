@@ -59,7 +59,7 @@ struct ReconstructResult {
   std::vector<std::string> view_names;  // image file names, capture order
   carving::Occupancy srm;
   surface::SurfaceModel ssrm;
-  std::vector<StageTime> stages;        // decode (includes silhouettes), sfs, ssrm
+  std::vector<StageTime> stages;  // decode (includes silhouettes), sfs, ssrm
   std::vector<std::string> warnings;
 };
 

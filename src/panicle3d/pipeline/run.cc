@@ -9,8 +9,8 @@
 #include <utility>
 
 #include <fmt/format.h>
-#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
+#include <opencv2/imgproc.hpp>
 
 #include "panicle3d/carving/reduced_camera.h"
 #include "panicle3d/core/atomic_file.h"
@@ -34,19 +34,18 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-
 void WriteXyz(const fs::path& path, const PointCloud& cloud) {
   std::string text;
   text.reserve(cloud.points.size() * 24);
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
     text += fmt::format("{:.1f} {:.1f} {:.1f}", p.x(), p.y(), p.z());
-    if (!cloud.colors.empty()) text += fmt::format(" {} {} {}", cloud.colors[i][0], cloud.colors[i][1], cloud.colors[i][2]);
+    if (!cloud.colors.empty())
+      text += fmt::format(" {} {} {}", cloud.colors[i][0], cloud.colors[i][1], cloud.colors[i][2]);
     text += '\n';
   }
   WriteBytesAtomically(path, text);
 }
-
 
 std::vector<std::size_t> VotingViews(const RunOptions& options, const std::vector<PosedView>& posed) {
   if (!options.panicle_view_list.empty()) {
@@ -207,8 +206,14 @@ nlohmann::json RunReport(const OptionSet& set, RunResult* result, const segmenta
   const RunResult& r = *result;
   report["stages"] = StagesJson(r.stages);
   report["peak_rss_bytes"] = PeakRssBytes();
-  report["counts"] = {{"views", r.views}, {"voting_views", r.voting_views}, {"SRM", r.srm}, {"SSRM", r.ssrm},
-                      {"PM", r.pm}, {"SPM", r.spm}, {"mask_points", r.mask_points}, {"supervoxels", r.supervoxels},
+  report["counts"] = {{"views", r.views},
+                      {"voting_views", r.voting_views},
+                      {"SRM", r.srm},
+                      {"SSRM", r.ssrm},
+                      {"PM", r.pm},
+                      {"SPM", r.spm},
+                      {"mask_points", r.mask_points},
+                      {"supervoxels", r.supervoxels},
                       {"coarse_supervoxels", panicles.coarse_supervoxels},
                       {"internal_supervoxels", panicles.internal_supervoxels}};
   report["traits"] = {{"height_mm", r.height_mm}, {"panicle_volume_mm3", r.panicle_volume_mm3}};
@@ -253,7 +258,8 @@ void RunOptions::Check() const {
   segmentation.supervoxels.CheckForGrid(reconstruct.sfs.grid.voxel_mm);
   if (out_dir.empty()) ThrowOptionError("out", "give an output folder");
   if (model_path.empty() == panicle_masks_dir.empty()) {
-    ThrowOptionError("model", "give exactly one of `model` model.pt (SegNet) or `panicle_masks` DIR (ready-made masks)");
+    ThrowOptionError("model",
+                     "give exactly one of `model` model.pt (SegNet) or `panicle_masks` DIR (ready-made masks)");
   }
   if (panicle_views != 0 && !panicle_view_list.empty()) {
     ThrowOptionError("panicle_views", "give `panicle_views` or `panicle_view_list`, not both");
@@ -281,9 +287,9 @@ RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progres
   // Votes are cast from the SSRM's first hits, with each voting view's mask brought to
   // the resolution the views are decoded at.
   if (reconstruct.decode_reduction == 0) {
-    reconstruct.decode_reduction = surface::ChooseDecodeReduction(
-        std::max(rig.camera.fx, rig.camera.fy), reconstruct.sfs.grid.voxel_mm,
-        MaxGridDepth(rig, posed, reconstruct.sfs.grid));
+    reconstruct.decode_reduction =
+        surface::ChooseDecodeReduction(std::max(rig.camera.fx, rig.camera.fy), reconstruct.sfs.grid.voxel_mm,
+                                       MaxGridDepth(rig, posed, reconstruct.sfs.grid));
   }
 
   auto t0 = Clock::now();

@@ -17,19 +17,19 @@
 namespace panicle3d::pipeline {
 
 struct RunOptions {
-  ReconstructOptions reconstruct;            // images, rig, views, silhouettes, grid (SFS always uses all views)
-  std::filesystem::path model_path;          // SegNet for the 2D panicle masks
-  std::filesystem::path panicle_masks_dir;   // ready-made <stem>.png masks instead of the model
+  ReconstructOptions reconstruct;           // images, rig, views, silhouettes, grid (SFS always uses all views)
+  std::filesystem::path model_path;         // SegNet for the 2D panicle masks
+  std::filesystem::path panicle_masks_dir;  // ready-made <stem>.png masks instead of the model
   // SegmentOptions::panicle_threshold for the voting masks; 0.5 is the net's arg-max. The
   // paper's mask-point rule wants precise masks (a higher threshold helps it); the default
   // majority rule pools votes and weighs both kinds of error alike (docs/benchmarks.md).
   double panicle_threshold = 0.5;
-  int panicle_views = 0;                       // N evenly spaced voting views; 0 = all (paper: 90)
-  std::vector<std::string> panicle_view_list;  // voting views by image file name
+  int panicle_views = 0;                                    // N evenly spaced voting views; 0 = all (paper: 90)
+  std::vector<std::string> panicle_view_list;               // voting views by image file name
   segmentation3d::PanicleSegmentationOptions segmentation;  // VCCS + classification
-  bool write_xyz = false;                    // also SRM.xyz ... SPM.xyz text coordinate lists
+  bool write_xyz = false;                                   // also SRM.xyz ... SPM.xyz text coordinate lists
   std::filesystem::path out_dir;
-  bool overwrite = false;                    // replace an existing out_dir
+  bool overwrite = false;  // replace an existing out_dir
   // Other files the caller reads around the run (the CLI's --truth): out_dir must not be
   // or hold them, as for the inputs above. Not an option: it changes no output.
   std::vector<std::filesystem::path> other_inputs;

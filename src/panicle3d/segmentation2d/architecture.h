@@ -39,8 +39,8 @@ struct ArchitectureSpec {
 ArchitectureSpec SpecOf(Architecture architecture);
 
 struct ArchitectureStats {
-  std::int64_t parameters = 0;       // weights, biases and BN affine parameters
-  double flops_per_tile = 0;         // 2 x multiply-adds of the convolutions on one 480x360 tile
+  std::int64_t parameters = 0;  // weights, biases and BN affine parameters
+  double flops_per_tile = 0;    // 2 x multiply-adds of the convolutions on one 480x360 tile
 };
 ArchitectureStats ComputeStats(Architecture architecture);
 

@@ -58,7 +58,8 @@ ColourThreshold FitColourThreshold(const ColourThresholdFitOptions& options) {
     }
     const cv::Mat label = ReadMask(label_path, image.size());
     cv::Mat silhouette;
-    if (!options.silhouettes_dir.empty()) silhouette = ReadMask(options.silhouettes_dir / (stem + ".png"), image.size());
+    if (!options.silhouettes_dir.empty())
+      silhouette = ReadMask(options.silhouettes_dir / (stem + ".png"), image.size());
     const std::array<cv::Mat, 6> planes = FeaturePlanes(image);
     for (int y = 0; y < image.rows; ++y) {
       const unsigned char* l = label.ptr<unsigned char>(y);

@@ -14,9 +14,9 @@ class OptionSet;
 namespace panicle3d::segmentation2d {
 
 struct ColourThreshold {
-  std::string feature;    // "hue", "saturation", "value", "red-share", "green-share", "blue-share"
-  int threshold = 0;      // on the feature quantised to 0..255
-  bool above = true;      // panicle when feature >= threshold (else when feature < threshold)
+  std::string feature;       // "hue", "saturation", "value", "red-share", "green-share", "blue-share"
+  int threshold = 0;         // on the feature quantised to 0..255
+  bool above = true;         // panicle when feature >= threshold (else when feature < threshold)
   double fit_f_measure = 0;  // pooled F on the fitting images
 };
 

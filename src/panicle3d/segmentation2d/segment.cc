@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include <opencv2/imgproc.hpp>
 #include <tbb/task_group.h>
+#include <opencv2/imgproc.hpp>
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
@@ -125,16 +125,16 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   const auto start = Clock::now();
   SegNetModel::SetThreads(options.threads);
   const SegNetModel model = SegNetModel::Load(options.model_path);
-  const std::vector<fs::path> images = options.image_paths.empty() ? ListImages(options.images_dir) : options.image_paths;
+  const std::vector<fs::path> images =
+      options.image_paths.empty() ? ListImages(options.images_dir) : options.image_paths;
   OutputFolder out(options.out_dir, {options.images_dir, options.silhouettes_dir, options.model_path});
   SegmentResult result;
   // Views of a plant share one size (docs/formats.md#image-sequences): the first view
   // gives the full size and, when automatic, the reduction that matches the model's
   // training scale.
   const cv::Size full_size = ReadImage(images.front()).size();
-  const int reduction = options.reduction != 0
-                            ? options.reduction
-                            : MatchingReduction(full_size.width, model.training_image_size().width);
+  const int reduction = options.reduction != 0 ? options.reduction
+                                               : MatchingReduction(full_size.width, model.training_image_size().width);
   result.reduction = reduction;
   if (options.keep_masks) result.masks.resize(images.size());
   const double cut = ProbabilityCut(options.panicle_threshold);

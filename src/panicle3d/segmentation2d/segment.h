@@ -22,14 +22,14 @@ class OptionSet;
 namespace panicle3d::segmentation2d {
 
 struct SegmentOptions {
-  std::filesystem::path model_path;        // model written by panicle3d train (required)
-  std::filesystem::path images_dir;        // views (required unless image_paths is given)
+  std::filesystem::path model_path;  // model written by panicle3d train (required)
+  std::filesystem::path images_dir;  // views (required unless image_paths is given)
   // These views instead of every image in images_dir (`run` passes its voting views), so
   // that errors name the user's files.
   std::vector<std::filesystem::path> image_paths;
-  std::filesystem::path out_dir;           // writes <out>/<stem>.png per view (created)
-  std::filesystem::path silhouettes_dir;   // optional <stem>.png silhouettes: tiles outside are skipped
-                                           // and the panicle mask is restricted to the silhouette
+  std::filesystem::path out_dir;          // writes <out>/<stem>.png per view (created)
+  std::filesystem::path silhouettes_dir;  // optional <stem>.png silhouettes: tiles outside are skipped
+                                          // and the panicle mask is restricted to the silhouette
   // Without a silhouettes folder: when set, tiles are skipped where this colour rule
   // (eq. 1 or HSV, not the background method) finds no plant pixel in the decoded image.
   // `run` uses it, as its full-size silhouettes are written later by the reconstruction.
@@ -39,10 +39,10 @@ struct SegmentOptions {
   // panicle, so a higher value trades 2D recall for precision
   // (docs/benchmarks.md#coarse-rules-and-voting-threshold).
   double panicle_threshold = 0.5;
-  int batch_size = 8;                      // tiles per forward pass
-  int reduction = 0;                       // decode at 1/reduction (1, 2, 4, 8); 0 = the one whose width
-                                           // is nearest the model's training images
-  int threads = 0;                         // torch CPU threads, 0 = one per core
+  int batch_size = 8;  // tiles per forward pass
+  int reduction = 0;   // decode at 1/reduction (1, 2, 4, 8); 0 = the one whose width
+                       // is nearest the model's training images
+  int threads = 0;     // torch CPU threads, 0 = one per core
   // Also return the masks written (SegmentResult::masks), so a caller that votes with them
   // need not decode the PNGs again (`run` votes with up to 90 masks of 24 MP).
   bool keep_masks = false;

@@ -117,11 +117,11 @@ std::unique_ptr<SegNetModel::Impl> ReadModel(torch::serialize::InputArchive& arc
   c10::IValue format, architecture, width, height;
   if (archive.try_read(kFormatKey, format) && format.isString() && format.toStringRef() == "panicle3d-segnet-1") {
     ThrowInputError("{}: a model of an older panicle3d (panicle3d-segnet-1, an older segnet-lite layout); retrain it "
-                    "with panicle3d train or use the shipped models/segnet-lite.pt", source);
+                    "with panicle3d train or use the shipped models/segnet-lite.pt",
+                    source);
   }
   if (!archive.try_read(kFormatKey, format) || !format.isString() || format.toStringRef() != kFormat) {
-    ThrowInputError("{}: not a panicle3d SegNet model ({}); give a file written by panicle3d train", source,
-                    kFormat);
+    ThrowInputError("{}: not a panicle3d SegNet model ({}); give a file written by panicle3d train", source, kFormat);
   }
   if (!archive.try_read("architecture", architecture) || !architecture.isString() ||
       !archive.try_read("training_image_width", width) || !width.isInt() ||
@@ -143,8 +143,7 @@ std::unique_ptr<SegNetModel::Impl> ReadModel(torch::serialize::InputArchive& arc
     }
     if (stored.sizes() != target.sizes() || stored.scalar_type() != target.scalar_type()) {
       ThrowInputError("{}: tensor '{}' has shape {} but a {} model needs {}; the file is of another architecture",
-                      source, key, c10::str(stored.sizes()), ToString(model->architecture),
-                      c10::str(target.sizes()));
+                      source, key, c10::str(stored.sizes()), ToString(model->architecture), c10::str(target.sizes()));
     }
     target.copy_(stored);
   };
@@ -165,8 +164,7 @@ torch::serialize::InputArchive OpenArchive(const std::filesystem::path& path) {
   try {
     archive.load_from(path.string());
   } catch (const c10::Error&) {
-    ThrowInputError("{}: cannot read the model (corrupt or not a torch archive); retrain or re-copy it",
-                    path.string());
+    ThrowInputError("{}: cannot read the model (corrupt or not a torch archive); retrain or re-copy it", path.string());
   }
   return archive;
 }

@@ -29,29 +29,29 @@ struct TrainOptions {
   std::filesystem::path labels_dir;       // <stem>.png panicle masks (required)
   std::filesystem::path silhouettes_dir;  // <stem>.png plant silhouettes: loss only on plant pixels (empty: all, paper)
   std::filesystem::path out_path;         // model file (required); the checkpoint is <out>.ckpt
-  Architecture architecture = Architecture::kSegNetLite;  // default segnet-lite
-  int epochs = 100;                       // paper: 100
-  double learning_rate = 0.001;           // paper: 0.001
+  Architecture architecture = Architecture::kSegNetLite;                          // default segnet-lite
+  int epochs = 100;                                                               // paper: 100
+  double learning_rate = 0.001;                                                   // paper: 0.001
   LearningRateSchedule learning_rate_schedule = LearningRateSchedule::kConstant;  // paper: constant
-  double momentum = 0.9;                  // paper: 0.9
-  double validation_fraction = 0.1;       // share of images (not tiles) held out for validation IoU
-  int batch_size = 4;                     // tiles per SGD step
+  double momentum = 0.9;                                                          // paper: 0.9
+  double validation_fraction = 0.1;                        // share of images (not tiles) held out for validation IoU
+  int batch_size = 4;                                      // tiles per SGD step
   ClassWeighting class_weighting = ClassWeighting::kNone;  // SegNet's median-frequency balancing is optional
-  bool augment = false;                   // random horizontal flips and brightness/colour jitter
-  double background_tile_fraction = 1.0;  // share of panicle-free tiles kept (paper: all)
-  int image_width = 0;                    // decode every image this wide (TrainingSetOptions); 0 = as they are
-  std::uint64_t seed = 1;                 // weights, split, data order, augmentation
-  std::filesystem::path resume_path;      // checkpoint to continue from (empty: start afresh)
-  int threads = 0;                        // torch CPU threads, 0 = one per core
+  bool augment = false;                                    // random horizontal flips and brightness/colour jitter
+  double background_tile_fraction = 1.0;                   // share of panicle-free tiles kept (paper: all)
+  int image_width = 0;                // decode every image this wide (TrainingSetOptions); 0 = as they are
+  std::uint64_t seed = 1;             // weights, split, data order, augmentation
+  std::filesystem::path resume_path;  // checkpoint to continue from (empty: start afresh)
+  int threads = 0;                    // torch CPU threads, 0 = one per core
 
   void Declare(OptionSet& set);
   void Check() const;
 };
 
 struct EpochStats {
-  int epoch = 0;               // 1-based
-  double loss = 0;             // mean training loss of the epoch
-  double validation_iou = 0;   // panicle IoU on the validation tiles (training tiles if none)
+  int epoch = 0;              // 1-based
+  double loss = 0;            // mean training loss of the epoch
+  double validation_iou = 0;  // panicle IoU on the validation tiles (training tiles if none)
   double seconds = 0;
 };
 

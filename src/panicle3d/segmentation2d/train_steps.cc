@@ -50,8 +50,7 @@ TileBatch TrainingBatch(const std::vector<const LabelledTile*>& tiles, const std
   return out;
 }
 
-void WriteLossTargets(const std::vector<cv::Mat>& labels, const std::vector<cv::Mat>& loss_masks,
-                      std::int64_t* out) {
+void WriteLossTargets(const std::vector<cv::Mat>& labels, const std::vector<cv::Mat>& loss_masks, std::int64_t* out) {
   for (std::size_t t = 0; t < labels.size(); ++t) {
     const cv::Mat& mask = loss_masks[t];
     for (int y = 0; y < kTileHeight; ++y) {

@@ -44,8 +44,7 @@ constexpr std::int64_t kIgnoredLabel = -100;
 // The class of every pixel of the tiles, tile by tile in raster order, into `out`
 // (kTileHeight x kTileWidth per tile): 1 panicle, 0 not, kIgnoredLabel outside the loss
 // mask (an empty mask counts every pixel).
-void WriteLossTargets(const std::vector<cv::Mat>& labels, const std::vector<cv::Mat>& loss_masks,
-                      std::int64_t* out);
+void WriteLossTargets(const std::vector<cv::Mat>& labels, const std::vector<cv::Mat>& loss_masks, std::int64_t* out);
 
 // SegNet's median-frequency balancing: freq(c) = pixels of c / pixels of the tiles that
 // contain c; weight(c) = median(freq) / freq(c). Only pixels the loss counts are counted.

@@ -118,7 +118,8 @@ TrainResult DescribeData(const ImageSplit& split, const SplitTiles& tiles, const
   result.validation_images = static_cast<int>(split.validation.size());
   result.train_tiles = static_cast<int>(tiles.train.size());
   result.validation_tiles = split.validation.empty() ? 0 : static_cast<int>(tiles.validation.size());
-  if (options.class_weighting == ClassWeighting::kMedianFrequency) result.class_weights = MedianFrequencyWeights(tiles.train);
+  if (options.class_weighting == ClassWeighting::kMedianFrequency)
+    result.class_weights = MedianFrequencyWeights(tiles.train);
   return result;
 }
 
@@ -130,7 +131,7 @@ void ResumeFromCheckpoint(const TrainOptions& options, SegNetModule& module, tor
     std::unique_ptr<SegNetModel::Impl> resumed = ReadModel(archive, options.resume_path.string());
     if (resumed->architecture != options.architecture) {
       ThrowOptionError("resume", "{}: checkpoint is a {} model but `arch` is {}; use the same architecture",
-                      options.resume_path.string(), ToString(resumed->architecture), ToString(options.architecture));
+                       options.resume_path.string(), ToString(resumed->architecture), ToString(options.architecture));
     }
     torch::NoGradGuard no_grad;
     auto source = resumed->module->named_parameters();
@@ -141,7 +142,7 @@ void ResumeFromCheckpoint(const TrainOptions& options, SegNetModule& module, tor
     torch::Tensor table;
     if (!archive.try_read("optimizer", optimizer_archive) || !archive.try_read("history", table, true)) {
       ThrowOptionError("resume", "{}: not a training checkpoint (a plain model file?); give <model>.ckpt",
-                      options.resume_path.string());
+                       options.resume_path.string());
     }
     optimizer.load(optimizer_archive);
     for (int64_t i = 0; i < table.size(0); ++i) {
@@ -150,7 +151,7 @@ void ResumeFromCheckpoint(const TrainOptions& options, SegNetModule& module, tor
     }
   } catch (const c10::Error&) {
     ThrowOptionError("resume", "{}: the checkpoint is damaged; start afresh without `resume`",
-                    options.resume_path.string());
+                     options.resume_path.string());
   }
 }
 
@@ -171,9 +172,9 @@ double TrainStep(SegNetModule& module, torch::optim::SGD& optimizer, const TileB
   if (first_step) SetBatchNormMomentum(*module, 1.0);
   const torch::Tensor logits = module->forward(TilesToTensor(batch.images));
   if (first_step) SetBatchNormMomentum(*module, kBatchNormMomentum);
-  const torch::Tensor loss = torch::nn::functional::cross_entropy(
-      logits, LabelsToTensor(batch.labels, batch.loss_masks),
-      torch::nn::functional::CrossEntropyFuncOptions().weight(class_weights));
+  const torch::Tensor loss =
+      torch::nn::functional::cross_entropy(logits, LabelsToTensor(batch.labels, batch.loss_masks),
+                                           torch::nn::functional::CrossEntropyFuncOptions().weight(class_weights));
   loss.backward();
   optimizer.step();
   return loss.item<double>();

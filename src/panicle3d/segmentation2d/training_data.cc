@@ -52,9 +52,9 @@ LabelledImage ReadAsIs(const TrainingSetOptions& options, const fs::path& image_
   out.image = ReadImage(image_path);
   out.label = ReadMask(label_path, out.image.size());  // names the file and any bad value
   if (!options.silhouettes_dir.empty()) {
-    out.silhouette = ReadMask(
-        CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop `silhouettes`"),
-        out.image.size());
+    out.silhouette =
+        ReadMask(CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop `silhouettes`"),
+                 out.image.size());
   }
   return out;
 }
@@ -86,9 +86,9 @@ LabelledImage ReadReduced(const TrainingSetOptions& options, const fs::path& ima
   cv::resize(full_label, out.label, reduced, 0, 0, cv::INTER_AREA);
   out.label = out.label >= 128;
   if (!options.silhouettes_dir.empty()) {
-    const cv::Mat full_silhouette = ReadMask(
-        CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop `silhouettes`"),
-        full_label.size());
+    const cv::Mat full_silhouette =
+        ReadMask(CompanionMask(options.silhouettes_dir, image_path, "silhouette", "add the mask or drop `silhouettes`"),
+                 full_label.size());
     cv::resize(full_silhouette, out.silhouette, reduced, 0, 0, cv::INTER_AREA);
     out.silhouette = out.silhouette > 0;
   }

@@ -14,8 +14,8 @@
 namespace panicle3d::segmentation2d {
 
 struct LabelledTile {
-  cv::Mat image;       // CV_8UC3 BGR, kTileWidth x kTileHeight
-  cv::Mat label;       // CV_8UC1, 0 = not panicle, 1 = panicle
+  cv::Mat image;  // CV_8UC3 BGR, kTileWidth x kTileHeight
+  cv::Mat label;  // CV_8UC1, 0 = not panicle, 1 = panicle
   // CV_8UC1, nonzero where the loss counts (the plant's silhouette); empty = everywhere.
   // Inference ANDs its output with the silhouette, so off-plant pixels teach nothing but
   // would dominate the loss (black booth background is most of every tile).
@@ -26,7 +26,7 @@ struct LabelledTile {
 struct TrainingSet {
   std::vector<std::string> image_names;  // file names, sorted
   std::vector<LabelledTile> tiles;
-  cv::Size image_size;                   // size of the (first) image: the training scale
+  cv::Size image_size;  // size of the (first) image: the training scale
   std::uint64_t panicle_pixels = 0, pixels = 0;
 };
 

@@ -35,8 +35,7 @@ struct PanicleSegmentation {
 
 // `votes`: per SRM voxel (VoteAccumulator::Tally()).
 PanicleSegmentation SegmentPanicles(const carving::Occupancy& srm, const surface::SurfaceModel& ssrm,
-                                    const VoxelVotes& votes,
-                                    const PanicleSegmentationOptions& options = {},
+                                    const VoxelVotes& votes, const PanicleSegmentationOptions& options = {},
                                     const ProgressCallback& progress = {});
 
 }  // namespace panicle3d::segmentation3d

@@ -55,7 +55,7 @@ struct SupervoxelOptions {
 struct Supervoxels {
   // Supervoxel of every SRM voxel (aligned with Occupancy::indices), 0-based dense ids.
   std::vector<std::uint32_t> label;
-  std::vector<Eigen::Vector3d> centroids;                      // per supervoxel, mm
+  std::vector<Eigen::Vector3d> centroids;  // per supervoxel, mm
   // Adjacency (a < b, unique, ascending): supervoxels with 26-neighbouring voxels.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
   std::uint32_t Count() const { return std::uint32_t(centroids.size()); }

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Core>
 #include <tbb/parallel_for.h>
+#include <Eigen/Core>
 
 #include "panicle3d/segmentation3d/supervoxels.h"
 #include "panicle3d/segmentation3d/voxel_lookup.h"

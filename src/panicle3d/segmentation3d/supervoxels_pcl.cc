@@ -27,7 +27,8 @@ std::vector<std::uint32_t> PclSupervoxelLabels(const carving::Occupancy& srm, do
     p.z = float(c.z());
     p.rgba = 0;
   }
-  pcl::SupervoxelClustering<pcl::PointXYZRGBA> vccs(static_cast<float>(voxel_resolution), static_cast<float>(seed_resolution_mm));
+  pcl::SupervoxelClustering<pcl::PointXYZRGBA> vccs(static_cast<float>(voxel_resolution),
+                                                    static_cast<float>(seed_resolution_mm));
   // The default transform is for single-view depth images (it warps z); ours is a volume.
   vccs.setUseSingleCameraTransform(false);
   vccs.setInputCloud(cloud);
@@ -39,8 +40,8 @@ std::vector<std::uint32_t> PclSupervoxelLabels(const carving::Occupancy& srm, do
   const pcl::PointCloud<pcl::PointXYZL>::Ptr labelled = vccs.getLabeledCloud();
   // PCL has had reports of clouds coming back with extra or reordered points; check.
   if (!labelled || labelled->size() != cloud->size()) {
-    ThrowInternalError("PCL supervoxels returned {} labelled points for {} SRM voxels",
-                       labelled ? labelled->size() : 0, cloud->size());
+    ThrowInternalError("PCL supervoxels returned {} labelled points for {} SRM voxels", labelled ? labelled->size() : 0,
+                       cloud->size());
   }
 
   std::vector<std::uint32_t> labels(srm.indices.size());

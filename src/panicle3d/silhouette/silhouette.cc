@@ -67,8 +67,8 @@ cv::Mat Eq1Mask(const cv::Mat& bgr, int min_sum) {
 cv::Mat HsvMask(const cv::Mat& bgr, const SilhouetteOptions& o) {
   cv::Mat hsv, mask;
   cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
-  cv::inRange(hsv, cv::Scalar(o.hsv_low_h, o.hsv_low_s, o.hsv_low_v), cv::Scalar(o.hsv_high_h, o.hsv_high_s, o.hsv_high_v),
-              mask);
+  cv::inRange(hsv, cv::Scalar(o.hsv_low_h, o.hsv_low_s, o.hsv_low_v),
+              cv::Scalar(o.hsv_high_h, o.hsv_high_s, o.hsv_high_v), mask);
   return mask;
 }
 

@@ -3,8 +3,8 @@
 #include <atomic>
 
 #include <fmt/format.h>
-#include <opencv2/core.hpp>
 #include <tbb/parallel_for.h>
+#include <opencv2/core.hpp>
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
@@ -52,8 +52,8 @@ SilhouettesResult ComputeSilhouettes(const SilhouettesOptions& options, const Pr
   out.Commit();
   for (std::size_t i = 0; i < images.size(); ++i) {
     if (result.plant_pixels[i] == 0) {
-      result.warnings.push_back(fmt::format("{}: no plant pixel (check `method` and its thresholds)",
-                                            images[i].filename().string()));
+      result.warnings.push_back(
+          fmt::format("{}: no plant pixel (check `method` and its thresholds)", images[i].filename().string()));
     }
   }
   return result;

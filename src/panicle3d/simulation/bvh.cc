@@ -56,8 +56,8 @@ Bvh::Bvh(const std::vector<Primitive>& primitives) : primitives_(primitives) {
   if (!primitives.empty()) Build(0, 0, std::uint32_t(order_.size()), bounds, centres);
 }
 
-void Bvh::Build(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end,
-                const std::vector<Bounds>& bounds, const std::vector<Eigen::Vector3d>& centres) {
+void Bvh::Build(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end, const std::vector<Bounds>& bounds,
+                const std::vector<Eigen::Vector3d>& centres) {
   Bounds node_bounds, centre_bounds;
   for (std::uint32_t i = begin; i < end; ++i) {
     node_bounds.Extend(bounds[order_[i]]);

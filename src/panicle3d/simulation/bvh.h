@@ -26,8 +26,8 @@ class Bvh {
     std::uint32_t first = 0;  // leaf: first index into order_; inner: index of left child
     std::uint32_t count = 0;  // primitives in a leaf; 0 for inner nodes (right child = first + 1)
   };
-  void Build(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end,
-             const std::vector<Bounds>& bounds, const std::vector<Eigen::Vector3d>& centres);
+  void Build(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end, const std::vector<Bounds>& bounds,
+             const std::vector<Eigen::Vector3d>& centres);
 
   const std::vector<Primitive>& primitives_;
   std::vector<Node> nodes_;

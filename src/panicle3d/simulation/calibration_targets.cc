@@ -64,12 +64,12 @@ std::vector<BoardPose> SampleIntrinsicBoardPoses(const Camera& camera, const Che
 
 BoardPose TurntableBoardPose(const ChessboardSpec& board) {
   const double lean = Radians(15.0);
-  const Eigen::Vector3d x_axis(0, 1, 0);                                 // camera's right at the first view
-  const Eigen::Vector3d y_axis(std::sin(lean), 0, -std::cos(lean));      // down the leaning board
+  const Eigen::Vector3d x_axis(0, 1, 0);                             // camera's right at the first view
+  const Eigen::Vector3d y_axis(std::sin(lean), 0, -std::cos(lean));  // down the leaning board
   BoardPose pose;
   pose.R.col(0) = x_axis;
   pose.R.col(1) = y_axis;
-  pose.R.col(2) = x_axis.cross(y_axis);                                  // away from the camera
+  pose.R.col(2) = x_axis.cross(y_axis);  // away from the camera
   const Eigen::Vector3d centre(30.0, 20.0, 60.0 + 0.5 * (board.squares_y + 2) * board.square_mm);
   const Eigen::Vector3d inner_centre(0.5 * (board.squares_x - 2) * board.square_mm,
                                      0.5 * (board.squares_y - 2) * board.square_mm, 0.0);

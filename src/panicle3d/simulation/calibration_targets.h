@@ -17,8 +17,8 @@ class OptionSet;
 namespace panicle3d::simulation {
 
 struct ChessboardSpec {
-  int squares_x = 15;      // squares along the board's x axis -> 14 inner corners
-  int squares_y = 10;      // -> 9 inner corners
+  int squares_x = 15;  // squares along the board's x axis -> 14 inner corners
+  int squares_y = 10;  // -> 9 inner corners
   double square_mm = 30.0;
   int InnerCornersX() const { return squares_x - 1; }
   int InnerCornersY() const { return squares_y - 1; }

@@ -249,8 +249,8 @@ class PlantBuilder {
         const Vector3d sec_out = Tilted(branch.tangents[at], random_.Uniform(0.4, 0.8), random_.Uniform(0, 2 * M_PI));
         const Path secondary = GrowPath(random_, branch.points[at], sec_out, random_.Uniform(18, 40) * s, 4,
                                         droop * 0.5, 0.03, soil_z + 20.0);
-        AddTube(secondary, options_.branch_radius_mm, options_.branch_radius_mm, SurfaceLabel::kPanicle,
-                branch_object, branch_colour);
+        AddTube(secondary, options_.branch_radius_mm, options_.branch_radius_mm, SurfaceLabel::kPanicle, branch_object,
+                branch_colour);
         AddGrains(secondary, 0.2, grain_colour);
       }
     }

@@ -47,8 +47,8 @@ struct PlantModel {
   int leaves = 0;
   int panicles = 0;
   int grains = 0;
-  double top_z_mm = 0;        // highest point of the plant
-  double max_radius_mm = 0;   // farthest distance of a plant point from the axis
+  double top_z_mm = 0;       // highest point of the plant
+  double max_radius_mm = 0;  // farthest distance of a plant point from the axis
 };
 
 PlantModel GeneratePlant(const PlantOptions& options);

@@ -180,8 +180,7 @@ Primitive MakeCapsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double
   return p;
 }
 
-Primitive MakeEllipsoid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes_rows,
-                        const Eigen::Vector3d& radii) {
+Primitive MakeEllipsoid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes_rows, const Eigen::Vector3d& radii) {
   Primitive p = Blank(PrimitiveType::kEllipsoid);
   p.p0 = centre;
   p.axes = axes_rows;
@@ -189,8 +188,8 @@ Primitive MakeEllipsoid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& ax
   return p;
 }
 
-bool MakePrism(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1, const Eigen::Vector3d& v2,
-               double thickness, Primitive* out) {
+bool MakePrism(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1, const Eigen::Vector3d& v2, double thickness,
+               Primitive* out) {
   const Eigen::Vector3d cross = (v1 - v0).cross(v2 - v0);
   if (cross.norm() < 1e-6) return false;
   const Eigen::Vector3d n = cross.normalized();
@@ -295,8 +294,7 @@ bool PrimitiveContains(const Primitive& p, const Eigen::Vector3d& x) {
       const double s = std::clamp((x - p.p0).dot(ba) / ba.squaredNorm(), 0.0, 1.0);
       return (x - (p.p0 + s * ba)).squaredNorm() <= p.radius * p.radius;
     }
-    case PrimitiveType::kEllipsoid:
-      return (p.axes * (x - p.p0)).cwiseQuotient(p.radii).squaredNorm() <= 1.0;
+    case PrimitiveType::kEllipsoid: return (p.axes * (x - p.p0)).cwiseQuotient(p.radii).squaredNorm() <= 1.0;
     case PrimitiveType::kPrism:
       for (const auto& plane : p.planes) {
         if (plane.head<3>().dot(x) > plane.w()) return false;
@@ -304,8 +302,7 @@ bool PrimitiveContains(const Primitive& p, const Eigen::Vector3d& x) {
       return true;
     case PrimitiveType::kCylinder:
       return x.head<2>().squaredNorm() <= p.radius * p.radius && x.z() >= p.p0.z() && x.z() <= p.p1.z();
-    case PrimitiveType::kBoard:
-      return false;
+    case PrimitiveType::kBoard: return false;
   }
   return false;
 }

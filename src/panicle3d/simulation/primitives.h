@@ -10,11 +10,11 @@
 namespace panicle3d::simulation {
 
 enum class PrimitiveType : std::uint8_t {
-  kCapsule,     // segment a-b swept by a ball of radius r (stems, rachis, branches)
-  kEllipsoid,   // centre, orientation, semi-axes (grains)
-  kPrism,       // triangle extruded +-thickness/2 along its normal (leaf blades)
-  kCylinder,    // vertical cylinder about the z axis (turntable, pot with soil on top)
-  kBoard,       // zero-thickness rectangle with a chessboard on its front face
+  kCapsule,    // segment a-b swept by a ball of radius r (stems, rachis, branches)
+  kEllipsoid,  // centre, orientation, semi-axes (grains)
+  kPrism,      // triangle extruded +-thickness/2 along its normal (leaf blades)
+  kCylinder,   // vertical cylinder about the z axis (turntable, pot with soil on top)
+  kBoard,      // zero-thickness rectangle with a chessboard on its front face
 };
 
 // What a primitive stands for in the ground truth.
@@ -36,9 +36,9 @@ struct Hit {
 struct Primitive {
   PrimitiveType type;
   SurfaceLabel label;
-  std::uint32_t object_id;        // organ (one leaf, one grain, ...) for anti-aliasing edges
-  std::array<float, 3> rgb;       // base colour, linear 0..1
-  std::array<float, 3> top_rgb;   // cylinder top face colour
+  std::uint32_t object_id;       // organ (one leaf, one grain, ...) for anti-aliasing edges
+  std::array<float, 3> rgb;      // base colour, linear 0..1
+  std::array<float, 3> top_rgb;  // cylinder top face colour
   // Geometry, by type:
   //  capsule:   p0 = a, p1 = b, radius
   //  ellipsoid: p0 = centre, axes (rows = unit axes), radii
@@ -56,11 +56,10 @@ struct Primitive {
 };
 
 Primitive MakeCapsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius);
-Primitive MakeEllipsoid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes_rows,
-                        const Eigen::Vector3d& radii);
+Primitive MakeEllipsoid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes_rows, const Eigen::Vector3d& radii);
 // Returns false (and leaves `out` untouched) for a degenerate triangle.
-bool MakePrism(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1, const Eigen::Vector3d& v2,
-               double thickness, Primitive* out);
+bool MakePrism(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1, const Eigen::Vector3d& v2, double thickness,
+               Primitive* out);
 Primitive MakeCylinder(double radius, double z_min, double z_max);
 // A chessboard of squares_x by squares_y squares of square_mm, inner corner (0,0) at
 // `origin`, with a one-square white margin. axes_rows: board x, board y, front normal.

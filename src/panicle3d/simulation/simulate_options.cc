@@ -97,8 +97,7 @@ void SimulateOptions::Declare(OptionSet& set) {
   set.Enum("stage", &stage, GrowthStageNames(), "growth stage: flowering or mature");
   set.Int("views", &views, "number of turntable views (paper: 90)").Range(1, 3600);
   set.Number("capture_interval_ms", &capture_interval_ms, "time between two views, ms (paper: 2000)").Positive();
-  set.Number("timestamp_jitter_ms", &timestamp_jitter_ms, "+- uniform jitter of the recorded capture times, ms")
-      .Min(0);
+  set.Number("timestamp_jitter_ms", &timestamp_jitter_ms, "+- uniform jitter of the recorded capture times, ms").Min(0);
   set.Number("first_time_ms", &first_time_ms, "capture time of the first view, ms since midnight");
   set.Text("format", &image_format, "image format: jpg or png");
   set.Int("jpeg_quality", &jpeg_quality, "JPEG quality").Range(1, 100);
@@ -127,8 +126,10 @@ void SimulateOptions::Check() const {
   render.Check();
   // Truth voxels are sparse, but each one costs ~16 bytes while being collected.
   if (write_truth_voxels && grid.voxel_mm < 0.2) {
-    ThrowOptionError("voxel_mm", "{}: truth voxels below 0.2 mm would need tens of GB; use 0.2 mm or more, or "
-                     "`no_truth_voxels`", grid.voxel_mm);
+    ThrowOptionError("voxel_mm",
+                     "{}: truth voxels below 0.2 mm would need tens of GB; use 0.2 mm or more, or "
+                     "`no_truth_voxels`",
+                     grid.voxel_mm);
   }
 }
 

@@ -25,7 +25,8 @@ Rig MakeSimulatedRig(const SimulatedRigOptions& o) {
   // level in the room.
   const double azimuth = o.axis_tilt_azimuth_deg * M_PI / 180.0;
   const Eigen::Vector3d tilt_axis(std::cos(azimuth), std::sin(azimuth), 0.0);
-  const Eigen::Vector3d room_up = Eigen::AngleAxisd(o.axis_tilt_deg * M_PI / 180.0, tilt_axis) * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d room_up =
+      Eigen::AngleAxisd(o.axis_tilt_deg * M_PI / 180.0, tilt_axis) * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d centre(o.camera_distance_mm, 0.0, o.camera_height_mm);
   const Eigen::Vector3d target(0.0, 0.0, o.target_height_mm);
   const Eigen::Vector3d forward = (target - centre).normalized();

@@ -4,10 +4,10 @@
 #include <chrono>
 #include <cmath>
 
+#include <tbb/parallel_for.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/core/persistence.hpp>
-#include <tbb/parallel_for.h>
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
@@ -28,7 +28,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-
 void WriteMatrix(cv::FileStorage& storage, const std::string& key, const Eigen::MatrixXd& m) {
   cv::Mat mat;
   cv::eigen2cv(m, mat);
@@ -39,14 +38,16 @@ std::vector<TimedImage> MakeTimestamps(const SimulateOptions& o, const std::stri
   std::vector<TimedImage> times;
   for (int i = 0; i < o.views; ++i) {
     const double jitter = i == 0 ? 0.0 : std::round(random.Uniform(-o.timestamp_jitter_ms, o.timestamp_jitter_ms));
-    times.push_back({ViewStem(i, o.views) + extension, std::round(o.first_time_ms + i * o.capture_interval_ms) + jitter});
+    times.push_back(
+        {ViewStem(i, o.views) + extension, std::round(o.first_time_ms + i * o.capture_interval_ms) + jitter});
   }
   return times;
 }
 
 PointCloud TruthCloud(const TruthVoxels& truth, const VoxelGrid& grid) {
   PointCloud cloud = VoxelCentresCloud(grid, truth.indices);
-  cloud.scalars.push_back({"label", PlyScalarType::kUChar, std::vector<double>(truth.is_panicle.begin(), truth.is_panicle.end())});
+  cloud.scalars.push_back(
+      {"label", PlyScalarType::kUChar, std::vector<double>(truth.is_panicle.begin(), truth.is_panicle.end())});
   return cloud;
 }
 
@@ -61,12 +62,14 @@ void CheckFraming(const PlantModel& plant, const Rig& rig, const std::vector<Tim
     const double theta = TurnAngleDeg(rig.angular_speed_deg_per_s, view.time_ms, times.front().time_ms);
     const Eigen::Isometry3d pose = rig.CameraFromPlant(theta);
     for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector3d x(corner & 1 ? bounds.max.x() : bounds.min.x(), corner & 2 ? bounds.max.y() : bounds.min.y(),
+      const Eigen::Vector3d x(corner & 1 ? bounds.max.x() : bounds.min.x(),
+                              corner & 2 ? bounds.max.y() : bounds.min.y(),
                               corner & 4 ? bounds.max.z() : bounds.min.z());
       const Eigen::Vector3d c = pose * x;
       if (c.z() <= 0 || !rig.camera.InImage(rig.camera.Project(c))) {
         warnings->push_back(fmt::format("the plant's bounding box leaves the image in view {}; parts of the plant may "
-                                        "be cut off (move the camera back or use a wider lens)", view.file_name));
+                                        "be cut off (move the camera back or use a wider lens)",
+                                        view.file_name));
         return;
       }
     }
@@ -80,17 +83,19 @@ void RenderCalibration(const SimulateOptions& o, const Rig& rig, const fs::path&
   fs::create_directories(intrinsics_dir);
   fs::create_directories(turntable_dir);
   cv::FileStorage truth((root / "truth" / "calibration.yml").string(), cv::FileStorage::WRITE);
-  truth << "pattern_inner_corners_x" << o.board.InnerCornersX() << "pattern_inner_corners_y"
-        << o.board.InnerCornersY() << "square_mm" << o.board.square_mm;
+  truth << "pattern_inner_corners_x" << o.board.InnerCornersX() << "pattern_inner_corners_y" << o.board.InnerCornersY()
+        << "square_mm" << o.board.square_mm;
 
   RenderOptions render = o.render;
   const std::vector<BoardPose> poses =
       SampleIntrinsicBoardPoses(rig.camera, o.board, o.calibration_intrinsic_views, o.seed);
   const std::size_t total = poses.size() + std::size_t(o.views);
   std::atomic<std::size_t> done{0};
-  truth << "intrinsics" << "[";
+  truth << "intrinsics"
+        << "[";
   for (std::size_t i = 0; i < poses.size(); ++i) {
-    truth << "{" << "image" << fmt::format("board_{:02d}{}", i, extension);
+    truth << "{"
+          << "image" << fmt::format("board_{:02d}{}", i, extension);
     WriteMatrix(truth, "R_camera_from_board", poses[i].R);
     WriteMatrix(truth, "t_camera_from_board_mm", poses[i].t);
     truth << "}";
@@ -181,7 +186,8 @@ void WriteTruthVoxels(const SimulateOptions& options, const PlantModel& plant, c
   result->truth_outside_grid = truth.outside_grid;
   if (truth.outside_grid > 0) {
     result->warnings.push_back(fmt::format("{} plant voxel samples fall outside the voxel grid and are not in "
-                                           "truth/voxels.ply; enlarge `grid_dims`", truth.outside_grid));
+                                           "truth/voxels.ply; enlarge `grid_dims`",
+                                           truth.outside_grid));
   }
   WritePly(root / "truth" / "voxels.ply", TruthCloud(truth, options.grid));
   ReportProgress(progress, "truth voxels", 1, 1);
@@ -191,23 +197,33 @@ void WriteTruthVoxels(const SimulateOptions& options, const PlantModel& plant, c
 nlohmann::json SimulationSummary(const SimulateOptions& options, const PlantModel& plant,
                                  const SimulateResult& result) {
   const Rig& rig = result.rig;
-  return {
-      {"version", PANICLE3D_VERSION},
-      {"seed", options.seed},
-      {"stage", ToString(options.stage)},
-      {"views", options.views},
-      {"image_size", {rig.camera.width, rig.camera.height}},
-      {"plant", {{"tillers", plant.tillers}, {"leaves", plant.leaves}, {"panicles", plant.panicles},
-                 {"grains", plant.grains}, {"primitives", plant.primitives.size()},
-                 {"height_mm", plant.top_z_mm}, {"max_radius_mm", plant.max_radius_mm}}},
-      {"grid", {{"origin_mm", {options.grid.origin_mm.x(), options.grid.origin_mm.y(), options.grid.origin_mm.z()}},
-                {"dims", {options.grid.dims.x(), options.grid.dims.y(), options.grid.dims.z()}},
-                {"voxel_mm", options.grid.voxel_mm}}},
-      {"truth_voxels", {{"total", result.truth_voxels}, {"panicle", result.truth_panicle_voxels},
-                        {"outside_grid", result.truth_outside_grid}}},
-      {"seconds", {{"generate", result.seconds_generate}, {"render", result.seconds_render},
-                   {"voxelize", result.seconds_voxelize}, {"calibration", result.seconds_calibration}}},
-      {"warnings", result.warnings}};
+  return {{"version", PANICLE3D_VERSION},
+          {"seed", options.seed},
+          {"stage", ToString(options.stage)},
+          {"views", options.views},
+          {"image_size", {rig.camera.width, rig.camera.height}},
+          {"plant",
+           {{"tillers", plant.tillers},
+            {"leaves", plant.leaves},
+            {"panicles", plant.panicles},
+            {"grains", plant.grains},
+            {"primitives", plant.primitives.size()},
+            {"height_mm", plant.top_z_mm},
+            {"max_radius_mm", plant.max_radius_mm}}},
+          {"grid",
+           {{"origin_mm", {options.grid.origin_mm.x(), options.grid.origin_mm.y(), options.grid.origin_mm.z()}},
+            {"dims", {options.grid.dims.x(), options.grid.dims.y(), options.grid.dims.z()}},
+            {"voxel_mm", options.grid.voxel_mm}}},
+          {"truth_voxels",
+           {{"total", result.truth_voxels},
+            {"panicle", result.truth_panicle_voxels},
+            {"outside_grid", result.truth_outside_grid}}},
+          {"seconds",
+           {{"generate", result.seconds_generate},
+            {"render", result.seconds_render},
+            {"voxelize", result.seconds_voxelize},
+            {"calibration", result.seconds_calibration}}},
+          {"warnings", result.warnings}};
 }
 
 }  // namespace

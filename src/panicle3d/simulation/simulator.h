@@ -28,13 +28,13 @@ struct SimulateOptions {
   double first_time_ms = 36000000;    // capture time of the first view (10:00:00.000)
   std::string image_format = "jpg";   // jpg or png
   int jpeg_quality = 95;
-  bool write_truth_voxels = true;     // truth/voxels.ply on `grid`
-  VoxelGrid grid;                     // default grid (docs/formats.md#voxel-grid)
-  bool calibration = false;           // also write calib/intrinsics and calib/turntable
+  bool write_truth_voxels = true;  // truth/voxels.ply on `grid`
+  VoxelGrid grid;                  // default grid (docs/formats.md#voxel-grid)
+  bool calibration = false;        // also write calib/intrinsics and calib/turntable
   int calibration_intrinsic_views = 20;
-  ChessboardSpec board;               // 15x10 squares (14x9 inner corners) of 30 mm
-  SimulatedRigOptions rig;            // paper rig at 6000x4000
-  PlantOptions plant;                 // seed and stage are taken from this struct's seed/stage
+  ChessboardSpec board;     // 15x10 squares (14x9 inner corners) of 30 mm
+  SimulatedRigOptions rig;  // paper rig at 6000x4000
+  PlantOptions plant;       // seed and stage are taken from this struct's seed/stage
   GrowthStage stage = GrowthStage::kFlowering;
   RenderOptions render;
 

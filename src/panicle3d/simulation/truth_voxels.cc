@@ -31,7 +31,8 @@ TruthVoxels VoxelizePlant(const std::vector<Primitive>& primitives, const VoxelG
     for (long k = long(std::ceil(lo.z())); k <= long(std::floor(hi.z())); ++k) {
       for (long j = long(std::ceil(lo.y())); j <= long(std::floor(hi.y())); ++j) {
         for (long i = long(std::ceil(lo.x())); i <= long(std::floor(hi.x())); ++i) {
-          const Eigen::Vector3d centre = grid.origin_mm + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix() * grid.voxel_mm;
+          const Eigen::Vector3d centre =
+              grid.origin_mm + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix() * grid.voxel_mm;
           if (!PrimitiveContains(primitive, centre)) continue;
           if (i < 0 || j < 0 || k < 0 || i >= grid.dims.x() || j >= grid.dims.y() || k >= grid.dims.z()) {
             ++outside;

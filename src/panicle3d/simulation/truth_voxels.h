@@ -12,9 +12,9 @@
 namespace panicle3d::simulation {
 
 struct TruthVoxels {
-  std::vector<std::uint64_t> indices;   // VoxelGrid::Index, ascending, unique
-  std::vector<std::uint8_t> is_panicle; // parallel to indices: 0 plant, 1 panicle
-  std::uint64_t outside_grid = 0;       // plant voxels that fell outside the grid (dropped)
+  std::vector<std::uint64_t> indices;    // VoxelGrid::Index, ascending, unique
+  std::vector<std::uint8_t> is_panicle;  // parallel to indices: 0 plant, 1 panicle
+  std::uint64_t outside_grid = 0;        // plant voxels that fell outside the grid (dropped)
 
   std::size_t PanicleCount() const;
 };

@@ -128,7 +128,8 @@ void CheckViews(const std::vector<CarvingView>& views, const std::vector<std::ve
       ThrowInternalError("ColourSurface: all views must share one camera");
     }
     const Eigen::Vector3i c = srm.grid.VoxelOf(CameraCentreInPlant(views[v]));
-    if (srm.grid.Contains(c)) ThrowInputError("{}: the camera is inside the voxel grid; check the rig and the grid", views[v].name());
+    if (srm.grid.Contains(c))
+      ThrowInputError("{}: the camera is inside the voxel grid; check the rig and the grid", views[v].name());
   }
 }
 
@@ -162,8 +163,7 @@ JacobianBound BoundDistortionJacobian(const Camera& c, Interval x, Interval y) {
   const Interval x2 = Square(x), y2 = Square(y), xy = Mul(x, y), r2 = Add(x2, y2);
   // D_x = x L(r2) + 2 p1 x y + p2 (r2 + 2 x^2), D_y = y L(r2) + p1 (r2 + 2 y^2) + 2 p2 x y
   // with L = 1 + k1 r2 + k2 r2^2 + k3 r2^3 and L' = dL/dr2.
-  const Interval radial =
-      Add(Constant(1), Mul(r2, Add(Constant(c.k1), Mul(r2, Add(Constant(c.k2), Scale(c.k3, r2))))));
+  const Interval radial = Add(Constant(1), Mul(r2, Add(Constant(c.k1), Mul(r2, Add(Constant(c.k2), Scale(c.k3, r2))))));
   const Interval slope = Add(Constant(c.k1), Mul(r2, Add(Constant(2 * c.k2), Scale(3 * c.k3, r2))));
   JacobianBound b;
   b.xx = Magnitude(Add(Add(radial, Scale(2, Mul(x2, slope))), Add(Scale(2 * c.p1, y), Scale(6 * c.p2, x))));
@@ -278,8 +278,8 @@ std::uint32_t LoadSilhouetteRays(const CarvingView& view, const ViewGeometry& ge
   for (int y = 0; y < box.height; ++y) {
     const std::uint8_t* mask_row = view.mask_crop().ptr<std::uint8_t>(y);
     std::uint64_t* bit_row = out->bits.data() + std::size_t(y) * words;
-    const Eigen::Vector2d* ray_row = rays.normalised.data() + std::size_t(y + box.y - region.y) * region.width +
-                                     (box.x - region.x);
+    const Eigen::Vector2d* ray_row =
+        rays.normalised.data() + std::size_t(y + box.y - region.y) * region.width + (box.x - region.x);
     for (int x = 0; x < box.width; ++x) {
       if (!mask_row[x]) continue;
       bit_row[x >> 6] |= std::uint64_t(1) << (x & 63);
@@ -296,8 +296,8 @@ std::uint32_t LoadSilhouetteRays(const CarvingView& view, const ViewGeometry& ge
   return pixels;
 }
 
-void SplatCandidates(const CarvingView& view, const ViewGeometry& geometry, const RayTable& rays,
-                     const VoxelGrid& g, const std::vector<SurfaceCandidate>& candidates, SilhouetteRays* silhouette) {
+void SplatCandidates(const CarvingView& view, const ViewGeometry& geometry, const RayTable& rays, const VoxelGrid& g,
+                     const std::vector<SurfaceCandidate>& candidates, SilhouetteRays* silhouette) {
   const cv::Rect& box = geometry.box;
   const int words = silhouette->words;
   std::vector<PixelRay>& depth = silhouette->depth;
@@ -327,8 +327,7 @@ void SplatCandidates(const CarvingView& view, const ViewGeometry& geometry, cons
   }
 }
 
-void TallyFirstHits(const std::vector<PixelRay>& depth, const std::vector<Rgb>& colours, int view,
-                    ColourTally* tally) {
+void TallyFirstHits(const std::vector<PixelRay>& depth, const std::vector<Rgb>& colours, int view, ColourTally* tally) {
   for (std::size_t k = 0; k < depth.size(); ++k) {
     const std::int32_t s = depth[k].slot;
     if (s < 0) continue;

@@ -49,10 +49,10 @@ using FirstHitCallback = std::function<void(int view, const std::vector<FirstHit
 
 struct SurfaceModel {
   VoxelGrid grid;
-  std::vector<std::uint64_t> indices;   // ascending
-  std::vector<Rgb> colours;             // mean colour of the samples, rounded
-  std::vector<std::uint32_t> samples;   // pixels that saw the voxel first
-  std::vector<std::uint16_t> views;     // views in which it is some pixel's first hit
+  std::vector<std::uint64_t> indices;  // ascending
+  std::vector<Rgb> colours;            // mean colour of the samples, rounded
+  std::vector<std::uint32_t> samples;  // pixels that saw the voxel first
+  std::vector<std::uint16_t> views;    // views in which it is some pixel's first hit
 };
 
 // All views must share one camera (one rig, one decode reduction); `colours[v]` comes

@@ -78,7 +78,7 @@ struct RayTable {
   cv::Rect region;
   std::vector<Eigen::Vector2d> normalised;  // row-major over region
   double x0 = 0, x1 = 0, y0 = 0, y1 = 0;    // bounding rectangle of the finite entries
-  double residual_u = 0, residual_v = 0;     // max |pixel - Project(ray)| over the table
+  double residual_u = 0, residual_v = 0;    // max |pixel - Project(ray)| over the table
   JacobianBound jacobian;                   // over the bounding rectangle
 };
 RayTable MakeRayTable(const Camera& camera, const cv::Rect& region);
@@ -117,8 +117,8 @@ inline bool FacesCamera(std::uint8_t empty_faces, const Eigen::Vector3d& lo, con
                         const Eigen::Vector3d& centre) {
   bool facing = false;
   for (int a = 0; a < 3 && !facing; ++a) {
-    facing = ((empty_faces >> (2 * a)) & 1 && centre[a] < lo[a]) ||
-             ((empty_faces >> (2 * a + 1)) & 1 && centre[a] > hi[a]);
+    facing =
+        ((empty_faces >> (2 * a)) & 1 && centre[a] < lo[a]) || ((empty_faces >> (2 * a + 1)) & 1 && centre[a] > hi[a]);
   }
   return facing;
 }
@@ -134,15 +134,15 @@ struct PixelRay {
   std::int32_t slot;                  // its candidate, or -1
 };
 struct SilhouetteRays {
-  int words = 0;                      // per box row
-  std::vector<std::uint64_t> bits;    // box rows of `words` words
-  std::vector<std::uint32_t> rank;    // silhouette pixels before each word
-  std::vector<PixelRay> depth;        // per silhouette pixel, raster order
+  int words = 0;                    // per box row
+  std::vector<std::uint64_t> bits;  // box rows of `words` words
+  std::vector<std::uint32_t> rank;  // silhouette pixels before each word
+  std::vector<PixelRay> depth;      // per silhouette pixel, raster order
 };
 // Fills `out` for `view` from the ray table (which must cover the view's box) with no hit
 // yet; returns the number of silhouette pixels.
-std::uint32_t LoadSilhouetteRays(const carving::CarvingView& view, const ViewGeometry& geometry,
-                                 const RayTable& rays, SilhouetteRays* out);
+std::uint32_t LoadSilhouetteRays(const carving::CarvingView& view, const ViewGeometry& geometry, const RayTable& rays,
+                                 SilhouetteRays* out);
 
 // Intersects every candidate facing the view with the rays of its footprint, keeping per
 // pixel the nearest entry (on a tie the earlier candidate).
@@ -160,8 +160,7 @@ struct ColourTally {
       : sums(4 * candidates, 0), seen(candidates, 0), last_view(candidates, -1) {}
 };
 // Adds view `view`'s first hits (depth, indexed like `colours`) to the tally.
-void TallyFirstHits(const std::vector<PixelRay>& depth, const std::vector<Rgb>& colours, int view,
-                    ColourTally* tally);
+void TallyFirstHits(const std::vector<PixelRay>& depth, const std::vector<Rgb>& colours, int view, ColourTally* tally);
 
 // The view's first hits in raster order, pixels indexed at the image width.
 std::vector<FirstHit> FirstHitsOfView(const SilhouetteRays& silhouette, const cv::Rect& box, int image_width,
