@@ -4,8 +4,10 @@
 
 #include <Eigen/Geometry>
 
+#include "panicle3d/core/error.h"
 #include "panicle3d/simulation/bvh.h"
 #include "panicle3d/simulation/primitives.h"
+#include "panicle3d/simulation/truth_voxels.h"
 
 namespace panicle3d::simulation {
 namespace {
@@ -132,6 +134,43 @@ TEST(Bvh, ClosestHitEqualsBruteForce) {
     }
   }
   EXPECT_GT(hits, 1000);
+}
+
+// Three balls on a 1 mm grid: a leaf ball overlapping panicle 2's ball, which overlaps
+// panicle 1's. A voxel is panicle when any panicle organ holds its centre, and belongs to
+// the lowest panicle id among them; leaf-only voxels have id 0.
+TEST(TruthVoxels, PanicleIdsFollowTheirOrgansAndOverlapsTakeTheLowestId) {
+  VoxelGrid grid;
+  grid.origin_mm = {-20, -20, -20};
+  grid.dims = {40, 40, 40};
+  grid.voxel_mm = 1.0;
+  auto ball = [](double x, SurfaceLabel label, std::uint16_t panicle) {
+    Primitive p = MakeCapsule({x, 0.25, 0.25}, {x, 0.25, 0.25}, 4.0);
+    p.label = label;
+    p.panicle = panicle;
+    return p;
+  };
+  const TruthVoxels truth = VoxelizePlant({ball(-5, SurfaceLabel::kPlant, 0), ball(0, SurfaceLabel::kPanicle, 2),
+                                           ball(5, SurfaceLabel::kPanicle, 1)},
+                                          grid);
+  ASSERT_EQ(truth.panicle.size(), truth.indices.size());
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < truth.indices.size(); ++i) {
+    const Eigen::Vector3i v = grid.Coordinates(truth.indices[i]);
+    const Eigen::Vector3d c = grid.Centre(v.x(), v.y(), v.z());
+    auto inside = [&](double x) { return (c - Eigen::Vector3d(x, 0.25, 0.25)).norm() <= 4.0; };
+    const std::uint16_t expected = inside(5) ? 1 : inside(0) ? 2 : 0;
+    ASSERT_EQ(truth.panicle[i], expected) << c.transpose();
+    ASSERT_EQ(truth.is_panicle[i], expected > 0 ? 1 : 0) << c.transpose();
+    checked += inside(-5) && inside(0);  // leaf and panicle 2 share it
+  }
+  EXPECT_GT(checked, 0u);
+  const std::vector<std::size_t> per_panicle = truth.VoxelsPerPanicle(2);
+  ASSERT_EQ(per_panicle.size(), 3u);
+  EXPECT_EQ(per_panicle[0] + per_panicle[1] + per_panicle[2], truth.indices.size());
+  EXPECT_EQ(per_panicle[1] + per_panicle[2], truth.PanicleCount());
+  EXPECT_GT(per_panicle[1], per_panicle[2]);  // panicle 2 lost its overlap with panicle 1
+  EXPECT_THROW(truth.VoxelsPerPanicle(1), InternalError);
 }
 
 }  // namespace

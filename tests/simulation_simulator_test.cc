@@ -71,8 +71,9 @@ fs::path* SimulatedPlant::root_ = nullptr;
 nlohmann::json* SimulatedPlant::summary_ = nullptr;
 
 TEST_F(SimulatedPlant, WritesTheDocumentedLayout) {
-  for (const char* file : {"timestamps.txt", "truth/rig.yml", "truth/camera.yml", "truth/voxels.ply", "simulation.json",
-                           "images/view_000.jpg", "masks/silhouette/view_005.png", "masks/panicle/view_005.png"}) {
+  for (const char* file :
+       {"timestamps.txt", "truth/rig.yml", "truth/camera.yml", "truth/voxels.ply", "truth/panicles.json",
+        "simulation.json", "images/view_000.jpg", "masks/silhouette/view_005.png", "masks/panicle/view_005.png"}) {
     EXPECT_TRUE(fs::exists(Root() / file)) << file;
   }
   EXPECT_EQ(ListImages(Root() / "images").size(), 6u);
@@ -89,6 +90,62 @@ TEST_F(SimulatedPlant, WritesTheDocumentedLayout) {
   EXPECT_GE(Summary()["plant"]["tillers"].get<int>(), 12);
   EXPECT_LE(Summary()["plant"]["tillers"].get<int>(), 14);
   EXPECT_GT(Summary()["plant"]["grains"].get<int>(), 500);
+}
+
+double DistanceToNearest(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& points) {
+  double best = 1e300;
+  for (const Eigen::Vector3d& q : points) best = std::min(best, (q - p).norm());
+  return best;
+}
+
+// truth/panicles.json and the `panicle` property of truth/voxels.ply agree with each other
+// and with simulation.json: every panicle voxel has its panicle, each record counts its
+// own voxels, and each neck and tip lies on its panicle.
+TEST_F(SimulatedPlant, PanicleTruthNamesEveryPanicleAndItsVoxels) {
+  const nlohmann::json truth = nlohmann::json::parse(ReadBytes(Root() / "truth" / "panicles.json"));
+  const nlohmann::json& panicles = truth["panicles"];
+  const int count = Summary()["plant"]["panicles"].get<int>();
+  ASSERT_EQ(int(panicles.size()), count);
+  ASSERT_GT(count, 5);
+  const PointCloud voxels = ReadPly(Root() / "truth" / "voxels.ply");
+  const PlyScalarField* label = voxels.FindScalar("label");
+  const PlyScalarField* panicle = voxels.FindScalar("panicle");
+  ASSERT_NE(label, nullptr);
+  ASSERT_NE(panicle, nullptr);
+  std::vector<std::vector<Eigen::Vector3d>> members(std::size_t(count) + 1);
+  for (std::size_t i = 0; i < voxels.points.size(); ++i) {
+    const int id = int(panicle->values[i]);
+    ASSERT_GE(id, 0);
+    ASSERT_LE(id, count);
+    ASSERT_EQ(label->values[i] == 1, id > 0) << "voxel " << i;
+    members[std::size_t(id)].push_back(voxels.points[i].cast<double>());
+  }
+  int grains = 0;
+  std::size_t panicle_voxels = 0;
+  for (int k = 1; k <= count; ++k) {
+    const nlohmann::json& r = panicles[std::size_t(k - 1)];
+    ASSERT_EQ(r["panicle"].get<int>(), k);
+    const auto& own = members[std::size_t(k)];
+    EXPECT_EQ(r["voxels"].get<std::size_t>(), own.size()) << "panicle " << k;
+    EXPECT_DOUBLE_EQ(r["volume_mm3"].get<double>(), double(own.size()));  // 1 mm voxels
+    const auto base = r["base_mm"].get<std::vector<double>>(), tip = r["tip_mm"].get<std::vector<double>>();
+    const Eigen::Vector3d neck(base[0], base[1], base[2]), end(tip[0], tip[1], tip[2]);
+    // The rachis starts 1.1 mm thick and ends at the branch radius (0.7 mm), with grains
+    // around it: its axis points lie within a voxel's reach of its own voxels.
+    EXPECT_LT(DistanceToNearest(neck, own), 1.5) << "panicle " << k;
+    EXPECT_LT(DistanceToNearest(end, own), 3.0) << "panicle " << k;
+    const double length = r["length_mm"].get<double>();
+    EXPECT_GE(length, (end - neck).norm() - 1e-9);
+    EXPECT_LE(length, 240.0 + 1e-9);  // the generator's longest rachis at scale 1
+    EXPECT_GT(length, 50.0);
+    EXPECT_GE(r["primary_branches"].get<int>(), 8);
+    EXPECT_LE(r["primary_branches"].get<int>(), 14);
+    EXPECT_EQ(r["rachis_mm"].size() >= 2, true);
+    grains += r["grains"].get<int>();
+    panicle_voxels += own.size();
+  }
+  EXPECT_EQ(grains, Summary()["plant"]["grains"].get<int>());
+  EXPECT_EQ(panicle_voxels, Summary()["truth_voxels"]["panicle"].get<std::size_t>());
 }
 
 TEST_F(SimulatedPlant, PanicleMaskIsInsideTheSilhouette) {
@@ -168,7 +225,7 @@ TEST(Simulator, SameSeedGivesTheSameBytes) {
   Simulate(a);
   Simulate(b);
   for (const char* file : {"images/view_001.jpg", "masks/silhouette/view_001.png", "masks/panicle/view_000.png",
-                           "truth/voxels.ply", "timestamps.txt", "truth/rig.yml"}) {
+                           "truth/voxels.ply", "truth/panicles.json", "timestamps.txt", "truth/rig.yml"}) {
     EXPECT_EQ(ReadBytes(scratch / "a" / file), ReadBytes(scratch / "b" / file)) << file;
   }
   SimulateOptions c = SmallPlant(scratch / "c", 2, 300, 200);

@@ -118,6 +118,7 @@ class PlantBuilder {
   void Add(Primitive p, SurfaceLabel label, std::uint32_t object, const Colour& rgb) {
     p.label = label;
     p.object_id = object;
+    p.panicle = label == SurfaceLabel::kPanicle ? current_panicle_ : 0;
     p.rgb = rgb;
     p.top_rgb = rgb;
     if (label != SurfaceLabel::kBackground) {
@@ -216,6 +217,8 @@ class PlantBuilder {
   void BuildPanicle(const Vector3d& neck, const Vector3d& direction, bool mature, double soil_z) {
     const double s = options_.scale;
     ++model_->panicles;
+    current_panicle_ = std::uint16_t(model_->panicles);
+    const int grains_before = model_->grains;
     const std::uint32_t rachis_object = NewObject();
     const double length = random_.Uniform(150, 240) * s;
     // Filling grains weigh the panicle down: upright at flowering, hanging when ripe.
@@ -254,6 +257,8 @@ class PlantBuilder {
         AddGrains(secondary, 0.2, grain_colour);
       }
     }
+    model_->panicle_records.push_back({current_panicle_, rachis.points, primaries, model_->grains - grains_before});
+    current_panicle_ = 0;
   }
 
   // Grains along the distal part of a branch (from `start_fraction` of its length),
@@ -303,9 +308,16 @@ class PlantBuilder {
   PlantModel* model_;
   Random random_;
   std::uint32_t next_object_ = 1;
+  std::uint16_t current_panicle_ = 0;  // the panicle being built, whose organs Add() marks
 };
 
 }  // namespace
+
+double PanicleRecord::LengthMm() const {
+  double length = 0;
+  for (std::size_t i = 1; i < rachis.size(); ++i) length += (rachis[i] - rachis[i - 1]).norm();
+  return length;
+}
 
 PlantModel GeneratePlant(const PlantOptions& options) {
   options.Check();

@@ -41,8 +41,22 @@ struct PlantOptions {
   void Check() const;
 };
 
+// One simulated panicle as the generator built it, in the plant frame (mm).
+struct PanicleRecord {
+  int id = 0;                           // 1-based; Primitive::panicle of its organs
+  std::vector<Eigen::Vector3d> rachis;  // the rachis axis, from the neck (where it leaves its culm) to the tip
+  int primary_branches = 0;
+  int grains = 0;
+
+  const Eigen::Vector3d& Neck() const { return rachis.front(); }
+  const Eigen::Vector3d& Tip() const { return rachis.back(); }
+  double LengthMm() const;  // along the rachis
+};
+
 struct PlantModel {
-  std::vector<Primitive> primitives;  // plant organs, then pot and turntable
+  std::vector<Primitive> primitives;
+  std::vector<PanicleRecord>
+      panicle_records;  // panicle_records[k - 1] has id k  // plant organs, then pot and turntable
   int tillers = 0;
   int leaves = 0;
   int panicles = 0;

@@ -37,6 +37,7 @@ struct Primitive {
   PrimitiveType type;
   SurfaceLabel label;
   std::uint32_t object_id;       // organ (one leaf, one grain, ...) for anti-aliasing edges
+  std::uint16_t panicle = 0;     // panicle organs: their panicle's 1-based id; else 0
   std::array<float, 3> rgb;      // base colour, linear 0..1
   std::array<float, 3> top_rgb;  // cylinder top face colour
   // Geometry, by type:

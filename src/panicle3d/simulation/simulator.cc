@@ -48,6 +48,8 @@ PointCloud TruthCloud(const TruthVoxels& truth, const VoxelGrid& grid) {
   PointCloud cloud = VoxelCentresCloud(grid, truth.indices);
   cloud.scalars.push_back(
       {"label", PlyScalarType::kUChar, std::vector<double>(truth.is_panicle.begin(), truth.is_panicle.end())});
+  cloud.scalars.push_back(
+      {"panicle", PlyScalarType::kInt, std::vector<double>(truth.panicle.begin(), truth.panicle.end())});
   return cloud;
 }
 
@@ -176,9 +178,10 @@ void RenderViews(const SimulateOptions& options, const PlantModel& plant, const 
   });
 }
 
-// truth/voxels.ply, with its counts (and a warning for plant outside the grid) in `result`.
-void WriteTruthVoxels(const SimulateOptions& options, const PlantModel& plant, const fs::path& root,
-                      SimulateResult* result, const ProgressCallback& progress) {
+// truth/voxels.ply, with its counts (and a warning for plant outside the grid) in
+// `result`; returns the voxels of each panicle (TruthVoxels::VoxelsPerPanicle).
+std::vector<std::size_t> WriteTruthVoxels(const SimulateOptions& options, const PlantModel& plant, const fs::path& root,
+                                          SimulateResult* result, const ProgressCallback& progress) {
   ReportProgress(progress, "truth voxels", 0, 1);
   const TruthVoxels truth = VoxelizePlant(plant.primitives, options.grid);
   result->truth_voxels = truth.indices.size();
@@ -191,6 +194,33 @@ void WriteTruthVoxels(const SimulateOptions& options, const PlantModel& plant, c
   }
   WritePly(root / "truth" / "voxels.ply", TruthCloud(truth, options.grid));
   ReportProgress(progress, "truth voxels", 1, 1);
+  return truth.VoxelsPerPanicle(plant.panicles);
+}
+
+nlohmann::json Point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+
+// truth/panicles.json: the generator's record of each panicle, and its truth voxels when
+// they were computed (`voxels_per_panicle` empty otherwise).
+nlohmann::json PanicleTruth(const PlantModel& plant, const std::vector<std::size_t>& voxels_per_panicle,
+                            double voxel_mm) {
+  nlohmann::json panicles = nlohmann::json::array();
+  for (const PanicleRecord& r : plant.panicle_records) {
+    nlohmann::json rachis = nlohmann::json::array();
+    for (const Eigen::Vector3d& p : r.rachis) rachis.push_back(Point(p));
+    nlohmann::json record = {{"panicle", r.id},
+                             {"base_mm", Point(r.Neck())},
+                             {"tip_mm", Point(r.Tip())},
+                             {"length_mm", r.LengthMm()},
+                             {"primary_branches", r.primary_branches},
+                             {"grains", r.grains},
+                             {"rachis_mm", rachis}};
+    if (!voxels_per_panicle.empty()) {
+      record["voxels"] = voxels_per_panicle.at(std::size_t(r.id));
+      record["volume_mm3"] = double(voxels_per_panicle.at(std::size_t(r.id))) * voxel_mm * voxel_mm * voxel_mm;
+    }
+    panicles.push_back(record);
+  }
+  return {{"version", PANICLE3D_VERSION}, {"frame", "plant"}, {"units", "mm"}, {"panicles", panicles}};
 }
 
 // simulation.json.
@@ -262,7 +292,10 @@ SimulateResult Simulate(const SimulateOptions& options, const ProgressCallback& 
   WriteTimestamps(root / "timestamps.txt", times);
 
   t0 = Clock::now();
-  if (options.write_truth_voxels) WriteTruthVoxels(options, plant, root, &result, progress);
+  std::vector<std::size_t> voxels_per_panicle;
+  if (options.write_truth_voxels) voxels_per_panicle = WriteTruthVoxels(options, plant, root, &result, progress);
+  WriteBytesAtomically(root / "truth" / "panicles.json",
+                       JsonText(PanicleTruth(plant, voxels_per_panicle, options.grid.voxel_mm)));
   result.seconds_voxelize = SecondsSince(t0);
 
   t0 = Clock::now();

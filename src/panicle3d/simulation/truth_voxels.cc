@@ -8,20 +8,34 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include "panicle3d/core/error.h"
+
 namespace panicle3d::simulation {
 
 std::size_t TruthVoxels::PanicleCount() const {
   return std::size_t(std::count(is_panicle.begin(), is_panicle.end(), std::uint8_t(1)));
 }
 
+std::vector<std::size_t> TruthVoxels::VoxelsPerPanicle(int panicles) const {
+  std::vector<std::size_t> counts(std::size_t(std::max(0, panicles)) + 1, 0);
+  for (std::uint16_t id : panicle) {
+    if (id >= counts.size()) ThrowInternalError("truth voxel of panicle {} beyond the plant's {}", id, panicles);
+    ++counts[id];
+  }
+  return counts;
+}
+
 TruthVoxels VoxelizePlant(const std::vector<Primitive>& primitives, const VoxelGrid& grid) {
-  // Each entry packs (voxel index << 1 | panicle bit); sorting then merges duplicates.
+  // Each entry packs (voxel index << 17 | panicle bit << 16 | panicle id): sorting brings a
+  // voxel's entries together, its panicle ones last and in ascending id. Indices stay below
+  // 2^40 (VoxelGrid::Check), so the packing cannot overflow.
   tbb::enumerable_thread_specific<std::vector<std::uint64_t>> local_entries;
   tbb::enumerable_thread_specific<std::uint64_t> local_outside(0);
   tbb::parallel_for(std::size_t(0), primitives.size(), [&](std::size_t p) {
     const Primitive& primitive = primitives[p];
     if (primitive.label == SurfaceLabel::kBackground) return;
-    const std::uint64_t panicle = primitive.label == SurfaceLabel::kPanicle;
+    const std::uint64_t tag =
+        primitive.label == SurfaceLabel::kPanicle ? (std::uint64_t(1) << 16) | primitive.panicle : 0;
     const Bounds bounds = PrimitiveBounds(primitive);
     // Voxels whose centres can lie inside the bounds.
     const Eigen::Vector3d lo = (bounds.min - grid.origin_mm) / grid.voxel_mm - Eigen::Vector3d::Constant(0.5);
@@ -38,7 +52,7 @@ TruthVoxels VoxelizePlant(const std::vector<Primitive>& primitives, const VoxelG
             ++outside;
             continue;
           }
-          entries.push_back((grid.Index(int(i), int(j), int(k)) << 1) | panicle);
+          entries.push_back((grid.Index(int(i), int(j), int(k)) << 17) | tag);
         }
       }
     }
@@ -49,11 +63,16 @@ TruthVoxels VoxelizePlant(const std::vector<Primitive>& primitives, const VoxelG
   TruthVoxels truth;
   for (std::uint64_t outside : local_outside) truth.outside_grid += outside;
   for (std::size_t i = 0; i < entries.size();) {
-    const std::uint64_t index = entries[i] >> 1;
-    std::uint8_t panicle = 0;
-    for (; i < entries.size() && (entries[i] >> 1) == index; ++i) panicle |= std::uint8_t(entries[i] & 1);
+    const std::uint64_t index = entries[i] >> 17;
+    std::uint8_t is_panicle = 0;
+    std::uint16_t panicle = 0;
+    for (; i < entries.size() && (entries[i] >> 17) == index; ++i) {
+      is_panicle |= std::uint8_t((entries[i] >> 16) & 1);
+      if (panicle == 0) panicle = std::uint16_t(entries[i] & 0xFFFF);
+    }
     truth.indices.push_back(index);
-    truth.is_panicle.push_back(panicle);
+    truth.is_panicle.push_back(is_panicle);
+    truth.panicle.push_back(panicle);
   }
   return truth;
 }
