@@ -1,6 +1,7 @@
 // panicle3d segment: panicle masks of a folder of views, with the declared options of
 // segmentation2d::SegmentCommandOptions, and a summary.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "cli_common.h"
 #include "option_flags.h"
@@ -24,13 +25,14 @@ void RegisterSegment(CLI::App& app, const GlobalFlags& flags, Action* action) {
         const seg::SegmentOptions& o = options->segment;
         if (options->colour_baseline) {
           const seg::ColourThreshold rule = seg::FitColourThreshold(options->fit);
-          const int n = seg::SegmentByColourThreshold(rule, o.images_dir, o.silhouettes_dir, o.out_dir);
+          const int n = seg::SegmentByColourThreshold(rule, o);
           fmt::print("colour baseline: panicle where {} {} {} (fitted F {:.4f}); {} masks -> {}\n", rule.feature,
                      rule.above ? ">=" : "<", rule.threshold, rule.fit_f_measure, n, o.out_dir.string());
           return;
         }
         StderrProgress progress(flags.quiet);
         const seg::SegmentResult r = seg::Segment(o, progress.AsCallback());
+        for (const auto& warning : r.warnings) spdlog::warn("{}", WithFlagNames(warning, set));
         fmt::print("segmented {} views -> {} (decoded at 1/{})\n", r.images, o.out_dir.string(), r.reduction);
         fmt::print("  tiles      {} inferred, {} skipped as background\n", r.tiles_inferred,
                    r.tiles_total - r.tiles_inferred);

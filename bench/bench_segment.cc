@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   options.out_dir = work / "out";
   int views = 2;
   if (plant.empty()) {
+    options.compute_silhouettes = false;  // every tile: the worst case
     options.images_dir = work / "images";
     fs::create_directories(options.images_dir);
     const cv::Mat view = SyntheticView(6000, 4000);

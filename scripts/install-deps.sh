@@ -11,6 +11,7 @@ packages=(
   opencv-doc  # sample chessboard photos left01-14.jpg for the calibration test
   libtorch-dev
   libssl-dev  # SHA-256 of batch inputs
+  libjpeg62-turbo-dev  # JPEG decoding that reports corrupt data (core/jpeg_decode.cc)
   slurm-wlm munge  # the batch test's single-node Slurm cluster
   clang libclang-rt-14-dev  # libFuzzer and its sanitizer runtimes for scripts/fuzz
   clang-format  # scripts/check-format.sh

@@ -80,11 +80,8 @@ TEST(Batch, ComputesResumesAndRecordsFailuresWithoutStopping) {
   testing::ScratchDir scratch;
   const fs::path root = scratch / "plants", out = scratch / "out";
   const fs::path rig = MakePopulation(root, {1, 2, 3});
-  fs::create_directories(root / "notes");  // no images: not a plant
-  {
-    std::ofstream corrupt(root / "plant02" / "images" / "view_004.jpg", std::ios::trunc);
-    corrupt << "not a jpeg";
-  }
+  fs::create_directories(root / "notes");                             // no images: not a plant
+  testing::DamageJpeg(root / "plant02" / "images" / "view_004.jpg");  // still decodes, as garbage
   auto r = testing::RunCli(BatchArguments(root, rig, out), scratch.path());
   EXPECT_EQ(r.exit_code, 1) << r.stderr_text;
   EXPECT_NE(r.stderr_text.find("1 of 3 plants failed"), std::string::npos) << r.stderr_text;
@@ -92,6 +89,7 @@ TEST(Batch, ComputesResumesAndRecordsFailuresWithoutStopping) {
   EXPECT_EQ(CsvColumn(out / "summary.csv", "status"), (std::vector<std::string>{"done", "failed", "done"}));
   const std::string reason = nlohmann::json::parse(Slurp(out / "plant02.failed.json")).at("reason");
   EXPECT_NE(reason.find("view_004.jpg"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("corrupt or truncated JPEG data"), std::string::npos) << reason;
   EXPECT_FALSE(fs::exists(out / "plant02"));
   for (const std::string plant : {"plant01", "plant03"}) {
     for (const char* file : kClouds) EXPECT_TRUE(fs::exists(out / plant / file)) << plant << "/" << file;

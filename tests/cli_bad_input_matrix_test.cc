@@ -159,6 +159,21 @@ std::vector<Case> Cases() {
          WriteText(d / "timestamps.txt", Replace(Timestamps(), ViewName(1), ViewName(1, ".jpg")));
        },
        kReconstruct, ViewName(1, ".jpg")},
+      {true, "PngWithACrcError",
+       [](const fs::path& d) {
+         std::string png = testing::Slurp(d / "images" / ViewName(2));
+         png[png.find("IDAT") + 6] ^= 0x5A;  // image data changed, its CRC no longer matches
+         WriteText(d / "images" / ViewName(2), png);
+       },
+       kReconstruct, ViewName(2)},
+      {false, "JpegWithDamagedData",
+       [](const fs::path& d) {
+         fs::remove(d / "images" / ViewName(3));
+         WriteImage(d / "images" / ViewName(3, ".jpg"), View());
+         testing::DamageJpeg(d / "images" / ViewName(3, ".jpg"), 5);
+         WriteText(d / "timestamps.txt", Replace(Timestamps(), ViewName(3), ViewName(3, ".jpg")));
+       },
+       kRun, ViewName(3, ".jpg")},
       {false, "ImageOfAnotherSize", [](const fs::path& d) { WriteImage(d / "images" / ViewName(2), View(32, 24)); },
        kReconstruct, ViewName(2)},
       {true, "TimestampsNameAnAbsentFile", write_text("timestamps.txt", Timestamps() + "view_009.png 200000\n"),

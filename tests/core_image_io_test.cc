@@ -130,6 +130,60 @@ TEST_F(CoreImageIoTest, TruncatedJpegIsInputError) {
   ExpectInputError([&] { ReadImage(path); }, "cut.jpg", "truncated");
 }
 
+// The JPEG decoder sees what OpenCV's would have returned, pixel for pixel, at every
+// reduction and for greyscale files: only its handling of libjpeg's warnings differs.
+TEST_F(CoreImageIoTest, JpegDecodeEqualsOpenCvsAtEveryReduction) {
+  cv::Mat image(399, 601, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(256));
+  cv::GaussianBlur(image, image, cv::Size(5, 5), 1.5);
+  cv::Mat grey;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  for (const auto& [name, pixels] : {std::pair<const char*, cv::Mat>{"colour.jpg", image}, {"grey.jpg", grey}}) {
+    std::vector<unsigned char> bytes;
+    ASSERT_TRUE(cv::imencode(".jpg", pixels, bytes, {cv::IMWRITE_JPEG_QUALITY, 90}));
+    std::ofstream(dir_ / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    const std::pair<int, int> flags[] = {{1, cv::IMREAD_COLOR},
+                                         {2, cv::IMREAD_REDUCED_COLOR_2},
+                                         {4, cv::IMREAD_REDUCED_COLOR_4},
+                                         {8, cv::IMREAD_REDUCED_COLOR_8}};
+    for (const auto& [reduction, flag] : flags) {
+      const cv::Mat expected = cv::imdecode(bytes, flag | cv::IMREAD_IGNORE_ORIENTATION);
+      const cv::Mat decoded = ReadImage(dir_ / name, reduction);
+      ASSERT_EQ(decoded.size(), expected.size()) << name << " 1/" << reduction;
+      ASSERT_EQ(decoded.type(), CV_8UC3);
+      EXPECT_EQ(cv::norm(decoded, expected, cv::NORM_INF), 0.0) << name << " 1/" << reduction;
+    }
+  }
+}
+
+// 200 bytes of the entropy-coded data overwritten: the file still decodes (as garbage),
+// so only libjpeg's warning tells. Refused by default; accepted, as decoded, and noted once
+// when the caller passes a log.
+TEST_F(CoreImageIoTest, CorruptJpegDataIsRefusedUnlessAccepted) {
+  std::vector<unsigned char> bytes;
+  ASSERT_TRUE(cv::imencode(".jpg", Gradient(640, 480), bytes));
+  std::mt19937 random(3);
+  std::uniform_int_distribution<std::size_t> at(bytes.size() / 4, bytes.size() - 16);
+  for (int k = 0; k < 200; ++k) bytes[at(random)] = static_cast<unsigned char>(random());
+  const fs::path path = dir_ / "damaged.jpg";
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  ASSERT_FALSE(cv::imdecode(bytes, cv::IMREAD_COLOR).empty()) << "OpenCV would have used it";
+  ExpectInputError([&] { ReadImage(path); }, "damaged.jpg", "corrupt or truncated JPEG data");
+  ExpectInputError([&] { ReadImage(path, 4); }, "damaged.jpg", "`allow_corrupt_images`");
+  CorruptImageLog log;
+  EXPECT_EQ(ReadImage(path, 1, &log).size(), cv::Size(640, 480));
+  EXPECT_EQ(ReadImage(path, 2, &log).size(), cv::Size(320, 240));
+  ASSERT_EQ(log.Lines().size(), 1u);
+  EXPECT_NE(log.Lines().front().find("damaged.jpg"), std::string::npos);
+  // An intact file leaves the log alone.
+  WriteImage(dir_ / "intact.jpg", Gradient(64, 48));
+  CorruptImageLog quiet;
+  ReadImage(dir_ / "intact.jpg", 1, &quiet);
+  EXPECT_TRUE(quiet.Lines().empty());
+}
+
 TEST_F(CoreImageIoTest, MaskRoundTripIs0And255) {
   cv::Mat mask(40, 60, CV_8UC1, cv::Scalar(0));
   mask(cv::Rect(10, 5, 20, 15)).setTo(1);  // any non-zero is written as foreground

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/evaluation/metrics3d.h"
 #include "panicle3d/pipeline/run.h"
@@ -118,6 +119,46 @@ TEST(Run, ModelMasksVoteAsTheirFilesDo) {
   EXPECT_EQ(a.pm, b.pm);
   const PointCloud pm_a = ReadPly(scratch / "model" / "PM.ply"), pm_b = ReadPly(scratch / "files" / "PM.ply");
   EXPECT_EQ(pm_a.points, pm_b.points);
+}
+
+// The standalone `segment`, as first typed (no --silhouettes), writes the masks `run`
+// votes with: run computes the views' silhouettes with the same eq. 1 options, and at
+// the model's training scale (here the views' own, so no rescaling blurs an edge) the
+// masks agree pixel for pixel. --no-silhouettes keeps the booth pixels an untrained net
+// marks.
+TEST(Run, SegmentWithoutSilhouettesWritesRunsVotingMasks) {
+  const fs::path plant = Plant();
+  testing::ScratchDir scratch;
+  segmentation2d::SegNetModel model = segmentation2d::SegNetModel::Create(segmentation2d::Architecture::kSegNetLite, 5);
+  model.set_training_image_size({1200, 800});
+  model.Save(scratch / "model.pt");
+  RunOptions o = TruthMaskRun(plant, scratch / "run");
+  o.panicle_masks_dir.clear();
+  o.model_path = scratch / "model.pt";
+  o.panicle_threshold = 0.3;
+  o.panicle_views = 2;  // views 0 and 9
+  RunPipeline(o);
+  fs::create_directories(scratch / "views");
+  for (const char* name : {"view_000.jpg", "view_009.jpg"}) {
+    fs::create_symlink(plant / "images" / name, scratch / "views" / name);
+  }
+  const std::string common = "-q segment --model " + (scratch / "model.pt").string() + " --images " +
+                             (scratch / "views").string() + " --panicle-threshold 0.3 --out ";
+  const testing::CommandResult segment = testing::RunCli(common + (scratch / "segment").string(), scratch.path());
+  ASSERT_EQ(segment.exit_code, 0) << segment.stderr_text;
+  const testing::CommandResult raw =
+      testing::RunCli(common + (scratch / "raw").string() + " --no-silhouettes", scratch.path());
+  ASSERT_EQ(raw.exit_code, 0) << raw.stderr_text;
+  for (const char* stem : {"view_000", "view_009"}) {
+    const std::string png = std::string(stem) + ".png";
+    const cv::Mat voted = ReadMask(scratch / "run" / "masks" / "panicle" / png);
+    const cv::Mat silhouette = ReadMask(scratch / "run" / "masks" / "silhouette" / png);
+    const cv::Mat standalone = ReadMask(scratch / "segment" / png, voted.size());
+    EXPECT_GT(cv::countNonZero(voted), 0) << stem;
+    EXPECT_EQ(cv::countNonZero(standalone != voted), 0) << stem;
+    EXPECT_EQ(cv::countNonZero(standalone & ~silhouette), 0) << stem;
+    EXPECT_GT(cv::countNonZero(ReadMask(scratch / "raw" / png, voted.size()) & ~silhouette), 0) << stem;
+  }
 }
 
 TEST(Run, FewerVotingViewsStillFindPanicles) {

@@ -11,6 +11,7 @@
 #include "panicle3d/segmentation2d/architecture.h"
 #include "panicle3d/segmentation2d/segment.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
+#include "panicle3d/silhouette/silhouettes_stage.h"
 #include "test_support.h"
 
 namespace panicle3d::segmentation2d {
@@ -131,28 +132,87 @@ TEST(Segmentation2dSegment, KeptMasksAreTheMasksWritten) {
   EXPECT_TRUE(Segment(options).masks.empty());
 }
 
-// Without silhouette files, eq. 1 on the decoded image decides which tiles to skip: a
-// dark (booth) image with two bright green patches.
+// A dark booth (eq. 1 rejects it) with two bright green plant patches, 800x600:
+// images/view_0.png; returns the plant's mask.
+cv::Mat WriteBoothView(const testing::ScratchDir& dir) {
+  std::filesystem::create_directories(dir / "images");
+  cv::Mat image(600, 800, CV_8UC3, cv::Scalar(40, 10, 10));  // BGR: blue-ish dark
+  cv::Mat plant = cv::Mat::zeros(600, 800, CV_8UC1);
+  for (const cv::Rect& r : {cv::Rect(10, 10, 100, 100), cv::Rect(400, 500, 50, 50)}) {
+    cv::rectangle(image, r, cv::Scalar(60, 200, 120), cv::FILLED);
+    cv::rectangle(plant, r, cv::Scalar(255), cv::FILLED);
+  }
+  WriteImage(dir / "images" / "view_0.png", image);
+  return plant;
+}
+
+// With compute_silhouettes off (how `run` calls it), eq. 1 on the decoded image decides
+// which tiles to skip.
 TEST(Segmentation2dSegment, SkipsTilesWithoutPlantColour) {
   testing::ScratchDir dir;
-  std::filesystem::create_directories(dir / "images");
-  cv::Mat image(600, 800, CV_8UC3, cv::Scalar(40, 10, 10));  // BGR: blue-ish dark, eq. 1 rejects it
-  cv::rectangle(image, cv::Rect(10, 10, 100, 100), cv::Scalar(60, 200, 120), cv::FILLED);
-  cv::rectangle(image, cv::Rect(400, 500, 50, 50), cv::Scalar(60, 200, 120), cv::FILLED);
-  WriteImage(dir / "images" / "view_0.png", image);
+  const cv::Mat plant = WriteBoothView(dir);
   SegmentOptions options = UntrainedModelOptions(dir);
+  options.compute_silhouettes = false;
   options.skip_by_colour = silhouette::SilhouetteOptions{};
   const SegmentResult r = Segment(options);
   EXPECT_EQ(r.tiles_total, 6);
   EXPECT_EQ(r.tiles_inferred, 2);
   // The masks stay inside the colour silhouette too (an untrained net marks pixels anywhere).
-  cv::Mat plant = cv::Mat::zeros(600, 800, CV_8UC1);
-  cv::rectangle(plant, cv::Rect(10, 10, 100, 100), cv::Scalar(255), cv::FILLED);
-  cv::rectangle(plant, cv::Rect(400, 500, 50, 50), cv::Scalar(255), cv::FILLED);
   EXPECT_EQ(cv::countNonZero(ReadMask(dir / "out/view_0.png", {800, 600}) & ~plant), 0);
   options.skip_by_colour.reset();
   options.out_dir = dir / "out-all";
   EXPECT_EQ(Segment(options).tiles_inferred, 6);
+}
+
+// The default call: no silhouettes folder, so each view's silhouette is computed at full
+// size with the silhouette options, exactly as `panicle3d silhouettes` writes it; the
+// masks equal those made with that folder given. no_silhouettes keeps the raw net output,
+// booth included; the background method needs its photo.
+TEST(Segmentation2dSegment, WithoutSilhouettesTheyAreComputedFromTheViews) {
+  testing::ScratchDir dir;
+  const cv::Mat plant = WriteBoothView(dir);
+  SegmentOptions options = UntrainedModelOptions(dir);
+  const SegmentResult computed = Segment(options);
+  EXPECT_EQ(computed.tiles_inferred, 2);
+  const cv::Mat mask = ReadMask(dir / "out/view_0.png", {800, 600});
+  EXPECT_EQ(cv::countNonZero(mask & ~plant), 0);
+
+  silhouette::SilhouettesOptions written;
+  written.images_dir = dir / "images";
+  written.out_dir = dir / "silhouettes";
+  silhouette::ComputeSilhouettes(written);
+  SegmentOptions given = options;
+  given.silhouettes_dir = dir / "silhouettes";
+  given.out_dir = dir / "out-given";
+  EXPECT_EQ(Segment(given).tiles_inferred, 2);
+  EXPECT_EQ(cv::countNonZero(ReadMask(dir / "out-given/view_0.png", {800, 600}) != mask), 0);
+
+  SegmentOptions raw = options;
+  raw.compute_silhouettes = false;
+  raw.out_dir = dir / "out-raw";
+  EXPECT_EQ(Segment(raw).tiles_inferred, 6);
+  EXPECT_GT(cv::countNonZero(ReadMask(dir / "out-raw/view_0.png", {800, 600}) & ~plant), 0)
+      << "an untrained net marks booth pixels too; without that this test would not see the silhouette";
+
+  SegmentOptions booth = options;
+  booth.silhouette.method = silhouette::SilhouetteMethod::kBackground;
+  booth.out_dir = dir / "out-booth";
+  try {
+    Segment(booth);
+    FAIL() << "accepted the background method without a photo";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("`background`"), std::string::npos) << e.what();
+  }
+  WriteImage(dir / "booth.png", cv::Mat(600, 800, CV_8UC3, cv::Scalar(40, 10, 10)));
+  booth.background = dir / "booth.png";
+  Segment(booth);
+  EXPECT_EQ(cv::countNonZero(ReadMask(dir / "out-booth/view_0.png", {800, 600}) & ~plant), 0);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out-booth-small"));
+  WriteImage(dir / "small.png", cv::Mat(60, 80, CV_8UC3, cv::Scalar(40, 10, 10)));
+  booth.background = dir / "small.png";
+  booth.out_dir = dir / "out-booth-small";
+  EXPECT_THROW(Segment(booth), InputError);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out-booth-small")) << "a refused run left its folder";
 }
 
 TEST(Segmentation2dSegment, ReductionMatchesTrainingScale) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -79,6 +80,16 @@ inline CommandResult RunCli(const std::string& arguments, const std::filesystem:
   result.stdout_text = Slurp(out);
   result.stderr_text = Slurp(err);
   return result;
+}
+
+// Overwrites 200 bytes of a JPEG's entropy-coded data (its last three quarters) with
+// seeded random values: the file still decodes, as garbage, and libjpeg only warns.
+inline void DamageJpeg(const std::filesystem::path& path, unsigned seed = 3) {
+  std::string bytes = Slurp(path);
+  std::mt19937 random(seed);
+  std::uniform_int_distribution<std::size_t> at(bytes.size() / 4, bytes.size() - 16);
+  for (int k = 0; k < 200; ++k) bytes[at(random)] = static_cast<char>(random());
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
 
 }  // namespace panicle3d::testing

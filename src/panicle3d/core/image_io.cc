@@ -12,6 +12,7 @@
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/jpeg_decode.h"
 
 namespace panicle3d {
 namespace fs = std::filesystem;
@@ -45,19 +46,25 @@ bool IsJpeg(const std::vector<unsigned char>& bytes) {
   return bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
 }
 
-// libjpeg only warns about a truncated file and OpenCV then returns an image whose lower
-// part is grey, so truncation is detected here: the end-of-image marker FF D9 can only
-// occur as a marker (0xFF in entropy-coded data is stuffed as FF 00). An intact embedded
-// EXIF thumbnail also ends in FF D9, so this catches most but not all truncations.
-bool HasJpegEndMarker(const std::vector<unsigned char>& bytes) {
-  for (std::size_t i = bytes.size(); i >= 2; --i) {
-    if (bytes[i - 2] == 0xFF && bytes[i - 1] == 0xD9) return true;
-  }
-  return false;
+[[noreturn]] void ThrowCannotDecode(const fs::path& path, const std::string& reason) {
+  ThrowInputError("{}: cannot decode the image ({}); re-export or remove it", path.string(), reason);
 }
 
-[[noreturn]] void ThrowCannotDecode(const fs::path& path, const char* reason) {
-  ThrowInputError("{}: cannot decode the image ({}); re-export or remove it", path.string(), reason);
+cv::Mat ReadJpeg(const fs::path& path, const std::vector<unsigned char>& bytes, int reduction,
+                 CorruptImageLog* accept_corrupt) {
+  JpegDecodeResult decoded = DecodeJpeg(bytes, reduction);
+  if (decoded.bgr.empty()) ThrowCannotDecode(path, "corrupt JPEG: " + decoded.error);
+  if (!decoded.corrupt_data.empty()) {
+    const std::string what = decoded.corrupt_data.front();
+    if (!accept_corrupt) {
+      ThrowInputError(
+          "{}: corrupt or truncated JPEG data ({}), which decodes as garbage; copy the file from the camera "
+          "again, remove it, or accept it with `allow_corrupt_images`",
+          path.string(), what);
+    }
+    accept_corrupt->Add(fmt::format("{}: corrupt or truncated JPEG data ({}); used as decoded", path.string(), what));
+  }
+  return decoded.bgr;
 }
 
 cv::Mat Decode(const std::vector<unsigned char>& bytes, int flags) {
@@ -70,7 +77,20 @@ cv::Mat Decode(const std::vector<unsigned char>& bytes, int flags) {
 
 }  // namespace
 
-cv::Mat ReadImage(const fs::path& path, int reduction) {
+void CorruptImageLog::Add(const std::string& line) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  lines_.push_back(line);
+}
+
+std::vector<std::string> CorruptImageLog::Lines() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::string> sorted = lines_;
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  return sorted;
+}
+
+cv::Mat ReadImage(const fs::path& path, int reduction, CorruptImageLog* accept_corrupt) {
   if (reduction != 1 && reduction != 2 && reduction != 4 && reduction != 8) {
     ThrowInputError("{}: image reduction {} is not 1, 2, 4 or 8; choose one of those", path.string(), reduction);
   }
@@ -78,15 +98,9 @@ cv::Mat ReadImage(const fs::path& path, int reduction) {
   if (bytes.empty()) ThrowCannotDecode(path, "the file is empty");
   cv::Mat image;
   if (IsJpeg(bytes)) {
-    if (!HasJpegEndMarker(bytes)) ThrowCannotDecode(path, "the JPEG is truncated");
-    const int flags = reduction == 1   ? cv::IMREAD_COLOR
-                      : reduction == 2 ? cv::IMREAD_REDUCED_COLOR_2
-                      : reduction == 4 ? cv::IMREAD_REDUCED_COLOR_4
-                                       : cv::IMREAD_REDUCED_COLOR_8;
-    image = Decode(bytes, flags);
-    if (image.empty()) ThrowCannotDecode(path, "corrupt JPEG data");
+    image = ReadJpeg(path, bytes, reduction, accept_corrupt);
   } else {
-    image = Decode(bytes, cv::IMREAD_COLOR);
+    image = Decode(bytes, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
     if (image.empty()) ThrowCannotDecode(path, "not a readable JPEG, PNG or TIFF");
     if (reduction > 1) {
       // Same rounding as libjpeg's scaled decode, so a view's size does not depend on

@@ -3,17 +3,36 @@
 // reduced-resolution reads let libjpeg skip most of the work instead of decoding at full
 // size and shrinking afterwards.
 #include <filesystem>
+#include <mutex>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 namespace panicle3d {
 
-// 8-bit BGR. reduction 1, 2, 4 or 8: JPEG is decoded at reduced size by libjpeg's DCT
-// scaling (IMREAD_REDUCED_COLOR_N, size ceil(w/n) x ceil(h/n)); other formats are decoded
-// then resized with INTER_AREA to the same ceil(w/n) x ceil(h/n). Throws InputError for a
-// missing, unreadable, corrupt or truncated file ("cannot decode ...; re-export or remove it").
-cv::Mat ReadImage(const std::filesystem::path& path, int reduction = 1);
+// The views a caller accepts although libjpeg found their data corrupt (ReadImage), one
+// line each, for its report; shared by the threads decoding a plant's views.
+class CorruptImageLog {
+ public:
+  void Add(const std::string& line);
+  // Sorted and without repeats (a view decoded twice is noted once), so the report does
+  // not depend on thread timing.
+  std::vector<std::string> Lines() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::string> lines_;
+};
+
+// 8-bit BGR, the pixels as stored (an EXIF orientation is not applied). reduction 1, 2,
+// 4 or 8: JPEG is decoded at reduced size by libjpeg's DCT scaling (core/jpeg_decode.h,
+// size ceil(w/n) x ceil(h/n)); other formats are decoded then resized with INTER_AREA to
+// the same ceil(w/n) x ceil(h/n). Throws InputError for a missing, unreadable or
+// undecodable file, and for a JPEG with corrupt data or a premature end ("corrupt JPEG
+// data ...; re-export or remove it"), unless `accept_corrupt` is given: then such a view
+// is returned as libjpeg decoded it and noted there.
+cv::Mat ReadImage(const std::filesystem::path& path, int reduction = 1, CorruptImageLog* accept_corrupt = nullptr);
 // The size ReadImage returns for a full_size view at `reduction`: ceil(w/n) x ceil(h/n).
 inline cv::Size ReducedImageSize(cv::Size full_size, int reduction) {
   return {(full_size.width + reduction - 1) / reduction, (full_size.height + reduction - 1) / reduction};

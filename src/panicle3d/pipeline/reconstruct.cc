@@ -110,6 +110,8 @@ void ReconstructOptions::Declare(OptionSet& set) {
   set.Int("decode_reduction", &decode_reduction,
           "decode images at 1/R size: 1, 2, 4, 8, or 0 = automatic from the voxel size")
       .Range(0, 8);
+  set.Flag("allow_corrupt_images", &allow_corrupt_images,
+           "use views whose JPEG data is corrupt, with a warning in report.json, instead of refusing them");
   sfs.Declare(set);
   set.Number("memory_gb", &memory_gb, "memory the stage may use, GiB (0: 3/4 of physical memory)")
       .Range(0, 1 << 20)
@@ -139,7 +141,7 @@ void ReconstructOptions::Check() const {
 }
 
 LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const std::vector<PosedView>& posed,
-                      int reduction, const ProgressCallback& progress) {
+                      int reduction, const ProgressCallback& progress, CorruptImageLog* accept_corrupt) {
   const Camera camera = carving::ReduceCamera(rig.camera, reduction);
   // Full-resolution masks to write: decode at full size once, compute the mask there and
   // shrink image and mask, instead of a second, separate silhouette pass over the images.
@@ -161,7 +163,7 @@ LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const s
   std::atomic<std::size_t> done{0};
   tbb::parallel_for(std::size_t(0), posed.size(), [&](std::size_t i) {
     const PosedView& view = posed[i];
-    cv::Mat bgr = ReadImage(view.image_path, decode_reduction);
+    cv::Mat bgr = ReadImage(view.image_path, decode_reduction, accept_corrupt);
     cv::Mat mask;
     if (write_masks) {
       if (bgr.cols != rig.camera.width || bgr.rows != rig.camera.height) {
@@ -333,7 +335,10 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
       BudgetCarving(options, carving::ReduceCamera(result.rig.camera, result.decode_reduction), posed.size());
 
   auto start = Clock::now();
-  LoadedViews loaded = LoadViews(options, result.rig, posed, result.decode_reduction, progress);
+  CorruptImageLog corrupt;
+  LoadedViews loaded = LoadViews(options, result.rig, posed, result.decode_reduction, progress,
+                                 options.allow_corrupt_images ? &corrupt : nullptr);
+  for (const std::string& line : corrupt.Lines()) result.warnings.push_back(line);
   result.stages.push_back({"decode", SecondsSince(start)});
   CheckSilhouettesFound(options, loaded.views, &result.warnings);
   CheckGridSeen(options, loaded.views, &result.warnings);

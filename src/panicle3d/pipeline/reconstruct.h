@@ -13,6 +13,7 @@
 #include "panicle3d/carving/carving_view.h"
 #include "panicle3d/carving/occupancy.h"
 #include "panicle3d/carving/sfs.h"
+#include "panicle3d/core/image_io.h"
 #include "panicle3d/core/options.h"
 #include "panicle3d/core/progress.h"
 #include "panicle3d/core/rig.h"
@@ -38,6 +39,9 @@ struct ReconstructOptions {
   // 1, 2, 4 or 8; 0 (default) picks the largest one at which a voxel still spans sqrt(2) px
   // at the far side of the grid (surface::ChooseDecodeReduction).
   int decode_reduction = 0;
+  // Views whose JPEG data libjpeg reports as corrupt are refused (InputError naming the
+  // file); true uses them as decoded, with a warning each (ReconstructResult::warnings).
+  bool allow_corrupt_images = false;
   carving::SfsOptions sfs;  // grid (default 1 mm voxels) and carving details
   // Memory the stage may use, GiB; 0 (default) = 3/4 of the machine's physical memory.
   double memory_gb = 0;
@@ -77,8 +81,9 @@ struct LoadedViews {
   std::vector<carving::CarvingView> views;
   std::vector<std::vector<surface::Rgb>> colours;
 };
+// `accept_corrupt`: with allow_corrupt_images, where the corrupt views are noted.
 LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const std::vector<PosedView>& posed,
-                      int reduction, const ProgressCallback& progress = {});
+                      int reduction, const ProgressCallback& progress = {}, CorruptImageLog* accept_corrupt = nullptr);
 
 // `panicle3d reconstruct`: the stage and where its outputs go.
 struct ReconstructCommandOptions {

@@ -84,6 +84,10 @@ std::map<std::string, cv::Mat> SegmentVotingViews(const RunOptions& options, con
   for (std::size_t i : voting) s.image_paths.push_back(posed[i].image_path);
   s.out_dir = out_dir;
   s.silhouettes_dir = reconstruct.silhouettes_dir;
+  // The reconstruction computes the full-size silhouettes later; meanwhile the colour
+  // rule at the decoded scale skips the booth's tiles.
+  s.compute_silhouettes = false;
+  s.allow_corrupt_images = reconstruct.allow_corrupt_images;
   if (s.silhouettes_dir.empty() && reconstruct.segmentation.method != silhouette::SilhouetteMethod::kBackground) {
     s.skip_by_colour = reconstruct.segmentation;
   }

@@ -9,6 +9,7 @@
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/staging_directory.h"
+#include "panicle3d/segmentation2d/segment.h"
 
 namespace panicle3d::segmentation2d {
 
@@ -114,16 +115,20 @@ cv::Mat ApplyColourThreshold(const ColourThreshold& rule, const cv::Mat& bgr, co
   return mask;
 }
 
-int SegmentByColourThreshold(const ColourThreshold& rule, const fs::path& images_dir, const fs::path& silhouettes_dir,
-                             const fs::path& out_dir) {
-  const std::vector<fs::path> images = ListImages(images_dir);
-  OutputFolder out(out_dir, {images_dir, silhouettes_dir});
+int SegmentByColourThreshold(const ColourThreshold& rule, const SegmentOptions& options) {
+  const std::vector<fs::path> images = ListImages(options.images_dir);
+  OutputFolder out(options.out_dir, {options.images_dir, options.silhouettes_dir, options.background});
+  const cv::Size full_size = ReadImage(images.front()).size();
+  const cv::Mat background = ReadSegmentBackground(options, full_size);
   for (const fs::path& path : images) {
     const std::string stem = path.stem().string();
     const cv::Mat image = ReadImage(path);
-    const cv::Mat silhouette =
-        silhouettes_dir.empty() ? cv::Mat() : ReadMask(silhouettes_dir / (stem + ".png"), image.size());
-    WriteMask(out.Track(stem + ".png"), ApplyColourThreshold(rule, image, silhouette));
+    if (image.size() != full_size) {
+      ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", path.string(),
+                      full_size.width, full_size.height, images.front().string());
+    }
+    WriteMask(out.Track(stem + ".png"),
+              ApplyColourThreshold(rule, image, ViewSilhouette(path, options, full_size, background)));
   }
   out.Commit();
   return static_cast<int>(images.size());

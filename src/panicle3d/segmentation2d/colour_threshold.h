@@ -13,6 +13,8 @@ class OptionSet;
 
 namespace panicle3d::segmentation2d {
 
+struct SegmentOptions;
+
 struct ColourThreshold {
   std::string feature;       // "hue", "saturation", "value", "red-share", "green-share", "blue-share"
   int threshold = 0;         // on the feature quantised to 0..255
@@ -35,9 +37,9 @@ ColourThreshold FitColourThreshold(const ColourThresholdFitOptions& options);
 // CV_8UC1 0/255 mask of `bgr` (CV_8UC3); restricted to `silhouette` when it is not empty.
 cv::Mat ApplyColourThreshold(const ColourThreshold& rule, const cv::Mat& bgr, const cv::Mat& silhouette = {});
 
-// Writes out_dir/<stem>.png for every image in images_dir (silhouettes_dir optional, as
-// in Segment). Returns the number of masks written.
-int SegmentByColourThreshold(const ColourThreshold& rule, const std::filesystem::path& images_dir,
-                             const std::filesystem::path& silhouettes_dir, const std::filesystem::path& out_dir);
+// Writes <out_dir>/<stem>.png for every image of options.images_dir, kept inside each
+// view's silhouette as Segment keeps its masks (ViewSilhouette). Returns the number of
+// masks written.
+int SegmentByColourThreshold(const ColourThreshold& rule, const SegmentOptions& options);
 
 }  // namespace panicle3d::segmentation2d

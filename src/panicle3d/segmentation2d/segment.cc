@@ -24,28 +24,26 @@ using Clock = std::chrono::steady_clock;
 namespace {
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// One view decoded at the reduction, with its silhouette at full size (from the
-// silhouettes folder, else empty) and at the decoded size (that one reduced, else the
-// colour rule's when tiles are skipped by colour, else empty).
+// One view decoded at the reduction, with its silhouette at full size (ViewSilhouette)
+// and at the decoded size (that one reduced, else the colour rule's when tiles are skipped
+// by colour, else empty).
 struct DecodedView {
   cv::Mat image, silhouette, reduced_silhouette;
 };
 DecodedView DecodeView(const std::vector<fs::path>& images, std::size_t i, const SegmentOptions& options,
-                       const cv::Size& full_size, int reduction) {
+                       const cv::Size& full_size, int reduction, const cv::Mat& background,
+                       CorruptImageLog* accept_corrupt) {
   DecodedView view;
-  view.image = ReadImage(images[i], reduction);
+  view.image = ReadImage(images[i], reduction, accept_corrupt);
   const cv::Size reduced = ReducedImageSize(full_size, reduction);
   if (view.image.size() != reduced) {
     ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", images[i].string(),
                     full_size.width, full_size.height, images.front().string());
   }
-  if (!options.silhouettes_dir.empty()) {
-    const fs::path path = options.silhouettes_dir / (images[i].stem().string() + ".png");
-    if (!fs::is_regular_file(path)) {
-      ThrowInputError("{}: no silhouette {} for this view; add it or drop `silhouettes`", images[i].string(),
-                      path.string());
-    }
-    view.silhouette = ReadMask(path, full_size);
+  view.silhouette = ViewSilhouette(images[i], options, full_size, background, accept_corrupt);
+  if (!view.silhouette.empty() && view.silhouette.size() != full_size) {
+    ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", images[i].string(),
+                    full_size.width, full_size.height, images.front().string());
   }
   if (!view.silhouette.empty()) {
     // A reduced pixel is plant if any of its full pixels is (INTER_AREA average > 0).
@@ -87,6 +85,37 @@ cv::Mat InferPanicleProbability(const SegNetModel& model, const DecodedView& vie
 
 }  // namespace
 
+cv::Mat ViewSilhouette(const fs::path& image, const SegmentOptions& options, const cv::Size& full_size,
+                       const cv::Mat& background, CorruptImageLog* accept_corrupt) {
+  if (!options.silhouettes_dir.empty()) {
+    const fs::path path = options.silhouettes_dir / (image.stem().string() + ".png");
+    if (!fs::is_regular_file(path)) {
+      ThrowInputError("{}: no silhouette {} for this view; add it or drop `silhouettes`", image.string(),
+                      path.string());
+    }
+    return ReadMask(path, full_size);
+  }
+  if (!options.compute_silhouettes) return {};
+  // The net sees the view decoded at its reduction, the silhouette the full image, as in
+  // `run`, whose silhouettes are computed at full size.
+  return silhouette::ComputeSilhouette(ReadImage(image, 1, accept_corrupt), options.silhouette, background,
+                                       image.string());
+}
+
+cv::Mat ReadSegmentBackground(const SegmentOptions& options, const cv::Size& full_size) {
+  if (!options.silhouettes_dir.empty() || !options.compute_silhouettes ||
+      options.silhouette.method != silhouette::SilhouetteMethod::kBackground) {
+    return {};
+  }
+  cv::Mat background = ReadImage(options.background);
+  if (background.size() != full_size) {
+    ThrowOptionError("background",
+                     "{}: the photo is {}x{}, the views {}x{}; give an empty-booth photo of the views' size",
+                     options.background.string(), background.cols, background.rows, full_size.width, full_size.height);
+  }
+  return background;
+}
+
 int MatchingReduction(int image_width, int training_width) {
   if (training_width <= 0) return 1;
   int best = 1;
@@ -127,15 +156,19 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   const SegNetModel model = SegNetModel::Load(options.model_path);
   const std::vector<fs::path> images =
       options.image_paths.empty() ? ListImages(options.images_dir) : options.image_paths;
-  OutputFolder out(options.out_dir, {options.images_dir, options.silhouettes_dir, options.model_path});
+  OutputFolder out(options.out_dir,
+                   {options.images_dir, options.silhouettes_dir, options.model_path, options.background});
   SegmentResult result;
   // Views of a plant share one size (docs/formats.md#image-sequences): the first view
   // gives the full size and, when automatic, the reduction that matches the model's
   // training scale.
-  const cv::Size full_size = ReadImage(images.front()).size();
+  CorruptImageLog corrupt;
+  CorruptImageLog* accept_corrupt = options.allow_corrupt_images ? &corrupt : nullptr;
+  const cv::Size full_size = ReadImage(images.front(), 1, accept_corrupt).size();
   const int reduction = options.reduction != 0 ? options.reduction
                                                : MatchingReduction(full_size.width, model.training_image_size().width);
   result.reduction = reduction;
+  const cv::Mat background = ReadSegmentBackground(options, full_size);
   if (options.keep_masks) result.masks.resize(images.size());
   const double cut = ProbabilityCut(options.panicle_threshold);
   // Declared before the writers, whose tasks add to it: on an exception ~task_group waits
@@ -144,7 +177,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   tbb::task_group writers;
   for (std::size_t i = 0; i < images.size(); ++i) {
     auto phase = Clock::now();
-    const DecodedView view = DecodeView(images, i, options, full_size, reduction);
+    const DecodedView view = DecodeView(images, i, options, full_size, reduction, background, accept_corrupt);
     result.seconds_decode += SecondsSince(phase);
     phase = Clock::now();
     const cv::Mat spliced = InferPanicleProbability(model, view, options.batch_size, &result);
@@ -170,6 +203,7 @@ SegmentResult Segment(const SegmentOptions& options, const ProgressCallback& pro
   writers.wait();  // rethrows a failed write
   result.seconds_write = 1e-6 * double(write_microseconds);
   out.Commit();
+  result.warnings = corrupt.Lines();
   result.seconds_total = SecondsSince(start);
   return result;
 }

@@ -14,13 +14,21 @@ void SegmentOptions::Declare(OptionSet& set) {
   set.Path("images", &images_dir, PathRole::kInputFolder, "folder of views");
   set.Path("out", &out_dir, PathRole::kOutput, "folder for <stem>.png panicle masks (created)").NoEffectOnOutput();
   set.Path("silhouettes", &silhouettes_dir, PathRole::kInputFolder,
-           "folder of <stem>.png silhouettes: skip background tiles, keep panicles inside the plant");
+           "folder of <stem>.png silhouettes: skip background tiles, keep panicles inside the plant "
+           "(default: computed from each view with the silhouette options, as `run` does)");
+  set.NegatedFlag("no_silhouettes", &compute_silhouettes,
+                  "without `silhouettes`: keep the net's raw output everywhere, booth included");
+  silhouette.Declare(set);
+  set.Path("background", &background, PathRole::kInputFile,
+           "background: photo of the empty booth (same size as the images)");
   set.Number("panicle_threshold", &panicle_threshold, "panicle probability above which a pixel is panicle")
       .Min(0, true)
       .Max(1, true);
   set.Int("batch", &batch_size, "tiles per forward pass").Range(1, 1024);
   set.Int("reduction", &reduction, "decode views at 1/N (1, 2, 4, 8); 0: the model's training scale").Range(0, 8);
   set.Int("threads", &threads, "torch CPU threads (0: one per core)").Range(0, 1024);
+  set.Flag("allow_corrupt_images", &allow_corrupt_images,
+           "use views whose JPEG data is corrupt, with a warning, instead of refusing them");
 }
 
 void SegmentOptions::Check() const {
@@ -31,13 +39,22 @@ void SegmentOptions::Check() const {
   if (reduction != 0 && reduction != 1 && reduction != 2 && reduction != 4 && reduction != 8) {
     ThrowOptionError("reduction", "{} is invalid; give 1, 2, 4 or 8 (or 0 for the model's training scale)", reduction);
   }
+  CheckSilhouettes();
   if (skip_by_colour && skip_by_colour->method == silhouette::SilhouetteMethod::kBackground) {
     ThrowInternalError("segment: tile skipping by colour cannot use the background method");
   }
+}
+
+void SegmentOptions::CheckSilhouettes() const {
+  silhouette.Check();
   std::error_code ec;
   if (!silhouettes_dir.empty() && !fs::is_directory(silhouettes_dir, ec)) {
     ThrowOptionError("silhouettes", "{}: folder not found; give the folder of <stem>.png silhouettes",
                      silhouettes_dir.string());
+  }
+  if (silhouettes_dir.empty() && compute_silhouettes &&
+      silhouette.method == silhouette::SilhouetteMethod::kBackground && background.empty()) {
+    ThrowOptionError("background", "`method` background needs a photo of the empty booth");
   }
 }
 
@@ -66,6 +83,7 @@ void SegmentCommandOptions::Check() const {
   if (segment.out_dir.empty()) ThrowOptionError("out", "give the folder for the panicle masks");
   if (colour_baseline) {
     fit.Check();
+    segment.CheckSilhouettes();
     return;
   }
   if (segment.model_path.empty()) ThrowOptionError("model", "give the model file (or use `colour_baseline`)");

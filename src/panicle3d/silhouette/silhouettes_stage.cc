@@ -20,6 +20,8 @@ void SilhouettesOptions::Declare(OptionSet& set) {
   segmentation.Declare(set);
   set.Path("background", &background, PathRole::kInputFile,
            "background: photo of the empty booth (same size as the images)");
+  set.Flag("allow_corrupt_images", &allow_corrupt_images,
+           "use images whose JPEG data is corrupt, with a warning, instead of refusing them");
 }
 
 void SilhouettesOptions::Check() const {
@@ -42,14 +44,16 @@ SilhouettesResult ComputeSilhouettes(const SilhouettesOptions& options, const Pr
   result.images = int(images.size());
   result.plant_pixels.assign(images.size(), 0);
   std::atomic<std::size_t> done{0};
+  CorruptImageLog corrupt;
   tbb::parallel_for(std::size_t(0), images.size(), [&](std::size_t i) {
-    const cv::Mat bgr = ReadImage(images[i]);
+    const cv::Mat bgr = ReadImage(images[i], 1, options.allow_corrupt_images ? &corrupt : nullptr);
     const cv::Mat mask = ComputeSilhouette(bgr, options.segmentation, background, images[i].string());
     result.plant_pixels[i] = std::uint64_t(cv::countNonZero(mask));
     WriteMask(out.Track(images[i].stem().string() + ".png"), mask);
     ReportProgress(progress, "silhouettes", ++done, images.size());
   });
   out.Commit();
+  result.warnings = corrupt.Lines();
   for (std::size_t i = 0; i < images.size(); ++i) {
     if (result.plant_pixels[i] == 0) {
       result.warnings.push_back(

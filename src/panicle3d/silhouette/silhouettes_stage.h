@@ -15,6 +15,9 @@ struct SilhouettesOptions {
   std::filesystem::path out_dir;     // --out: created if needed; masks <stem>.png
   std::filesystem::path background;  // --background: empty-booth photo (background method only)
   SilhouetteOptions segmentation;    // method and thresholds (default eq1, m = 80)
+  // Images whose JPEG data libjpeg reports as corrupt are refused; true uses them as
+  // decoded, with a warning each.
+  bool allow_corrupt_images = false;
 
   void Declare(OptionSet& set);
 
