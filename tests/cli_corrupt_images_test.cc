@@ -29,14 +29,15 @@ fs::path SmallPlant() {
   return testing::CachedSimulation(o, "provenance");
 }
 
-// The plant's views with view_003.jpg damaged, in scratch/images.
+// The plant's views with view_003.jpg damaged, in scratch/images: only its last rows (the
+// pot, which decodes as grey), so that the view, accepted, still shows the plant.
 fs::path DamagedViews(const fs::path& plant, const testing::ScratchDir& scratch) {
   const fs::path images = scratch / "images";
   fs::create_directories(images);
   for (const auto& entry : fs::directory_iterator(plant / "images")) {
     fs::copy_file(entry.path(), images / entry.path().filename());
   }
-  testing::DamageJpeg(images / "view_003.jpg");
+  testing::DamageJpeg(images / "view_003.jpg", 3, 4, 0.97);
   return images;
 }
 

@@ -161,15 +161,14 @@ TEST_F(CoreImageIoTest, JpegDecodeEqualsOpenCvsAtEveryReduction) {
 // so only libjpeg's warning tells. Refused by default; accepted, as decoded, and noted once
 // when the caller passes a log.
 TEST_F(CoreImageIoTest, CorruptJpegDataIsRefusedUnlessAccepted) {
-  std::vector<unsigned char> bytes;
-  ASSERT_TRUE(cv::imencode(".jpg", Gradient(640, 480), bytes));
-  std::mt19937 random(3);
-  std::uniform_int_distribution<std::size_t> at(bytes.size() / 4, bytes.size() - 16);
-  for (int k = 0; k < 200; ++k) bytes[at(random)] = static_cast<unsigned char>(random());
   const fs::path path = dir_ / "damaged.jpg";
-  std::ofstream(path, std::ios::binary)
-      .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-  ASSERT_FALSE(cv::imdecode(bytes, cv::IMREAD_COLOR).empty()) << "OpenCV would have used it";
+  cv::Mat noise(480, 640, CV_8UC3);
+  cv::randu(noise, cv::Scalar::all(0), cv::Scalar::all(256));
+  WriteImage(path, noise);  // plenty of entropy-coded data to damage
+  testing::DamageJpeg(path);
+  const std::string damaged = testing::Slurp(path);
+  ASSERT_FALSE(cv::imdecode(std::vector<unsigned char>(damaged.begin(), damaged.end()), cv::IMREAD_COLOR).empty())
+      << "OpenCV would have used it";
   ExpectInputError([&] { ReadImage(path); }, "damaged.jpg", "corrupt or truncated JPEG data");
   ExpectInputError([&] { ReadImage(path, 4); }, "damaged.jpg", "`allow_corrupt_images`");
   CorruptImageLog log;

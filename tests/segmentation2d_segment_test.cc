@@ -201,7 +201,7 @@ TEST(Segmentation2dSegment, WithoutSilhouettesTheyAreComputedFromTheViews) {
     Segment(booth);
     FAIL() << "accepted the background method without a photo";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("`background`"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("background:", 0), 0u) << e.what();
   }
   WriteImage(dir / "booth.png", cv::Mat(600, 800, CV_8UC3, cv::Scalar(40, 10, 10)));
   booth.background = dir / "booth.png";

@@ -82,13 +82,21 @@ inline CommandResult RunCli(const std::string& arguments, const std::filesystem:
   return result;
 }
 
-// Overwrites 200 bytes of a JPEG's entropy-coded data (its last three quarters) with
-// seeded random values: the file still decodes, as garbage, and libjpeg only warns.
-inline void DamageJpeg(const std::filesystem::path& path, unsigned seed = 3) {
+// Overwrites `count` bytes of a JPEG's entropy-coded data, from `from` (a share of the
+// file, past its header) to the end, with seeded random values, as bit errors on a card
+// do, but never making a marker (0xFF, or a byte after one): the file still decodes, as
+// garbage from the first damaged byte on, and libjpeg only warns.
+inline void DamageJpeg(const std::filesystem::path& path, unsigned seed = 3, int count = 200, double from = 0.25) {
   std::string bytes = Slurp(path);
   std::mt19937 random(seed);
-  std::uniform_int_distribution<std::size_t> at(bytes.size() / 4, bytes.size() - 16);
-  for (int k = 0; k < 200; ++k) bytes[at(random)] = static_cast<char>(random());
+  std::uniform_int_distribution<std::size_t> at(std::size_t(from * double(bytes.size())), bytes.size() - 16);
+  std::uniform_int_distribution<int> value(0, 0xFE);
+  for (int k = 0; k < count;) {
+    const std::size_t i = at(random);
+    if (static_cast<unsigned char>(bytes[i]) == 0xFF || static_cast<unsigned char>(bytes[i - 1]) == 0xFF) continue;
+    bytes[i] = static_cast<char>(value(random));
+    ++k;
+  }
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
 

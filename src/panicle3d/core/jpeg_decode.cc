@@ -15,7 +15,6 @@ namespace {
 // others (an unknown JFIF revision or Adobe transform code) are harmless.
 bool IsCorruptData(int code) {
   switch (code) {
-    case JWRN_ARITH_BAD_CODE:
     case JWRN_BOGUS_PROGRESSION:
     case JWRN_EXTRANEOUS_DATA:
     case JWRN_HIT_MARKER:

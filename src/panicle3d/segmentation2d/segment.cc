@@ -11,6 +11,7 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/core/staging_directory.h"
 #include "panicle3d/segmentation2d/segment_steps.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
