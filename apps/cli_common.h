@@ -29,6 +29,7 @@ void RegisterCalibrate(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterTrain(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterSegment(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterEvaluate(CLI::App& app, const GlobalFlags& flags, Action* action);
+void RegisterTimestamps(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterSilhouettes(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterReconstruct(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action);

@@ -134,6 +134,7 @@ int main(int argc, char** argv) {
   cli::RegisterTrain(app, flags, &action);
   cli::RegisterSegment(app, flags, &action);
   cli::RegisterEvaluate(app, flags, &action);
+  cli::RegisterTimestamps(app, flags, &action);
   cli::RegisterSilhouettes(app, flags, &action);
   cli::RegisterReconstruct(app, flags, &action);
   cli::RegisterRun(app, flags, &action);

@@ -9,7 +9,11 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/exif.h"
+#include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/core/rig_io.h"
 #include "panicle3d/core/timestamps.h"
@@ -70,6 +74,21 @@ inline void ReadAnglesChecked(const std::filesystem::path& path) {
   } catch (const InputError& e) {
     throw ReaderBug(std::string("ViewsFromAngles rejected what ReadAnglesFile accepted: ") + e.what());
   }
+}
+
+// A view as every stage decodes it: refused, or BGR of one size at every reduction.
+inline void ReadImageChecked(const std::filesystem::path& path) {
+  const cv::Mat full = ReadImage(path);
+  for (const int reduction : {1, 8}) {
+    const cv::Mat image = reduction == 1 ? full : ReadImage(path, reduction);
+    if (image.type() != CV_8UC3 || image.size() != ReducedImageSize(full.size(), reduction)) {
+      throw ReaderBug("ReadImage returned an image of another type or size than its reduction gives");
+    }
+  }
+}
+
+inline void ReadExifChecked(const std::filesystem::path& path) {
+  if (!std::isfinite(ReadExifCaptureTime(path).time_ms)) throw ReaderBug("a non-finite EXIF capture time");
 }
 
 }  // namespace panicle3d::fuzz

@@ -12,6 +12,8 @@ packages=(
   libtorch-dev
   libssl-dev  # SHA-256 of batch inputs
   libjpeg62-turbo-dev  # JPEG decoding that reports corrupt data (core/jpeg_decode.cc)
+  libexiv2-dev  # EXIF capture times (core/exif.cc)
+  libpng-dev  # PNG decoding whose errors stay in panicle3d's one-line messages (core/png_decode.cc)
   slurm-wlm munge  # the batch test's single-node Slurm cluster
   clang libclang-rt-14-dev  # libFuzzer and its sanitizer runtimes for scripts/fuzz
   clang-format  # scripts/check-format.sh

@@ -14,10 +14,14 @@ find_package(Torch REQUIRED)
 set(PANICLE3D_PCL_COMPONENTS common octree kdtree segmentation)
 set(PANICLE3D_PCL_LIBRARIES pcl_common pcl_octree pcl_kdtree pcl_search pcl_segmentation)
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PANICLE3D_PCL_COMPONENTS})
-# core/ checksums inputs with OpenSSL's SHA-256, and decodes JPEGs with libjpeg itself to
-# see its corrupt-data warnings (core/jpeg_decode.h).
+# core/ checksums inputs with OpenSSL's SHA-256, and decodes JPEGs and PNGs with libjpeg
+# and libpng themselves, to see their corrupt-data warnings and errors (core/jpeg_decode.h,
+# core/png_decode.h).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(JPEG REQUIRED)
+find_package(PNG REQUIRED)
+# core/ reads and writes EXIF capture times with libexiv2 (core/exif.h).
+find_package(exiv2 REQUIRED CONFIG)
 
 set(torch_link_only ${TORCH_LIBRARIES})
 list(TRANSFORM torch_link_only REPLACE "^(.+)$" "$<LINK_ONLY:\\1>")
@@ -87,7 +91,7 @@ endfunction()
 
 panicle3d_stage(core
   PUBLIC Eigen3::Eigen opencv_core fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE opencv_imgproc opencv_imgcodecs TBB::tbb OpenSSL::Crypto JPEG::JPEG)
+  PRIVATE opencv_imgproc opencv_imgcodecs TBB::tbb OpenSSL::Crypto JPEG::JPEG PNG::PNG exiv2lib)
 panicle3d_stage(simulation STAGES core PRIVATE TBB::tbb)
 panicle3d_stage(calibration STAGES core PRIVATE opencv_imgproc opencv_calib3d TBB::tbb)
 panicle3d_stage(silhouette STAGES core PRIVATE opencv_imgproc TBB::tbb)

@@ -1,8 +1,10 @@
 include(GoogleTest)
 file(GLOB PANICLE3D_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 add_executable(panicle3d_tests ${PANICLE3D_TEST_SOURCES})
+# core_exif_test.cc writes tags the way other cameras do, with libexiv2 itself.
+find_package(exiv2 REQUIRED CONFIG)
 target_link_libraries(panicle3d_tests PRIVATE panicle3d GTest::gtest_main GTest::gmock
-  opencv_imgproc opencv_imgcodecs opencv_calib3d TBB::tbb)
+  opencv_imgproc opencv_imgcodecs opencv_calib3d TBB::tbb exiv2lib)
 target_compile_definitions(panicle3d_tests PRIVATE
   PANICLE3D_CLI_PATH="$<TARGET_FILE:panicle3d_cli>"
   PANICLE3D_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/fuzz/corpus")

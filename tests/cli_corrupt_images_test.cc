@@ -17,17 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::Slurp;
 
-fs::path SmallPlant() {
-  simulation::SimulateOptions o;
-  o.views = 8;
-  o.rig.width = 600;
-  o.rig.height = 400;
-  o.seed = 5;
-  o.plant.min_tillers = 3;
-  o.plant.max_tillers = 4;
-  o.write_truth_voxels = false;
-  return testing::CachedSimulation(o, "provenance");
-}
+fs::path SmallPlant() { return testing::SmallCliPlant(); }
 
 // The plant's views with view_003.jpg damaged, in scratch/images: only its last rows (the
 // pot, which decodes as grey), so that the view, accepted, still shows the plant.
@@ -37,7 +27,7 @@ fs::path DamagedViews(const fs::path& plant, const testing::ScratchDir& scratch)
   for (const auto& entry : fs::directory_iterator(plant / "images")) {
     fs::copy_file(entry.path(), images / entry.path().filename());
   }
-  testing::DamageJpeg(images / "view_003.jpg", 3, 4, 0.97);
+  testing::DamageJpeg(images / "view_003.jpg", 3, 0, 0.97);
   return images;
 }
 

@@ -183,6 +183,47 @@ TEST_F(CoreImageIoTest, CorruptJpegDataIsRefusedUnlessAccepted) {
   EXPECT_TRUE(quiet.Lines().empty());
 }
 
+// PNGs decoded by libpng itself give OpenCV's pixels for every sample layout, and a
+// damaged one is a one-line error, with nothing printed by libpng.
+TEST_F(CoreImageIoTest, PngDecodeEqualsOpenCvsAndADamagedOneIsOneLine) {
+  cv::Mat bgr(37, 53, CV_8UC3);
+  cv::randu(bgr, cv::Scalar::all(0), cv::Scalar::all(256));
+  cv::Mat bgra, grey, deep, deep_grey;
+  cv::cvtColor(bgr, bgra, cv::COLOR_BGR2BGRA);
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  bgr.convertTo(deep, CV_16UC3, 257.0, 3);
+  grey.convertTo(deep_grey, CV_16UC1, 251.0);
+  for (const auto& [name, pixels] : std::vector<std::pair<std::string, cv::Mat>>{
+           {"bgr", bgr}, {"bgra", bgra}, {"grey", grey}, {"deep", deep}, {"deep_grey", deep_grey}}) {
+    std::vector<unsigned char> bytes;
+    ASSERT_TRUE(cv::imencode(".png", pixels, bytes));
+    const fs::path path = dir_ / (name + ".png");
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    const cv::Mat expected = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    EXPECT_EQ(cv::norm(ReadImage(path), expected, cv::NORM_INF), 0.0) << name;
+  }
+  cv::Mat mask = cv::Mat::zeros(37, 53, CV_8UC1);
+  mask(cv::Rect(5, 7, 20, 11)).setTo(255);
+  std::vector<unsigned char> bilevel;
+  ASSERT_TRUE(cv::imencode(".png", mask, bilevel, {cv::IMWRITE_PNG_BILEVEL, 1}));
+  std::ofstream(dir_ / "bilevel.png", std::ios::binary)
+      .write(reinterpret_cast<const char*>(bilevel.data()), std::streamsize(bilevel.size()));
+  EXPECT_EQ(cv::countNonZero(ReadMask(dir_ / "bilevel.png") != mask), 0) << "a 1-bit mask reads as 0/255";
+  ExpectInputError([&] { ReadMask(dir_ / "deep_grey.png"); }, "deep_grey.png", "not 8-bit");
+  ExpectInputError([&] { ReadMask(dir_ / "bgr.png"); }, "bgr.png", "3 channels");
+
+  for (const char* name : {"bgr", "grey"}) {
+    std::string png = testing::Slurp(dir_ / (std::string(name) + ".png"));
+    png[png.find("IDAT") + 12] ^= 0x5A;  // image data changed: its CRC no longer matches
+    std::ofstream(dir_ / (std::string("damaged_") + name + ".png"), std::ios::binary) << png;
+  }
+  ::testing::internal::CaptureStderr();
+  ExpectInputError([&] { ReadImage(dir_ / "damaged_bgr.png"); }, "damaged_bgr.png", "corrupt PNG");
+  ExpectInputError([&] { ReadMask(dir_ / "damaged_grey.png"); }, "damaged_grey.png", "corrupt PNG");
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "") << "libpng printed its own message";
+}
+
 TEST_F(CoreImageIoTest, MaskRoundTripIs0And255) {
   cv::Mat mask(40, 60, CV_8UC1, cv::Scalar(0));
   mask(cv::Rect(10, 5, 20, 15)).setTo(1);  // any non-zero is written as foreground

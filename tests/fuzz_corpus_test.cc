@@ -36,6 +36,7 @@ const std::vector<Target>& Targets() {
       {"camera_yml", {{"ReadCameraYaml", ReadCameraYmlChecked}}},
       {"rig_yml", {{"ReadRigYaml", ReadRigYmlChecked}}},
       {"timestamps", {{"ReadTimestamps", ReadTimestampsChecked}, {"ReadAnglesFile", ReadAnglesChecked}}},
+      {"jpeg", {{"ReadImage", ReadImageChecked}, {"ReadExifCaptureTime", ReadExifChecked}}},
   };
   return targets;
 }

@@ -54,6 +54,20 @@ RunOptions TruthMaskRun(const fs::path& plant, const fs::path& out) {
   return o;
 }
 
+// A run whose voting masks come from an untrained net (scratch/model.pt, trained for
+// `training_size` views) at a low threshold, which marks plenty of pixels.
+RunOptions UntrainedModelRun(const fs::path& plant, const testing::ScratchDir& scratch, cv::Size training_size,
+                             const fs::path& out) {
+  segmentation2d::SegNetModel model = segmentation2d::SegNetModel::Create(segmentation2d::Architecture::kSegNetLite, 5);
+  model.set_training_image_size(training_size);
+  model.Save(scratch / "model.pt");
+  RunOptions o = TruthMaskRun(plant, out);
+  o.panicle_masks_dir.clear();
+  o.model_path = scratch / "model.pt";
+  o.panicle_threshold = 0.3;
+  return o;
+}
+
 TEST(Run, SegmentsTheSimulatedPanicles) {
   const fs::path plant = Plant();
   testing::ScratchDir scratch;
@@ -103,14 +117,7 @@ TEST(Run, SegmentsTheSimulatedPanicles) {
 TEST(Run, ModelMasksVoteAsTheirFilesDo) {
   const fs::path plant = Plant();
   testing::ScratchDir scratch;
-  segmentation2d::SegNetModel model = segmentation2d::SegNetModel::Create(segmentation2d::Architecture::kSegNetLite, 5);
-  model.set_training_image_size({600, 400});
-  model.Save(scratch / "model.pt");
-  RunOptions with_model = TruthMaskRun(plant, scratch / "model");
-  with_model.panicle_masks_dir.clear();
-  with_model.model_path = scratch / "model.pt";
-  with_model.panicle_threshold = 0.3;
-  const RunResult a = RunPipeline(with_model);
+  const RunResult a = RunPipeline(UntrainedModelRun(plant, scratch, {600, 400}, scratch / "model"));
   RunOptions with_files = TruthMaskRun(plant, scratch / "files");
   with_files.panicle_masks_dir = scratch / "model" / "masks" / "panicle";
   const RunResult b = RunPipeline(with_files);
@@ -129,13 +136,7 @@ TEST(Run, ModelMasksVoteAsTheirFilesDo) {
 TEST(Run, SegmentWithoutSilhouettesWritesRunsVotingMasks) {
   const fs::path plant = Plant();
   testing::ScratchDir scratch;
-  segmentation2d::SegNetModel model = segmentation2d::SegNetModel::Create(segmentation2d::Architecture::kSegNetLite, 5);
-  model.set_training_image_size({1200, 800});
-  model.Save(scratch / "model.pt");
-  RunOptions o = TruthMaskRun(plant, scratch / "run");
-  o.panicle_masks_dir.clear();
-  o.model_path = scratch / "model.pt";
-  o.panicle_threshold = 0.3;
+  RunOptions o = UntrainedModelRun(plant, scratch, {1200, 800}, scratch / "run");
   o.panicle_views = 2;  // views 0 and 9
   RunPipeline(o);
   fs::create_directories(scratch / "views");

@@ -13,17 +13,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::Slurp;
 
-fs::path SmallPlant() {
-  simulation::SimulateOptions o;
-  o.views = 8;
-  o.rig.width = 600;
-  o.rig.height = 400;
-  o.seed = 5;
-  o.plant.min_tillers = 3;
-  o.plant.max_tillers = 4;
-  o.write_truth_voxels = false;
-  return testing::CachedSimulation(o, "provenance");
-}
+fs::path SmallPlant() { return testing::SmallCliPlant(); }
 
 std::string Inputs(const fs::path& plant) {
   return fmt::format("--images {} --rig {} --timestamps {}", (plant / "images").string(),

@@ -42,4 +42,17 @@ inline std::filesystem::path CachedSimulation(simulation::SimulateOptions option
   return dir;
 }
 
+// The small plant the CLI tests share: 8 views of 600x400, 3-4 tillers, no truth voxels.
+inline std::filesystem::path SmallCliPlant() {
+  simulation::SimulateOptions o;
+  o.views = 8;
+  o.rig.width = 600;
+  o.rig.height = 400;
+  o.seed = 5;
+  o.plant.min_tillers = 3;
+  o.plant.max_tillers = 4;
+  o.write_truth_voxels = false;
+  return CachedSimulation(o, "provenance");
+}
+
 }  // namespace panicle3d::testing

@@ -82,21 +82,27 @@ inline CommandResult RunCli(const std::string& arguments, const std::filesystem:
   return result;
 }
 
-// Overwrites `count` bytes of a JPEG's entropy-coded data, from `from` (a share of the
-// file, past its header) to the end, with seeded random values, as bit errors on a card
-// do, but never making a marker (0xFF, or a byte after one): the file still decodes, as
-// garbage from the first damaged byte on, and libjpeg only warns.
+// Damages a JPEG as a card or a copy does: `count` bytes of its entropy-coded data, from
+// `from` (a share of the file, past its header), overwritten with seeded random values,
+// and the 64 bytes after them lost. No marker is made (no 0xFF is written or joined to
+// the next byte), so the file still decodes, as garbage from there on, and the lost bytes
+// leave its last blocks without data, which libjpeg reports only as a warning.
 inline void DamageJpeg(const std::filesystem::path& path, unsigned seed = 3, int count = 200, double from = 0.25) {
   std::string bytes = Slurp(path);
   std::mt19937 random(seed);
-  std::uniform_int_distribution<std::size_t> at(std::size_t(from * double(bytes.size())), bytes.size() - 16);
+  const std::size_t start = std::size_t(from * double(bytes.size()));
+  std::uniform_int_distribution<std::size_t> at(start, bytes.size() - 80);
   std::uniform_int_distribution<int> value(0, 0xFE);
+  auto is_ff = [&](std::size_t i) { return static_cast<unsigned char>(bytes[i]) == 0xFF; };
   for (int k = 0; k < count;) {
     const std::size_t i = at(random);
-    if (static_cast<unsigned char>(bytes[i]) == 0xFF || static_cast<unsigned char>(bytes[i - 1]) == 0xFF) continue;
+    if (is_ff(i) || is_ff(i - 1)) continue;
     bytes[i] = static_cast<char>(value(random));
     ++k;
   }
+  std::size_t cut = bytes.size() - 80;
+  while (is_ff(cut - 1)) --cut;  // a kept 0xFF would join the byte after the gap into a marker
+  bytes.erase(cut, 64);
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
 

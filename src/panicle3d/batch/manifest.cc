@@ -16,7 +16,8 @@ pipeline::RunOptions PlantRunOptions(const BatchOptions& options, const PlantInp
   const ViewSourceOptions& views = run.reconstruct.views;
   if (views.timestamps.empty() && views.angles_file.empty() && views.views_evenly == 0) {
     if (!plant.timestamps) {
-      ThrowInputError("{}: no timestamps.txt; add one, or give the views with `views_evenly` N or `angles_file` FILE",
+      ThrowInputError("{}: no timestamps.txt; add one, read the capture times from the photos with `timestamps` exif, "
+                      "or give the views with `views_evenly` N or `angles_file` FILE",
                       plant.dir.string());
     }
     run.reconstruct.views.timestamps = fs::absolute(*plant.timestamps);

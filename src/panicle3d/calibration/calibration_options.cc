@@ -6,6 +6,7 @@
 #include "panicle3d/calibration/overlay.h"
 #include "panicle3d/calibration/turntable.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/exif.h"
 #include "panicle3d/core/options.h"
 
 namespace panicle3d::calibration {
@@ -59,7 +60,9 @@ void IntrinsicsOptions::Check() const {
 
 void TurntableOptions::Declare(OptionSet& set) {
   set.Path("images", &images_dir, PathRole::kInputFolder, "folder of turntable chessboard images");
-  set.Path("timestamps", &timestamps, PathRole::kInputFile, "timestamps.txt of those images");
+  set.Path("timestamps", &timestamps, PathRole::kInputFile,
+           "timestamps.txt of those images, or exif: the capture times in their EXIF")
+      .Keyword(kExifTimestamps);
   set.Path("camera", &camera_yml, PathRole::kInputFile, "camera.yml from calibrate intrinsics");
   pattern.Declare(set);
   set.Number("speed_deg_s", &nominal_speed_deg_per_s,
@@ -92,7 +95,9 @@ void TurntableOptions::Check() const {
 void CheckOptions::Declare(OptionSet& set) {
   set.Path("rig", &rig_yml, PathRole::kInputFile, "rig.yml from calibrate turntable");
   set.Path("images", &images_dir, PathRole::kInputFolder, "folder of turntable chessboard images");
-  set.Path("timestamps", &timestamps, PathRole::kInputFile, "timestamps.txt of those images");
+  set.Path("timestamps", &timestamps, PathRole::kInputFile,
+           "timestamps.txt of those images, or exif: the capture times in their EXIF")
+      .Keyword(kExifTimestamps);
   pattern.Declare(set);
   set.Path("out", &out_dir, PathRole::kOutput, "folder for the overlay images (created)").NoEffectOnOutput();
 }

@@ -13,6 +13,7 @@
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/jpeg_decode.h"
+#include "panicle3d/core/png_decode.h"
 
 namespace panicle3d {
 namespace fs = std::filesystem;
@@ -48,6 +49,29 @@ bool IsJpeg(const std::vector<unsigned char>& bytes) {
 
 [[noreturn]] void ThrowCannotDecode(const fs::path& path, const std::string& reason) {
   ThrowInputError("{}: cannot decode the image ({}); re-export or remove it", path.string(), reason);
+}
+
+cv::Mat ReadPng(const fs::path& path, const std::vector<unsigned char>& bytes) {
+  PngDecodeResult decoded = DecodePngBgr(bytes);
+  if (decoded.image.empty()) ThrowCannotDecode(path, "corrupt PNG: " + decoded.error);
+  return decoded.image;
+}
+
+// The PNG mask as ReadMask checks it: 8-bit single channel, or the file's own type named.
+cv::Mat ReadPngMask(const fs::path& path, const std::vector<unsigned char>& bytes) {
+  PngDecodeResult decoded = DecodePngMask(bytes);
+  if (!decoded.error.empty()) {
+    ThrowInputError("{}: cannot decode the mask (corrupt PNG: {}); re-export it as 8-bit single-channel PNG",
+                    path.string(), decoded.error);
+  }
+  if (decoded.channels != 1) {
+    ThrowInputError("{}: mask has {} channels; save it as 8-bit single-channel (greyscale) PNG", path.string(),
+                    decoded.channels);
+  }
+  if (decoded.image.empty()) {
+    ThrowInputError("{}: mask is not 8-bit; save it as 8-bit single-channel PNG with 0 and 255", path.string());
+  }
+  return decoded.image;
 }
 
 cv::Mat ReadJpeg(const fs::path& path, const std::vector<unsigned char>& bytes, int reduction,
@@ -100,7 +124,7 @@ cv::Mat ReadImage(const fs::path& path, int reduction, CorruptImageLog* accept_c
   if (IsJpeg(bytes)) {
     image = ReadJpeg(path, bytes, reduction, accept_corrupt);
   } else {
-    image = Decode(bytes, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
+    image = IsPng(bytes) ? ReadPng(path, bytes) : Decode(bytes, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
     if (image.empty()) ThrowCannotDecode(path, "not a readable JPEG, PNG or TIFF");
     if (reduction > 1) {
       // Same rounding as libjpeg's scaled decode, so a view's size does not depend on
@@ -119,7 +143,7 @@ cv::Mat ReadMask(const fs::path& path, cv::Size expected_size) {
   const std::string source = path.string();
   const std::vector<unsigned char> bytes = ReadFileBytes(path, "mask");
   if (bytes.empty()) ThrowInputError("{}: mask file is empty; re-export it as 8-bit PNG", source);
-  cv::Mat mask = Decode(bytes, cv::IMREAD_UNCHANGED);
+  cv::Mat mask = IsPng(bytes) ? ReadPngMask(path, bytes) : Decode(bytes, cv::IMREAD_UNCHANGED);
   if (mask.empty()) {
     ThrowInputError("{}: cannot decode the mask; re-export it as 8-bit single-channel PNG", source);
   }
@@ -169,7 +193,7 @@ void WriteMask(const fs::path& path, const cv::Mat& mask) {
   WriteBytesAtomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
-void WriteImage(const fs::path& path, const cv::Mat& bgr, int jpeg_quality) {
+std::vector<unsigned char> EncodeImage(const fs::path& path, const cv::Mat& bgr, int jpeg_quality) {
   const std::string source = path.string();
   const std::string ext = LowerExtension(path);
   if (!IsImageExtension(ext)) {
@@ -190,6 +214,11 @@ void WriteImage(const fs::path& path, const cv::Mat& bgr, int jpeg_quality) {
     ok = false;
   }
   if (!ok) ThrowInternalError("{}: encoding the image as {} failed", source, ext);
+  return encoded;
+}
+
+void WriteImage(const fs::path& path, const cv::Mat& bgr, int jpeg_quality) {
+  const std::vector<unsigned char> encoded = EncodeImage(path, bgr, jpeg_quality);
   WriteBytesAtomically(path, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
 }
 

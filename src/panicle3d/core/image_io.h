@@ -50,6 +50,8 @@ void WriteMask(const std::filesystem::path& path, const cv::Mat& mask);
 // Writes 8-bit BGR (or 8-bit grey) as .jpg/.jpeg/.png/.tif/.tiff by the path's extension,
 // atomically.
 void WriteImage(const std::filesystem::path& path, const cv::Mat& bgr, int jpeg_quality = 95);
+// The bytes WriteImage would write, with the same checks (`path` gives the format).
+std::vector<unsigned char> EncodeImage(const std::filesystem::path& path, const cv::Mat& bgr, int jpeg_quality = 95);
 
 // Regular files ending in .jpg .jpeg .png .tif .tiff (any case), not starting with '.',
 // sorted by file name. Throws InputError if dir is missing, unreadable or holds no image.

@@ -158,6 +158,15 @@ OptionBuilder& OptionBuilder::NoEffectOnOutput() {
   return *this;
 }
 
+OptionBuilder& OptionBuilder::Keyword(const std::string& value) {
+  option_->keywords.push_back(value);
+  return *this;
+}
+
+bool Option::IsKeyword(const std::string& value) const {
+  return std::find(keywords.begin(), keywords.end(), value) != keywords.end();
+}
+
 Option& OptionSet::Add(const std::string& name, OptionKind kind, const std::string& help) {
   if (Find(name) != nullptr) ThrowInternalError("option {} is declared twice", name);
   Option& o = options_.emplace_back();

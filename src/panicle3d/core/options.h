@@ -56,6 +56,10 @@ struct Option {
   // much memory or which bit-identical kernel is used): batch reuse ignores them.
   bool affects_output = true;
   std::vector<std::string> choices;  // kEnum: the names
+  // kPath: values that name no file but a source (`timestamps` exif): never checksummed,
+  // made absolute or guarded as inputs.
+  std::vector<std::string> keywords;
+  bool IsKeyword(const std::string& value) const;
   double min = -std::numeric_limits<double>::infinity(), max = std::numeric_limits<double>::infinity();
   bool min_open = false, max_open = false;  // (min, ...] instead of [min, ...]
   nlohmann::json default_value;             // filled by OptionSet::Declared
@@ -80,6 +84,7 @@ class OptionBuilder {
   OptionBuilder& Range(double low, double high) { return Min(low).Max(high); }
   OptionBuilder& Positive() { return Min(0, true); }
   OptionBuilder& NoEffectOnOutput();
+  OptionBuilder& Keyword(const std::string& value);  // see Option::keywords
 
  private:
   Option* option_;

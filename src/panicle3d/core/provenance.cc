@@ -16,7 +16,7 @@ std::vector<InputFile> InputFiles(const OptionSet& set) {
   for (const Option& o : set.options()) {
     if (o.kind != OptionKind::kPath || o.path_role == PathRole::kOutput) continue;
     const fs::path path = o.get().get<std::string>();
-    if (path.empty()) continue;
+    if (path.empty() || o.IsKeyword(path.string())) continue;
     if (o.path_role == PathRole::kInputFile) {
       files.push_back({o.name, path});
       continue;
@@ -29,7 +29,9 @@ std::vector<InputFile> InputFiles(const OptionSet& set) {
 std::vector<fs::path> InputPaths(const OptionSet& set) {
   std::vector<fs::path> paths;
   for (const Option& o : set.options()) {
-    if (o.kind == OptionKind::kPath && o.path_role != PathRole::kOutput) paths.emplace_back(o.get().get<std::string>());
+    if (o.kind != OptionKind::kPath || o.path_role == PathRole::kOutput) continue;
+    const std::string value = o.get().get<std::string>();
+    if (!o.IsKeyword(value)) paths.emplace_back(value);
   }
   return paths;
 }
@@ -57,7 +59,7 @@ nlohmann::json ResolvedOptions(const OptionSet& set) {
   nlohmann::json resolved = set.ToJson();
   for (const Option& o : set.options()) {
     const std::string value = resolved[o.name].is_string() ? resolved[o.name].get<std::string>() : "";
-    if (o.kind == OptionKind::kPath && !value.empty()) {
+    if (o.kind == OptionKind::kPath && !value.empty() && !o.IsKeyword(value)) {
       resolved[o.name] = fs::absolute(value).lexically_normal().string();
     }
   }

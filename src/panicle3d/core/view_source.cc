@@ -4,6 +4,7 @@
 #include <set>
 
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/exif.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/options.h"
 #include "panicle3d/core/timestamps.h"
@@ -11,9 +12,16 @@
 namespace panicle3d {
 
 void ViewSourceOptions::Declare(OptionSet& set) {
-  set.Path("timestamps", &timestamps, PathRole::kInputFile, "timestamps.txt: <file> <ms> per image");
+  set.Path("timestamps", &timestamps, PathRole::kInputFile,
+           "timestamps.txt: <file> <ms> per image, or exif: the capture times in the images' EXIF")
+      .Keyword(kExifTimestamps);
   set.Path("angles_file", &angles_file, PathRole::kInputFile, "<file> <theta deg> per image");
   set.Int("views_evenly", &views_evenly, "N views 360/N apart in file-name order (0: not used)").Min(0);
+}
+
+std::vector<TimedImage> ReadCaptureTimes(const std::filesystem::path& timestamps,
+                                         const std::vector<std::filesystem::path>& images) {
+  return IsExifTimestamps(timestamps) ? ReadExifTimestamps(images) : ReadTimestamps(timestamps);
 }
 
 void ViewSourceOptions::Check() const {
@@ -34,7 +42,7 @@ std::vector<PosedView> ResolveViews(const std::filesystem::path& images_dir, con
   std::vector<ViewPose> poses;
   std::string listing;
   if (!source.timestamps.empty()) {
-    poses = ViewsFromTimestamps(ReadTimestamps(source.timestamps), rig.angular_speed_deg_per_s);
+    poses = ViewsFromTimestamps(ReadCaptureTimes(source.timestamps, images), rig.angular_speed_deg_per_s);
     listing = source.timestamps.string();
   } else if (!source.angles_file.empty()) {
     poses = ViewsFromAngles(ReadAnglesFile(source.angles_file));

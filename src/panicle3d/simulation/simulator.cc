@@ -11,6 +11,7 @@
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/exif.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/json_text.h"
 #include "panicle3d/core/ply.h"
@@ -161,6 +162,17 @@ void CountPlantParts(const PlantModel& plant, SimulateResult* result) {
   result->primitives = plant.primitives.size();
 }
 
+// The simulated capture day: the times of timestamps.txt are ms after its midnight.
+constexpr double kCaptureDayMs = 1780272000000.0;  // 2026-06-01 00:00 UTC, since the epoch
+
+// A view as a camera writes it: a JPEG also carries its capture time in its EXIF, so
+// `--timestamps exif` reads the times timestamps.txt lists.
+void WriteView(const fs::path& path, const cv::Mat& bgr, int jpeg_quality, double time_ms) {
+  std::vector<unsigned char> bytes = EncodeImage(path, bgr, jpeg_quality);
+  if (path.extension() == ".jpg") bytes = WithExifCaptureTime(bytes, kCaptureDayMs + time_ms);
+  WriteBytesAtomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
 // Every view's image and its silhouette and panicle masks.
 void RenderViews(const SimulateOptions& options, const PlantModel& plant, const Bvh& bvh, const Rig& rig,
                  const std::vector<TimedImage>& times, const fs::path& root, const ProgressCallback& progress) {
@@ -171,7 +183,7 @@ void RenderViews(const SimulateOptions& options, const PlantModel& plant, const 
     const double theta = TurnAngleDeg(rig.angular_speed_deg_per_s, times[i].time_ms, times.front().time_ms);
     const RenderedView view = RenderView(plant.primitives, bvh, rig, theta, render, std::uint64_t(i));
     const std::string stem = ViewStem(i, options.views);
-    WriteImage(root / "images" / times[i].file_name, view.image_bgr, options.jpeg_quality);
+    WriteView(root / "images" / times[i].file_name, view.image_bgr, options.jpeg_quality, times[i].time_ms);
     WriteMask(root / "masks" / "silhouette" / (stem + ".png"), view.silhouette);
     WriteMask(root / "masks" / "panicle" / (stem + ".png"), view.panicle);
     ReportProgress(progress, "render", ++done, std::size_t(options.views));
