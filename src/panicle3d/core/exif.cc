@@ -24,6 +24,13 @@ void QuietExiv2() {
   std::call_once(once, [] { Exiv2::LogMsg::setLevel(Exiv2::LogMsg::mute); });
 }
 
+// A tag's text or libexiv2's message as one short line: either may hold anything.
+std::string Printable(const std::string& text) {
+  std::string line;
+  for (const char c : text.substr(0, 60)) line += (c >= 0x20 && c < 0x7F) ? c : '?';
+  return text.size() > 60 ? line + "..." : line;
+}
+
 // Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's days_from_civil).
 long DaysFromCivil(long y, long m, long d) {
   y -= m <= 2;
@@ -81,14 +88,14 @@ ExifCaptureTime ReadExifCaptureTime(const fs::path& image) {
     exif = file->exifData();
   } catch (const Exiv2::AnyError& e) {
     ThrowInputError("{}: cannot read its EXIF ({}); give a timestamps file with `timestamps` instead of exif",
-                    image.string(), e.what());
+                    image.string(), Printable(e.what()));
   }
   const std::string date = Value(exif, "Exif.Photo.DateTimeOriginal");
   ExifCaptureTime time;
   if (!ParseDateTime(date, &time.time_ms)) {
     ThrowInputError("{}: no EXIF DateTimeOriginal{}; set the camera to record it, or give a timestamps file "
                     "with `timestamps` (docs/formats.md#timestamps-file)",
-                    image.string(), date.empty() ? "" : " (it reads '" + date + "')");
+                    image.string(), date.empty() ? "" : " (it reads '" + Printable(date) + "')");
   }
   double subsecond = 0;
   time.has_subseconds = SubsecondMs(Value(exif, "Exif.Photo.SubSecTimeOriginal"), &subsecond);
