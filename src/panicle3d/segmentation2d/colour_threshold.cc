@@ -118,17 +118,20 @@ cv::Mat ApplyColourThreshold(const ColourThreshold& rule, const cv::Mat& bgr, co
 int SegmentByColourThreshold(const ColourThreshold& rule, const SegmentOptions& options) {
   const std::vector<fs::path> images = ListImages(options.images_dir);
   OutputFolder out(options.out_dir, {options.images_dir, options.silhouettes_dir, options.background});
-  const cv::Size full_size = ReadImage(images.front()).size();
-  const cv::Mat background = ReadSegmentBackground(options, full_size);
+  cv::Size full_size;  // the first view's, which every view must have
+  cv::Mat background;
   for (const fs::path& path : images) {
     const std::string stem = path.stem().string();
     const cv::Mat image = ReadImage(path);
-    if (image.size() != full_size) {
+    if (full_size.empty()) {
+      full_size = image.size();
+      background = ReadSegmentBackground(options, full_size);
+    } else if (image.size() != full_size) {
       ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", path.string(),
                       full_size.width, full_size.height, images.front().string());
     }
     WriteMask(out.Track(stem + ".png"),
-              ApplyColourThreshold(rule, image, ViewSilhouette(path, options, full_size, background)));
+              ApplyColourThreshold(rule, image, ViewSilhouette(path, options, full_size, background, nullptr, image)));
   }
   out.Commit();
   return static_cast<int>(images.size());

@@ -36,13 +36,11 @@ DecodedView DecodeView(const std::vector<fs::path>& images, std::size_t i, const
                        CorruptImageLog* accept_corrupt) {
   DecodedView view;
   view.image = ReadImage(images[i], reduction, accept_corrupt);
-  const cv::Size reduced = ReducedImageSize(full_size, reduction);
-  if (view.image.size() != reduced) {
-    ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", images[i].string(),
-                    full_size.width, full_size.height, images.front().string());
-  }
-  view.silhouette = ViewSilhouette(images[i], options, full_size, background, accept_corrupt);
-  if (!view.silhouette.empty() && view.silhouette.size() != full_size) {
+  view.silhouette = ViewSilhouette(images[i], options, full_size, background, accept_corrupt,
+                                   reduction == 1 ? view.image : cv::Mat());
+  const bool same_size = view.image.size() == ReducedImageSize(full_size, reduction) &&
+                         (view.silhouette.empty() || view.silhouette.size() == full_size);
+  if (!same_size) {
     ThrowInputError("{}: view is not {}x{} like {}; all views of a plant must have one size", images[i].string(),
                     full_size.width, full_size.height, images.front().string());
   }
@@ -87,7 +85,7 @@ cv::Mat InferPanicleProbability(const SegNetModel& model, const DecodedView& vie
 }  // namespace
 
 cv::Mat ViewSilhouette(const fs::path& image, const SegmentOptions& options, const cv::Size& full_size,
-                       const cv::Mat& background, CorruptImageLog* accept_corrupt) {
+                       const cv::Mat& background, CorruptImageLog* accept_corrupt, const cv::Mat& full_image) {
   if (!options.silhouettes_dir.empty()) {
     const fs::path path = options.silhouettes_dir / (image.stem().string() + ".png");
     if (!fs::is_regular_file(path)) {
@@ -99,8 +97,8 @@ cv::Mat ViewSilhouette(const fs::path& image, const SegmentOptions& options, con
   if (!options.compute_silhouettes) return {};
   // The net sees the view decoded at its reduction, the silhouette the full image, as in
   // `run`, whose silhouettes are computed at full size.
-  return silhouette::ComputeSilhouette(ReadImage(image, 1, accept_corrupt), options.silhouette, background,
-                                       image.string());
+  return silhouette::ComputeSilhouette(full_image.empty() ? ReadImage(image, 1, accept_corrupt) : full_image,
+                                       options.silhouette, background, image.string());
 }
 
 cv::Mat ReadSegmentBackground(const SegmentOptions& options, const cv::Size& full_size) {

@@ -95,9 +95,11 @@ struct SegmentCommandOptions {
 // The silhouette Segment keeps a view's mask inside, at the views' full size: the
 // silhouettes folder's, else computed from the image (compute_silhouettes), else empty.
 // `background`: what ReadSegmentBackground returns.
-// `accept_corrupt` as for ReadImage.
+// `accept_corrupt` as for ReadImage; `full_image`: the view already decoded at full size,
+// if the caller has it (else it is decoded here).
 cv::Mat ViewSilhouette(const std::filesystem::path& image, const SegmentOptions& options, const cv::Size& full_size,
-                       const cv::Mat& background, CorruptImageLog* accept_corrupt = nullptr);
+                       const cv::Mat& background, CorruptImageLog* accept_corrupt = nullptr,
+                       const cv::Mat& full_image = {});
 // The empty-booth photo when the silhouettes are computed with it (else empty); throws
 // InputError unless it has the views' full size.
 cv::Mat ReadSegmentBackground(const SegmentOptions& options, const cv::Size& full_size);
