@@ -36,5 +36,6 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterBatch(CLI::App& app, const GlobalFlags& flags, Action* action);
 // Adds `evaluate 3d`; call after RegisterEvaluate.
 void RegisterEvaluate3d(CLI::App& app, const GlobalFlags& flags, Action* action);
+void RegisterEvaluateTraits(CLI::App& app, const GlobalFlags& flags, Action* action);
 
 }  // namespace panicle3d::cli

@@ -2,11 +2,13 @@
 // evaluation::Evaluate2dOptions; prints a table, optionally writes JSON.
 // `evaluate` is a command group so that `evaluate 3d` can join it.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "cli_common.h"
 #include "option_flags.h"
 #include "panicle3d/evaluation/metrics2d.h"
+#include "panicle3d/evaluation/traits_metrics.h"
 
 namespace panicle3d::cli {
 
@@ -35,6 +37,36 @@ void RegisterEvaluate(CLI::App& app, const GlobalFlags& /*flags*/, Action* actio
                        r.truth_without_prediction.size(), options->truth_dir.string(), r.truth_without_prediction[0],
                        r.images.size());
         }
+      });
+    };
+  });
+}
+
+void PrintTraitsEvaluation(const evaluation::TraitsEvaluation& e) {
+  fmt::print("panicles: {} predicted, {} true (count error {:+d}); {} matched, mean instance IoU {:.3f}\n", e.predicted,
+             e.truth, e.count_error, e.matches.size(), e.mean_iou);
+  fmt::print("{:<18} {:>4} {:>10} {:>8} {:>8}\n", "trait", "n", "MAE", "rRMSE", "R2");
+  for (const evaluation::TraitAgreement& a : e.traits) {
+    fmt::print("{:<18} {:>4} {:>10.2f} {:>7.1f}% {:>8.3f}\n", a.trait, a.n, a.mae, 100 * a.rrmse, a.r2);
+  }
+  if (!e.unmatched_predicted.empty()) {
+    fmt::print("unmatched predicted panicles: {}\n", fmt::join(e.unmatched_predicted, " "));
+  }
+  if (!e.unmatched_truth.empty()) fmt::print("unmatched true panicles: {}\n", fmt::join(e.unmatched_truth, " "));
+}
+
+void RegisterEvaluateTraits(CLI::App& app, const GlobalFlags& /*flags*/, Action* action) {
+  CLI::App* group = app.get_subcommand("evaluate");
+  auto options = std::make_shared<evaluation::EvaluateTraitsOptions>();
+  CLI::App* cmd = group->add_subcommand(
+      "traits", "per-panicle traits of a run against the simulator's truth: count, MAE, rRMSE, R2, instance IoU");
+  auto declared = std::make_shared<DeclaredFlags>(cmd, OptionSet::Declared(options.get()), false);
+  cmd->callback([=]() {
+    *action = [=]() {
+      const OptionSet set = OptionSet::Declared(options.get());
+      WithFlagErrors(set, [&] {
+        ApplyFlags(*declared, options.get(), "evaluate traits");
+        PrintTraitsEvaluation(evaluation::EvaluateTraits(*options));
       });
     };
   });

@@ -140,6 +140,7 @@ int main(int argc, char** argv) {
   cli::RegisterRun(app, flags, &action);
   cli::RegisterBatch(app, flags, &action);
   cli::RegisterEvaluate3d(app, flags, &action);
+  cli::RegisterEvaluateTraits(app, flags, &action);
   if (ReportUnknownCommand(app, argc, argv)) return 1;
   if (const int code = Parse(app, argc, argv); code >= 0) return code;
 

@@ -16,6 +16,7 @@ void PrintRunSummary(const pipeline::RunOptions& options, const pipeline::RunRes
   fmt::print("{} views ({} voting) -> {}\n", r.views, r.voting_views, out);
   fmt::print("  SRM  {:>9} voxels  {}/SRM.ply\n  SSRM {:>9} voxels  {}/SSRM.ply\n", r.srm, out, r.ssrm, out);
   fmt::print("  PM   {:>9} voxels  {}/PM.ply\n  SPM  {:>9} voxels  {}/SPM.ply\n", r.pm, out, r.spm, out);
+  fmt::print("  panicles {:>6}         {}/panicles.csv\n", r.panicles.size(), out);
   fmt::print("  report            {}/report.json\n", out);
   for (const auto& s : r.stages) fmt::print("  {:<12} {:7.2f} s\n", s.name, s.seconds);
 }

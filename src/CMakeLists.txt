@@ -11,8 +11,8 @@ find_package(Torch REQUIRED)
 # Likewise files named *_pcl.cc are the only ones that see PCL's headers; only the PCL
 # libraries used are linked (PCL_LIBRARIES would drag in VTK, Qt and OpenNI). The
 # components are kept in a variable because the package config finds the same ones.
-set(PANICLE3D_PCL_COMPONENTS common octree kdtree segmentation)
-set(PANICLE3D_PCL_LIBRARIES pcl_common pcl_octree pcl_kdtree pcl_search pcl_segmentation)
+set(PANICLE3D_PCL_COMPONENTS common octree kdtree segmentation surface)
+set(PANICLE3D_PCL_LIBRARIES pcl_common pcl_octree pcl_kdtree pcl_search pcl_segmentation pcl_surface)
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PANICLE3D_PCL_COMPONENTS})
 # core/ checksums inputs with OpenSSL's SHA-256, and decodes JPEGs and PNGs with libjpeg
 # and libpng themselves, to see their corrupt-data warnings and errors (core/jpeg_decode.h,
@@ -99,10 +99,11 @@ panicle3d_stage(segmentation2d STAGES core silhouette PRIVATE opencv_imgproc TBB
 panicle3d_stage(carving STAGES core PRIVATE opencv_imgproc TBB::tbb)
 panicle3d_stage(surface STAGES core carving PRIVATE TBB::tbb)
 panicle3d_stage(segmentation3d STAGES core carving surface PRIVATE TBB::tbb)
-panicle3d_stage(evaluation STAGES core PRIVATE TBB::tbb)
-panicle3d_stage(pipeline STAGES core silhouette segmentation2d carving surface segmentation3d
+panicle3d_stage(traits STAGES core carving segmentation3d PRIVATE TBB::tbb)
+panicle3d_stage(evaluation STAGES core traits PRIVATE TBB::tbb)
+panicle3d_stage(pipeline STAGES core silhouette segmentation2d carving surface segmentation3d traits
   PRIVATE opencv_imgproc TBB::tbb)
-panicle3d_stage(batch STAGES core pipeline)
+panicle3d_stage(batch STAGES core pipeline traits)
 
 # The header sets already give consumers with CMake 3.23 or newer the installed include
 # path; this gives it to older ones too.

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <sstream>
@@ -102,6 +103,17 @@ TEST(Batch, ComputesResumesAndRecordsFailuresWithoutStopping) {
   EXPECT_GT(std::stoi(srm[0]), 100);
   EXPECT_GT(std::stod(height[0]), 100.0);
   EXPECT_EQ(CsvColumn(out / "summary.csv", "parameters_hash")[0].size(), 64u);
+  // Panicles: the count per plant, and every panicle of the population with its plant.
+  const auto counts = CsvColumn(out / "summary.csv", "panicle_count");
+  const auto plant_of_panicle = CsvColumn(out / "panicles.csv", "plant");
+  for (const std::size_t row : {0u, 2u}) {
+    const std::string plant = row == 0 ? "plant01" : "plant03";
+    const auto rows = std::count(plant_of_panicle.begin(), plant_of_panicle.end(), plant);
+    EXPECT_EQ(std::to_string(rows), counts[row]) << plant;
+    const std::string table = Slurp(out / plant / "panicles.csv");
+    EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), rows + 1) << "header + one row per panicle";
+  }
+  EXPECT_EQ(std::count(plant_of_panicle.begin(), plant_of_panicle.end(), "plant02"), 0);
   const std::string plant01_srm = Slurp(out / "plant01" / "SRM.ply");
 
   // Re-run: complete plants are skipped, the broken one fails again.

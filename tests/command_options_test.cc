@@ -15,10 +15,12 @@
 #include "panicle3d/core/options.h"
 #include "panicle3d/evaluation/metrics2d.h"
 #include "panicle3d/evaluation/metrics3d.h"
+#include "panicle3d/evaluation/traits_metrics.h"
 #include "panicle3d/segmentation2d/colour_threshold.h"
 #include "panicle3d/segmentation2d/segment.h"
 #include "panicle3d/segmentation2d/train.h"
 #include "panicle3d/simulation/simulator.h"
+#include "panicle3d/traits/panicle_traits.h"
 
 namespace panicle3d {
 namespace {
@@ -107,6 +109,8 @@ TEST(CommandOptions, EachStructDeclaresItsOptionsSoundly) {
   ExpectSoundDeclarations<calibration::CheckOptions>("CheckOptions");
   ExpectSoundDeclarations<evaluation::Evaluate2dOptions>("Evaluate2dOptions");
   ExpectSoundDeclarations<evaluation::Evaluate3dOptions>("Evaluate3dOptions");
+  ExpectSoundDeclarations<evaluation::EvaluateTraitsOptions>("EvaluateTraitsOptions");
+  ExpectSoundDeclarations<traits::PanicleTraitOptions>("PanicleTraitOptions");
   ExpectSoundDeclarations<batch::BatchOptions>("BatchOptions");
   ExpectSoundDeclarations<batch::SlurmOptions>("SlurmOptions");
   ExpectSoundDeclarations<batch::BatchCommandOptions>("BatchCommandOptions");

@@ -1,5 +1,6 @@
 // `panicle3d run` end to end on a small simulated plant, with the simulator's truth
 // panicle masks standing in for SegNet.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,9 +13,11 @@
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/ply.h"
 #include "panicle3d/evaluation/metrics3d.h"
+#include "panicle3d/evaluation/traits_metrics.h"
 #include "panicle3d/pipeline/run.h"
 #include "panicle3d/segmentation2d/architecture.h"
 #include "panicle3d/segmentation2d/segnet_model.h"
+#include "panicle3d/traits/panicle_table.h"
 #include "simulation_cache.h"
 #include "test_support.h"
 
@@ -68,6 +71,33 @@ RunOptions UntrainedModelRun(const fs::path& plant, const testing::ScratchDir& s
   return o;
 }
 
+// PM.ply and SPM.ply name each voxel's panicle, panicles.csv has a row per panicle, and
+// the instances match the simulator's panicles.
+void ExpectPanicleInstances(const fs::path& plant, const fs::path& out, const RunResult& r,
+                            const nlohmann::json& report) {
+  const PointCloud pm = ReadPly(out / "PM.ply"), spm = ReadPly(out / "SPM.ply");
+  ASSERT_TRUE(pm.FindScalar("panicle") && spm.FindScalar("panicle"));
+  const auto& ids = pm.FindScalar("panicle")->values;
+  EXPECT_GE(*std::min_element(ids.begin(), ids.end()), 1.0) << "every PM voxel belongs to a panicle";
+  EXPECT_EQ(*std::max_element(ids.begin(), ids.end()), double(r.panicles.size()));
+  EXPECT_EQ(traits::ReadPanicleTable(out / "panicles.csv").size(), r.panicles.size());
+  EXPECT_EQ(report["traits"]["panicle_count"].get<std::size_t>(), r.panicles.size());
+  evaluation::EvaluateTraitsOptions o;
+  o.pred_dir = out;
+  o.truth_dir = plant / "truth";
+  const evaluation::TraitsEvaluation e = evaluation::EvaluateTraits(o);
+  ASSERT_FALSE(e.traits.empty());
+  EXPECT_EQ(e.traits[0].trait, "length_mm");
+  std::printf("panicles %zu predicted, %zu true, %zu matched, mean IoU %.3f, length rRMSE %.3f\n", e.predicted, e.truth,
+              e.matches.size(), e.mean_iou, e.traits[0].rrmse);
+  // On this small plant (2 mm voxels, 18 views) measured: 13 predicted, 12 true, 6 matched,
+  // mean IoU 0.643; bench_traits measures the method at full scale.
+  EXPECT_LE(std::abs(e.count_error), 3);
+  EXPECT_GE(e.matches.size(), 5u);
+  EXPECT_GE(e.mean_iou, 0.55);
+  EXPECT_LE(e.traits[0].rrmse, 0.35);
+}
+
 TEST(Run, SegmentsTheSimulatedPanicles) {
   const fs::path plant = Plant();
   testing::ScratchDir scratch;
@@ -109,6 +139,7 @@ TEST(Run, SegmentsTheSimulatedPanicles) {
   EXPECT_GE(paper.iou, 0.85);
   EXPECT_GE(m.iou, paper.iou);
   EXPECT_GT(report["peak_rss_bytes"].get<std::uint64_t>(), 0u);
+  ExpectPanicleInstances(plant, scratch / "out", r, report);
 }
 
 // With a model, run votes with the masks its segmentation keeps in memory; they must vote

@@ -4,13 +4,14 @@
 #include "panicle3d/batch/batch.h"
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/json_text.h"
+#include "panicle3d/traits/panicle_table.h"
 
 namespace panicle3d::batch {
 namespace {
 
 // Stage names as `run` reports them, in pipeline order.
-const char* const kStages[] = {"silhouettes", "segment2d", "voting_masks", "decode",
-                               "sfs",         "ssrm",      "segment3d",    "write"};
+const char* const kStages[] = {"silhouettes", "segment2d", "voting_masks", "decode", "sfs",
+                               "ssrm",        "segment3d", "traits",       "write"};
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
@@ -28,10 +29,22 @@ std::string Field(const nlohmann::json& j, const nlohmann::json::json_pointer& a
   return fmt::format(fmt::runtime(format), j.at(at).get<T>());
 }
 
+// OUT/panicles.csv: every panicle of every plant done, with its plant.
+void WritePopulationPanicles(const BatchOptions& options, const BatchResult& result) {
+  std::string csv = traits::PanicleHeader(true);
+  for (const PlantRow& row : result.rows) {
+    if (row.status != PlantStatus::kDone) continue;
+    csv += traits::PanicleRows(traits::ReadPanicleTable(options.out_dir / row.plant / "panicles.csv"),
+                               CsvField(row.plant));
+  }
+  WriteBytesAtomically(options.out_dir / "panicles.csv", csv);
+}
+
 }  // namespace
 
 void WriteSummary(const BatchOptions& options, const BatchResult& result) {
   std::string csv = "plant,status,reason,views,voting_views,srm,ssrm,pm,spm,height_mm,panicle_volume_mm3";
+  csv += ",panicle_count,mean_panicle_length_mm,sd_panicle_length_mm,total_panicle_volume_mm3,mean_greenness";
   for (const char* s : kStages) csv += fmt::format(",{}_s", s);
   csv += ",total_s,peak_rss_mb,version,parameters_hash\n";
   nlohmann::json plants = nlohmann::json::array();
@@ -52,6 +65,11 @@ void WriteSummary(const BatchOptions& options, const BatchResult& result) {
     }
     csv += "," + Field<double>(r, P("/traits/height_mm"), "{:.1f}");
     csv += "," + Field<double>(r, P("/traits/panicle_volume_mm3"), "{:.0f}");
+    csv += "," + Field<std::uint64_t>(r, P("/traits/panicle_count"), "{}");
+    csv += "," + Field<double>(r, P("/traits/mean_panicle_length_mm"), "{:.2f}");
+    csv += "," + Field<double>(r, P("/traits/sd_panicle_length_mm"), "{:.2f}");
+    csv += "," + Field<double>(r, P("/traits/total_panicle_volume_mm3"), "{:.0f}");
+    csv += "," + Field<double>(r, P("/traits/mean_greenness"), "{:.4f}");
     for (const char* s : kStages) csv += stage_seconds.count(s) ? fmt::format(",{:.2f}", stage_seconds[s]) : ",";
     csv += r.is_object() ? fmt::format(",{:.2f}", total) : ",";
     csv +=
@@ -78,6 +96,7 @@ void WriteSummary(const BatchOptions& options, const BatchResult& result) {
                                   {"ignored_folders", result.ignored},
                                   {"plants", plants}};
   WriteBytesAtomically(options.out_dir / "summary.csv", csv);
+  WritePopulationPanicles(options, result);
   WriteBytesAtomically(options.out_dir / "summary.json", JsonText(summary));
 }
 

@@ -40,19 +40,15 @@ std::vector<std::uint64_t> VoxelIndicesOf(const PointCloud& cloud, const VoxelGr
   return indices;
 }
 
-double Ratio(std::uint64_t a, std::uint64_t b) { return b == 0 ? 0.0 : double(a) / double(b); }
-
-}  // namespace
-
-std::vector<std::uint8_t> TransferTruthLabels(const VoxelGrid& grid, const std::vector<std::uint64_t>& srm,
-                                              const std::vector<std::uint64_t>& truth_indices,
-                                              const std::vector<std::uint8_t>& truth_is_panicle, int max_search_voxels,
-                                              std::uint64_t* transferred) {
+template <typename Label>
+std::vector<Label> Transfer(const VoxelGrid& grid, const std::vector<std::uint64_t>& srm,
+                            const std::vector<std::uint64_t>& truth_indices, const std::vector<Label>& truth_is_panicle,
+                            int max_search_voxels, std::uint64_t* transferred) {
   if (truth_indices.size() != truth_is_panicle.size()) {
     ThrowInternalError("TransferTruthLabels: {} truth voxels but {} labels", truth_indices.size(),
                        truth_is_panicle.size());
   }
-  std::vector<std::uint8_t> labels(srm.size(), 0);
+  std::vector<Label> labels(srm.size(), 0);
   // Voxels in the truth keep their label (both lists ascending: merge).
   std::vector<std::size_t> outside;
   std::size_t t = 0;
@@ -85,6 +81,27 @@ std::vector<std::uint8_t> TransferTruthLabels(const VoxelGrid& grid, const std::
   return labels;
 }
 
+double Ratio(std::uint64_t a, std::uint64_t b) { return b == 0 ? 0.0 : double(a) / double(b); }
+
+}  // namespace
+
+std::vector<std::uint64_t> CloudVoxelIndices(const PointCloud& cloud, const VoxelGrid& grid,
+                                             const std::filesystem::path& source) {
+  return VoxelIndicesOf(cloud, grid, source, true);
+}
+
+std::vector<std::uint8_t> TransferTruthLabels(const VoxelGrid& grid, const std::vector<std::uint64_t>& srm,
+                                              const std::vector<std::uint64_t>& truth_indices,
+                                              const std::vector<std::uint8_t>& truth_is_panicle, int max_search_voxels,
+                                              std::uint64_t* transferred) {
+  return Transfer(grid, srm, truth_indices, truth_is_panicle, max_search_voxels, transferred);
+}
+
+std::vector<std::uint16_t> TransferTruthPanicles(const VoxelGrid& grid, const std::vector<std::uint64_t>& srm,
+                                                 const TruthVoxels& truth, int max_search_voxels) {
+  return Transfer(grid, srm, truth.indices, truth.panicle, max_search_voxels, nullptr);
+}
+
 Metrics3d ComparePanicleLabels(const std::vector<std::uint8_t>& predicted, const std::vector<std::uint8_t>& truth) {
   if (predicted.size() != truth.size()) {
     ThrowInternalError("ComparePanicleLabels: {} predictions for {} truth labels", predicted.size(), truth.size());
@@ -112,6 +129,7 @@ TruthVoxels ReadTruthVoxels(const std::filesystem::path& truth_ply, const VoxelG
   if (!label)
     ThrowInputError("{}: has no 'label' property (0 plant, 1 panicle); use the simulator's truth/voxels.ply",
                     truth_ply.string());
+  const PlyScalarField* panicle = truth_cloud.FindScalar("panicle");
   const std::vector<std::uint64_t> truth_unsorted = VoxelIndicesOf(truth_cloud, grid, truth_ply, false);
   std::vector<std::size_t> order(truth_unsorted.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -126,12 +144,22 @@ TruthVoxels ReadTruthVoxels(const std::filesystem::path& truth_ply, const VoxelG
       ThrowInputError("{}: point {} has label {}; truth labels are 0 (plant) or 1 (panicle)", truth_ply.string(), i,
                       label->values[i]);
     }
-    const std::uint8_t panicle = label->values[i] != 0;
+    if (panicle && (panicle->values[i] < 0 || panicle->values[i] > 65535 ||
+                    (panicle->values[i] != 0) != (label->values[i] != 0))) {
+      ThrowInputError("{}: point {} has panicle {} with label {}; a panicle id (1-65535) marks exactly the panicle "
+                      "points",
+                      truth_ply.string(), i, panicle->values[i], label->values[i]);
+    }
+    const std::uint8_t is_panicle = label->values[i] != 0;
+    // The lowest panicle id among the truth voxels sharing a voxel, as the simulator does.
+    const auto id = std::uint16_t(panicle && is_panicle ? panicle->values[i] : 0);
     if (!truth.indices.empty() && truth.indices.back() == truth_unsorted[i]) {
-      truth.is_panicle.back() |= panicle;
+      truth.is_panicle.back() |= is_panicle;
+      if (panicle && id != 0 && (truth.panicle.back() == 0 || id < truth.panicle.back())) truth.panicle.back() = id;
     } else {
       truth.indices.push_back(truth_unsorted[i]);
-      truth.is_panicle.push_back(panicle);
+      truth.is_panicle.push_back(is_panicle);
+      if (panicle) truth.panicle.push_back(id);
     }
   }
   return truth;

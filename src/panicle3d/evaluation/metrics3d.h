@@ -15,6 +15,7 @@
 
 namespace panicle3d {
 class OptionSet;
+struct PointCloud;
 }  // namespace panicle3d
 
 namespace panicle3d::evaluation {
@@ -36,14 +37,26 @@ std::vector<std::uint8_t> TransferTruthLabels(const VoxelGrid& grid, const std::
 // Counts over SRM voxels; both vectors aligned with the SRM.
 Metrics3d ComparePanicleLabels(const std::vector<std::uint8_t>& predicted, const std::vector<std::uint8_t>& truth);
 
-// A truth voxels.ply (uchar label) on `grid`: ascending indices, a voxel shared by several
-// truth points is panicle if any is. Throws InputError naming the file.
+// A truth voxels.ply (uchar label, and int panicle where the simulator wrote it) on
+// `grid`: ascending indices, a voxel shared by several truth points is panicle if any is,
+// and takes the lowest of their panicle ids. Throws InputError naming the file.
 struct TruthVoxels {
   VoxelGrid grid;
   std::vector<std::uint64_t> indices;
   std::vector<std::uint8_t> is_panicle;
+  std::vector<std::uint16_t> panicle;  // parallel to indices; empty when the file has no panicle ids
 };
 TruthVoxels ReadTruthVoxels(const std::filesystem::path& truth_ply, const VoxelGrid& grid);
+
+// As TransferTruthLabels, the truth panicle id (0: not panicle) of every SRM voxel;
+// `truth.panicle` must not be empty.
+std::vector<std::uint16_t> TransferTruthPanicles(const VoxelGrid& grid, const std::vector<std::uint64_t>& srm,
+                                                 const TruthVoxels& truth, int max_search_voxels = 32);
+
+// Grid indices of a cloud of voxel centres (SRM.ply, PM.ply); throws InputError naming
+// `source` for a point outside `grid` or off its centres.
+std::vector<std::uint64_t> CloudVoxelIndices(const PointCloud& cloud, const VoxelGrid& grid,
+                                             const std::filesystem::path& source);
 
 // SRM.ply and PM.ply against truth read before (`run --truth` reads it before the run, so a
 // bad truth file fails before the work rather than after).

@@ -26,6 +26,7 @@
 #include "panicle3d/segmentation2d/segment.h"
 #include "panicle3d/segmentation3d/voting.h"
 #include "panicle3d/silhouette/silhouette.h"
+#include "panicle3d/traits/panicle_table.h"
 
 namespace panicle3d::pipeline {
 namespace fs = std::filesystem;
@@ -160,9 +161,10 @@ struct RunClouds {
   PointCloud srm, ssrm, pm, spm;
 };
 
-// SRM (with each voxel's votes), SSRM (coloured), PM, and SPM (the SSRM's rows in PM).
+// SRM (with each voxel's votes), SSRM (coloured), PM and SPM (the SSRM's rows in PM), the
+// last two with each voxel's panicle instance.
 RunClouds BuildClouds(const ReconstructResult& model, const segmentation3d::VoxelVotes& tally,
-                      const segmentation3d::PanicleSegmentation& panicles) {
+                      const segmentation3d::PanicleSegmentation& panicles, const traits::PanicleInstances& instances) {
   const VoxelGrid& grid = model.srm.grid;
   RunClouds c;
   c.srm = VoxelCentresCloud(grid, model.srm.indices);
@@ -171,10 +173,21 @@ RunClouds BuildClouds(const ReconstructResult& model, const segmentation3d::Voxe
   c.ssrm = VoxelCentresCloud(grid, model.ssrm.indices);
   c.ssrm.colors = model.ssrm.colours;
   c.pm = VoxelCentresCloud(grid, panicles.pm_indices);
+  std::vector<double> pm_panicle;
+  pm_panicle.reserve(panicles.pm_indices.size());
+  for (std::size_t i = 0; i < instances.srm_panicle.size(); ++i) {
+    if (panicles.srm_is_panicle[i]) pm_panicle.push_back(instances.srm_panicle[i]);
+  }
+  std::vector<double> spm_panicle;
+  std::size_t p = 0;  // SPM rows and PM indices ascend together
   for (std::size_t row : panicles.spm_ssrm_rows) {
     c.spm.points.push_back(c.ssrm.points[row]);
     c.spm.colors.push_back(c.ssrm.colors[row]);
+    while (panicles.pm_indices[p] < model.ssrm.indices[row]) ++p;
+    spm_panicle.push_back(pm_panicle[p]);
   }
+  c.pm.scalars.push_back({"panicle", PlyScalarType::kInt, std::move(pm_panicle)});
+  c.spm.scalars.push_back({"panicle", PlyScalarType::kInt, std::move(spm_panicle)});
   return c;
 }
 
@@ -220,7 +233,9 @@ nlohmann::json RunReport(const OptionSet& set, RunResult* result, const segmenta
                       {"supervoxels", r.supervoxels},
                       {"coarse_supervoxels", panicles.coarse_supervoxels},
                       {"internal_supervoxels", panicles.internal_supervoxels}};
+  report["counts"]["panicles"] = r.panicles.size();
   report["traits"] = {{"height_mm", r.height_mm}, {"panicle_volume_mm3", r.panicle_volume_mm3}};
+  report["traits"].update(traits::SummaryJson(traits::SummarisePanicles(r.panicles)));
   report["decode_reduction"] = decode_reduction;
   report["voting_view_names"] = voting_names;
   report["warnings"] = r.warnings;
@@ -249,6 +264,7 @@ void RunOptions::Declare(OptionSet& set) {
   set.Int("panicle_views", &panicle_views, "N evenly spaced views vote (0: all)").Min(0);
   set.TextList("panicle_view_list", &panicle_view_list, "voting views by image file name, comma-separated");
   segmentation.Declare(set);
+  traits.Declare(set);
   set.Flag("xyz", &write_xyz, "also write SRM.xyz, SSRM.xyz, PM.xyz, SPM.xyz text lists");
   set.Path("out", &out_dir, PathRole::kOutput, "output folder (created)").NoEffectOnOutput();
   set.Flag("overwrite", &overwrite, "replace an existing output folder").NoEffectOnOutput();
@@ -257,6 +273,7 @@ void RunOptions::Declare(OptionSet& set) {
 void RunOptions::Check() const {
   reconstruct.Check();
   segmentation.Check();
+  traits.Check();
   CheckDeclaredRanges(*this);
   // Before decode, SFS and SSRM rather than when the supervoxel stage is reached.
   segmentation.supervoxels.CheckForGrid(reconstruct.sfs.grid.voxel_mm);
@@ -325,8 +342,16 @@ RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progres
   }
 
   t0 = Clock::now();
-  const RunClouds clouds = BuildClouds(model, tally, panicles);
+  const traits::PanicleInstances instances =
+      traits::SeparatePanicles(model.srm, panicles.srm_is_panicle, options.traits.instances);
+  result.panicles =
+      traits::MeasurePanicles(model.srm, instances, {&model.ssrm.indices, &model.ssrm.colours}, options.traits);
+  result.stages.push_back({"traits", SecondsSince(t0)});
+
+  t0 = Clock::now();
+  const RunClouds clouds = BuildClouds(model, tally, panicles, instances);
   WriteClouds(clouds, staging.path(), options.write_xyz);
+  traits::WritePanicleTable(staging.path() / "panicles.csv", result.panicles);
   result.stages.push_back({"write", SecondsSince(t0)});
   result.srm = clouds.srm.points.size();
   result.ssrm = clouds.ssrm.points.size();

@@ -2,7 +2,8 @@
 // `panicle3d run`: the whole Panicle-3D method for one plant. Silhouettes (eq. 1) -> 2D
 // panicle masks of the voting views (SegNet, or ready-made masks) -> SFS (SRM) -> first-hit
 // colouring (SSRM), whose first hits also cast the panicle votes -> VCCS supervoxels ->
-// coarse + internal classification -> PM and SPM. All outputs land in one folder,
+// coarse + internal classification -> PM and SPM -> panicle instances and their traits
+// (panicles.csv). All outputs land in one folder,
 // renamed into place when complete.
 #include <filesystem>
 #include <string>
@@ -13,6 +14,7 @@
 #include "panicle3d/core/progress.h"
 #include "panicle3d/pipeline/reconstruct.h"
 #include "panicle3d/segmentation3d/panicle_segmentation.h"
+#include "panicle3d/traits/panicle_traits.h"
 
 namespace panicle3d::pipeline {
 
@@ -27,6 +29,7 @@ struct RunOptions {
   int panicle_views = 0;                                    // N evenly spaced voting views; 0 = all (paper: 90)
   std::vector<std::string> panicle_view_list;               // voting views by image file name
   segmentation3d::PanicleSegmentationOptions segmentation;  // VCCS + classification
+  traits::PanicleTraitOptions traits;                       // panicle instances and their traits
   bool write_xyz = false;                                   // also SRM.xyz ... SPM.xyz text coordinate lists
   std::filesystem::path out_dir;
   bool overwrite = false;  // replace an existing out_dir
@@ -46,6 +49,7 @@ struct RunResult {
   // voxel to top face of its highest, i.e. along the turntable axis) and the PM's volume
   // (voxel count x voxel volume). 0 when the model is empty.
   double height_mm = 0, panicle_volume_mm3 = 0;
+  std::vector<traits::PanicleTraits> panicles;  // one per panicle instance (OUT/panicles.csv)
   std::vector<StageTime> stages;
   std::vector<std::string> warnings;
   nlohmann::json report;  // what report.json holds

@@ -54,9 +54,8 @@ struct PanicleRecord {
 };
 
 struct PlantModel {
-  std::vector<Primitive> primitives;
-  std::vector<PanicleRecord>
-      panicle_records;  // panicle_records[k - 1] has id k  // plant organs, then pot and turntable
+  std::vector<Primitive> primitives;           // plant organs, then pot and turntable
+  std::vector<PanicleRecord> panicle_records;  // panicle_records[k - 1] has id k
   int tillers = 0;
   int leaves = 0;
   int panicles = 0;
