@@ -6,6 +6,7 @@
 #include "option_flags.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/evaluation/metrics3d.h"
+#include "panicle3d/evaluation/traits_metrics.h"
 #include "panicle3d/pipeline/run.h"
 
 namespace panicle3d::cli {
@@ -19,6 +20,19 @@ void PrintRunSummary(const pipeline::RunOptions& options, const pipeline::RunRes
   fmt::print("  panicles {:>6}         {}/panicles.csv\n", r.panicles.size(), out);
   fmt::print("  report            {}/report.json\n", out);
   for (const auto& s : r.stages) fmt::print("  {:<12} {:7.2f} s\n", s.name, s.seconds);
+}
+
+// With the simulator's per-panicle truth beside the truth voxels, how the panicles agree.
+void PrintPanicleAgreement(const std::filesystem::path& out, const std::filesystem::path& truth_dir) {
+  if (!std::filesystem::exists(truth_dir / "panicles.json")) return;
+  evaluation::EvaluateTraitsOptions o;
+  o.pred_dir = out;
+  o.truth_dir = truth_dir;
+  const evaluation::TraitsEvaluation e = evaluation::EvaluateTraits(o);
+  fmt::print("  panicles {} found, {} true, {} matched (mean instance IoU {:.3f})", e.predicted, e.truth,
+             e.matches.size(), e.mean_iou);
+  if (!e.traits.empty()) fmt::print("; length rRMSE {:.1f} %", 100 * e.traits[0].rrmse);
+  fmt::print(" (panicle3d evaluate traits)\n");
 }
 
 }  // namespace
@@ -66,6 +80,7 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
               evaluation::EvaluatePanicleFiles(options->out_dir / "SRM.ply", options->out_dir / "PM.ply", truth_voxels);
           fmt::print("  3D IoU {:.3f} (precision {:.3f}, recall {:.3f}) against {}\n", m.iou, m.precision, m.recall,
                      truth->string());
+          PrintPanicleAgreement(options->out_dir, truth->parent_path());
         }
       });
     };

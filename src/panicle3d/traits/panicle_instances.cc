@@ -175,14 +175,18 @@ std::vector<std::vector<std::uint32_t>> FindNecks(const PlantGraph& g, const Pan
   return necks_on_culms;
 }
 
-// Labels every cell by the seed it is nearest to along the cells: the necks, then the
-// lowest cell of each part they do not reach (which `seeds` gains).
-std::vector<std::uint32_t> GrowFromSeeds(const VoxelCells& cells, std::vector<std::vector<std::uint32_t>>* seeds) {
+// Labels every cell by the seed it is nearest to along the cells: the necks' cells, then
+// the cells each neck claims (`claims[s]`, where no neck's own cell is), then the lowest
+// cell of each part they do not reach (which `seeds` gains).
+std::vector<std::uint32_t> GrowFromSeeds(const VoxelCells& cells, const std::vector<std::vector<std::uint32_t>>& claims,
+                                         std::vector<std::vector<std::uint32_t>>* seeds) {
   const std::size_t n = cells.cells.indices.size();
   std::vector<std::uint32_t> source_of(n, kNone), sources;
-  for (std::uint32_t s = 0; s < seeds->size(); ++s) {
-    for (const std::uint32_t c : (*seeds)[s]) {
-      if (source_of[c] == kNone) source_of[c] = s, sources.push_back(c);
+  for (const bool claimed : {false, true}) {
+    for (std::uint32_t s = 0; s < seeds->size(); ++s) {
+      for (const std::uint32_t c : claimed ? claims[s] : (*seeds)[s]) {
+        if (source_of[c] == kNone) source_of[c] = s, sources.push_back(c);
+      }
     }
   }
   VoxelGeodesic geodesic(cells.cells.grid, cells.cells.indices, cells.rows);
@@ -393,15 +397,12 @@ PanicleInstances SeparatePanicles(const carving::Occupancy& srm, const std::vect
   }
   const VoxelCells cells =
       GroupIntoCells(srm.grid, pm_voxels.indices, CellVoxels(options.bridge_mm, srm.grid.voxel_mm));
-  std::vector<std::vector<std::uint32_t>> seeds = NeckCells(necks, pm, cells);
+  std::vector<std::vector<std::uint32_t>> seeds = NeckCells(necks, pm, cells), claims(necks.size());
   if (options.head_start_mm > 0) {
     std::vector<std::uint32_t> stamp(srm.indices.size(), kNone);
-    for (std::uint32_t a = 0; a < necks.size(); ++a) {
-      const std::vector<std::uint32_t> claimed = HeadStart(g, necks[a], cells, options, &stamp, a);
-      seeds[a].insert(seeds[a].end(), claimed.begin(), claimed.end());
-    }
+    for (std::uint32_t a = 0; a < necks.size(); ++a) claims[a] = HeadStart(g, necks[a], cells, options, &stamp, a);
   }
-  std::vector<std::uint32_t> label = GrowFromSeeds(cells, &seeds);
+  std::vector<std::uint32_t> label = GrowFromSeeds(cells, claims, &seeds);
   JoinSmall(cells, seeds.size(), std::uint64_t(std::ceil(options.min_volume_mm3 / std::pow(srm.grid.voxel_mm, 3))),
             &label);
   return Number(g, pm, cells, necks, seeds, label);

@@ -61,8 +61,8 @@ struct PanicleInstances {
   std::uint32_t seeded = 0;  // instances grown from a neck (the rest: unseeded PM parts)
 };
 
-// `srm_is_panicle`: per SRM voxel, member of the PM. Ids follow the necks' lowest voxel
-// index (z, then y, then x), so they are deterministic.
+// `srm_is_panicle`: per SRM voxel, member of the PM. Ids follow the index of each neck's
+// lowest cell (z, then y, then x), so they are deterministic.
 PanicleInstances SeparatePanicles(const carving::Occupancy& srm, const std::vector<std::uint8_t>& srm_is_panicle,
                                   const PanicleInstanceOptions& options = {});
 
