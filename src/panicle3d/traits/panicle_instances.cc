@@ -12,6 +12,7 @@
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/options.h"
 #include "panicle3d/segmentation3d/voxel_neighbours.h"
+#include "panicle3d/traits/union_find.h"
 #include "panicle3d/traits/voxel_cells.h"
 #include "panicle3d/traits/voxel_geodesic.h"
 
@@ -19,15 +20,6 @@ namespace panicle3d::traits {
 namespace {
 
 constexpr std::uint32_t kNone = ~std::uint32_t(0);
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t Find(std::uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-};
 
 // The SRM with its PM flags and 26-neighbour rows.
 struct PlantGraph {
@@ -57,7 +49,7 @@ std::vector<std::vector<std::uint32_t>> Clusters(const PlantGraph& g, const std:
   UnionFind uf(voxels.size());
   for (std::uint32_t n = 0; n < voxels.size(); ++n) {
     g.ForNeighbours(voxels[n], [&](std::uint32_t u) {
-      if (local[u] != kNone) uf.parent[uf.Find(n)] = uf.Find(local[u]);
+      if (local[u] != kNone) uf.Join(n, local[u]);
     });
   }
   std::vector<std::uint32_t> cluster_of(voxels.size(), kNone);
@@ -149,7 +141,7 @@ std::vector<std::vector<std::uint32_t>> FindNecks(const PlantGraph& g, const Pan
   UnionFind uf(necks.size());
   for (std::uint32_t a = 0; a < necks.size(); ++a) {
     for (std::uint32_t b = a + 1; b < necks.size(); ++b) {
-      if ((centres[a] - centres[b]).norm() < o.neck_merge_mm) uf.parent[uf.Find(b)] = uf.Find(a);
+      if ((centres[a] - centres[b]).norm() < o.neck_merge_mm) uf.Join(b, a);
     }
   }
   std::vector<std::vector<std::uint32_t>> merged;

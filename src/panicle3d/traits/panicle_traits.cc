@@ -10,6 +10,7 @@
 #include "panicle3d/core/options.h"
 #include "panicle3d/segmentation3d/voxel_neighbours.h"
 #include "panicle3d/traits/convex_hull.h"
+#include "panicle3d/traits/union_find.h"
 #include "panicle3d/traits/voxel_cells.h"
 #include "panicle3d/traits/voxel_geodesic.h"
 
@@ -60,24 +61,18 @@ struct LevelSets {
   std::vector<Eigen::Vector3d> centroid;
 };
 
-std::uint32_t FindRoot(std::vector<std::uint32_t>* parent, std::uint32_t a) {
-  while ((*parent)[a] != a) a = (*parent)[a] = (*parent)[(*parent)[a]];
-  return a;
-}
-
 // `reached`: the panicle's cells reached from the neck; `local`: their position in
 // `reached` (kNone for every other cell).
 LevelSets CutLevelSets(const VoxelCells& cells, const std::vector<std::uint32_t>& reached,
                        const std::vector<std::uint32_t>& local, const std::vector<std::uint32_t>& distance,
                        std::uint32_t bin_units) {
-  std::vector<std::uint32_t> uf(reached.size());
-  std::iota(uf.begin(), uf.end(), 0u);
+  UnionFind uf(reached.size());
   auto bin_of = [&](std::uint32_t c) { return distance[c] / bin_units; };
   for (std::uint32_t n = 0; n < reached.size(); ++n) {
     const std::uint32_t c = reached[n];
     for (std::uint64_t e = cells.rows.offsets[c]; e < cells.rows.offsets[c + 1]; ++e) {
       const std::uint32_t u = cells.rows.targets[e];
-      if (local[u] != kNone && bin_of(u) == bin_of(c)) uf[FindRoot(&uf, n)] = FindRoot(&uf, local[u]);
+      if (local[u] != kNone && bin_of(u) == bin_of(c)) uf.Join(n, local[u]);
     }
   }
   LevelSets sets;
@@ -85,7 +80,7 @@ LevelSets CutLevelSets(const VoxelCells& cells, const std::vector<std::uint32_t>
   std::vector<std::uint32_t> piece_of_root(reached.size(), kNone);
   std::vector<double> weight;
   for (std::uint32_t n = 0; n < reached.size(); ++n) {
-    std::uint32_t& piece = piece_of_root[FindRoot(&uf, n)];
+    std::uint32_t& piece = piece_of_root[uf.Find(n)];
     if (piece == kNone) {
       piece = std::uint32_t(sets.bin.size());
       sets.bin.push_back(bin_of(reached[n]));
