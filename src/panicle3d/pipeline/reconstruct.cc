@@ -221,10 +221,14 @@ int ResolveDecodeReduction(const ReconstructOptions& options, const Rig& rig, co
   const Camera reduced = carving::ReduceCamera(rig.camera, reduction);
   const double footprint = std::max(reduced.fx, reduced.fy) * grid.voxel_mm / max_depth;
   if (footprint < std::sqrt(2.0)) {
+    // At full size a lower reduction is no remedy.
+    const std::string remedy = reduction > 1 ? "use a lower `decode_reduction` or a coarser `voxel_mm`"
+                                             : "use a coarser `voxel_mm`, a grid that ends nearer the cameras "
+                                               "(`grid_dims`, `grid_origin`) or photos with more pixels";
     warnings->push_back(fmt::format(
         "a {} mm voxel spans only {:.2f} px at the far side of the grid (decode reduction {}); some visible surface "
-        "voxels may get no pixel: use a lower `decode_reduction` or a coarser `voxel_mm`",
-        grid.voxel_mm, footprint, reduction));
+        "voxels may get no pixel: {}",
+        grid.voxel_mm, footprint, reduction, remedy));
   }
   return reduction;
 }
