@@ -121,6 +121,10 @@ bool IsCulmTop(const PlantGraph& g, const std::vector<std::uint32_t>& probed, co
   const Principal p = PrincipalAxes(g, probed);
   if (!(p.spread(2) > 0)) return false;
   const double linearity = 1.0 - p.spread(1) / p.spread(2);
+  // A voxel is a cube, not its centre: its own spread (edge^2 / 12 per axis) keeps a culm
+  // one or two voxels across round on a coarse grid.
+  const double cube = double(probed.size()) * g.srm.grid.voxel_mm * g.srm.grid.voxel_mm / 12.0;
+  if (p.spread(0) + cube < o.culm_roundness * (p.spread(1) + cube)) return false;  // flat: a blade
   const double tilt_deg = std::acos(std::min(1.0, p.axis.z())) * 180.0 / M_PI;
   return linearity >= o.culm_linearity && tilt_deg <= o.culm_tilt_deg &&
          p.mean.z() <= contact.z() - o.culm_probe_mm / 4;
@@ -348,6 +352,10 @@ void PanicleInstanceOptions::Declare(OptionSet& set) {
       .Min(0, true);
   set.Number("culm_linearity", &culm_linearity,
              "panicle instances: elongation a culm top needs, 1 - second/first principal spread")
+      .Min(0, false)
+      .Max(1, false);
+  set.Number("culm_roundness", &culm_roundness,
+             "panicle instances: roundness a culm top needs, smallest / second principal spread (a leaf is flat)")
       .Min(0, false)
       .Max(1, false);
   set.Number("culm_tilt_deg", &culm_tilt_deg,

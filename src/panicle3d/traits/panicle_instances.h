@@ -3,18 +3,18 @@
 // panicles which touch, cross or interleave are measured one by one.
 //
 // A rice panicle leaves the top of its culm at the neck. So the necks seed the instances:
-// 1. Contacts: PM voxels with a non-PM SRM voxel among their 26 neighbours, in
-//    26-connected clusters.
-// 2. A cluster is a neck when the plant beside it looks like the top of a culm: the
-//    non-PM voxels reached from it within `culm_probe_mm` (breadth first through non-PM
-//    voxels) are elongated (principal spread: 1 - second/first >= `culm_linearity`),
-//    near the turntable axis's direction (within `culm_tilt_deg`), and lie below the
-//    contact (their centroid at least a quarter of the probe lower): a culm ends at its
-//    neck, where a culm passing a panicle runs on above it and a leaf is flat.
-//    Necks closer than `neck_merge_mm` are one neck. A neck stays one when the plant
-//    below it runs on down, through non-PM voxels within `culm_depth_mm` of it, at least
-//    three quarters of that depth: a stretch of plant between two pieces of PM (part of
-//    a panicle the 2D masks missed) looks like a culm top but ends.
+// 1. Entry contacts: PM voxels with a non-PM SRM voxel among their nine lower neighbours.
+// 2. A contact is a culm top when the non-PM voxels reached from it within
+//    `culm_probe_mm` (breadth first through non-PM voxels) are elongated (principal
+//    spreads: 1 - second/first >= `culm_linearity`), round in section (third/second >=
+//    `culm_roundness`: a flag leaf rising to a panicle is flat), near the turntable
+//    axis's direction (within `culm_tilt_deg`), and lie below the contact (their centroid
+//    at least a quarter of the probe lower): a culm ends at its neck, where a culm passing
+//    a panicle runs on above it. Culm tops in 26-connected clusters are necks; necks
+//    closer than `neck_merge_mm` are one. A neck stays one when the plant below it runs on
+//    down, through non-PM voxels within `culm_depth_mm` of it, at least three quarters of
+//    that depth: a stretch of plant between two pieces of PM (part of a panicle the 2D
+//    masks missed) looks like a culm top but ends.
 // 3. A rachis starts by continuing its culm: each neck first claims the PM cells on its
 //    culm's axis (the main axis of the plant probed below it) up to `head_start_mm`, or
 //    to the first gap of more than `bridge_mm`.
@@ -41,6 +41,7 @@ namespace panicle3d::traits {
 struct PanicleInstanceOptions {
   double culm_probe_mm = 15.0;
   double culm_linearity = 0.6;
+  double culm_roundness = 0.3;
   double culm_tilt_deg = 40.0;
   double neck_merge_mm = 10.0;
   double culm_depth_mm = 40.0;
