@@ -22,13 +22,21 @@ void PrintRunSummary(const pipeline::RunOptions& options, const pipeline::RunRes
   for (const auto& s : r.stages) fmt::print("  {:<12} {:7.2f} s\n", s.name, s.seconds);
 }
 
-// With the simulator's per-panicle truth beside the truth voxels, how the panicles agree.
-void PrintPanicleAgreement(const std::filesystem::path& out, const std::filesystem::path& truth_dir) {
-  if (!std::filesystem::exists(truth_dir / "panicles.json")) return;
+// With the simulator's per-panicle truth beside the truth voxels (its truth/ folder), how
+// the panicles agree. The run's outputs are complete by now: a problem here is a warning.
+void PrintPanicleAgreement(const std::filesystem::path& out, const std::filesystem::path& truth_voxels) {
+  const std::filesystem::path truth_dir = std::filesystem::absolute(truth_voxels).parent_path();
+  if (truth_voxels.filename() != "voxels.ply" || !std::filesystem::exists(truth_dir / "panicles.json")) return;
   evaluation::EvaluateTraitsOptions o;
   o.pred_dir = out;
   o.truth_dir = truth_dir;
-  const evaluation::TraitsEvaluation e = evaluation::EvaluateTraits(o);
+  evaluation::TraitsEvaluation e;
+  try {
+    e = evaluation::EvaluateTraits(o);
+  } catch (const InputError& error) {
+    spdlog::warn("panicles not compared with the truth: {}", error.what());
+    return;
+  }
   fmt::print("  panicles {} found, {} true, {} matched (mean instance IoU {:.3f})", e.predicted, e.truth,
              e.matches.size(), e.mean_iou);
   if (!e.traits.empty()) fmt::print("; length rRMSE {:.1f} %", 100 * e.traits[0].rrmse);
@@ -80,7 +88,7 @@ void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action) {
               evaluation::EvaluatePanicleFiles(options->out_dir / "SRM.ply", options->out_dir / "PM.ply", truth_voxels);
           fmt::print("  3D IoU {:.3f} (precision {:.3f}, recall {:.3f}) against {}\n", m.iou, m.precision, m.recall,
                      truth->string());
-          PrintPanicleAgreement(options->out_dir, truth->parent_path());
+          PrintPanicleAgreement(options->out_dir, *truth);
         }
       });
     };

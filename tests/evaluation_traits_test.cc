@@ -124,6 +124,13 @@ TEST_F(TraitsEvaluationTest, MissingPiecesAreOneLineErrorsNamingTheFile) {
   EXPECT_NE(cli.stderr_text.find("panicles.csv"), std::string::npos) << cli.stderr_text;
 }
 
+TEST_F(TraitsEvaluationTest, PanicleIdsBeyondTheTableAreRejected) {
+  PointCloud pm = ReadPly(dir_ / "run" / "PM.ply");
+  pm.scalars[0].values.back() = 2;  // panicles.csv has one row
+  WritePly(dir_ / "run" / "PM.ply", pm);
+  EXPECT_NE(Error().find("run/PM.ply: point 9 has panicle 2"), std::string::npos) << Error();
+}
+
 TEST_F(TraitsEvaluationTest, RunWithoutInstancesIsRejected) {
   PointCloud pm = ReadPly(dir_ / "run" / "PM.ply");
   pm.scalars.clear();

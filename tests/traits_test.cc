@@ -267,7 +267,11 @@ TEST(PanicleTable, MalformedTablesNameTheFile) {
   const std::string header = PanicleHeader(false);
   EXPECT_NE(message(header + "1,2,3\n").find("bad.csv:2: 3 fields"), std::string::npos);
   EXPECT_NE(message(header + "1,10,10.0,x,0,0,0,0,0,0,1,1,1,1,1,1,0\n").find("length_mm holds 'x'"), std::string::npos);
-  EXPECT_NE(message(header + "0,10,10.0,1,0,0,0,0,0,0,1,1,1,1,1,1,0\n").find("not a positive integer"),
+  EXPECT_NE(message(header + "0,10,10.0,1,0,0,0,0,0,0,1,1,1,1,1,1,0\n").find("panicle '0' is not a positive integer"),
+            std::string::npos);
+  EXPECT_NE(message(header + "1,,10.0,1,0,0,0,0,0,0,1,1,1,1,1,1,0\n").find("voxels '' is not a non-negative"),
+            std::string::npos);
+  EXPECT_NE(message(header + "1,10,10.0,1,0,0,0,0,0,0,2.5,1,1,1,1,1,0\n").find("primary_branches '2.5'"),
             std::string::npos);
   EXPECT_THROW(ReadPanicleTable(scratch / "missing.csv"), InputError);
 }

@@ -7,6 +7,7 @@
 #include "panicle3d/traits/panicle_table.h"
 
 namespace panicle3d::batch {
+namespace fs = std::filesystem;
 namespace {
 
 // Stage names as `run` reports them, in pipeline order.
@@ -29,20 +30,24 @@ std::string Field(const nlohmann::json& j, const nlohmann::json::json_pointer& a
   return fmt::format(fmt::runtime(format), j.at(at).get<T>());
 }
 
-// OUT/panicles.csv: every panicle of every plant done, with its plant.
-void WritePopulationPanicles(const BatchOptions& options, const BatchResult& result) {
+// The text of OUT/panicles.csv: every panicle of every plant done, with its plant. A
+// plant done by a panicle3d without panicle instances has no table and no rows here
+// (its summary row has no panicle count either).
+std::string PopulationPanicles(const BatchOptions& options, const BatchResult& result) {
   std::string csv = traits::PanicleHeader(true);
   for (const PlantRow& row : result.rows) {
-    if (row.status != PlantStatus::kDone) continue;
-    csv += traits::PanicleRows(traits::ReadPanicleTable(options.out_dir / row.plant / "panicles.csv"),
-                               CsvField(row.plant));
+    const fs::path table = options.out_dir / row.plant / "panicles.csv";
+    if (row.status != PlantStatus::kDone || !fs::exists(table)) continue;
+    csv += traits::PanicleRows(traits::ReadPanicleTable(table), CsvField(row.plant));
   }
-  WriteBytesAtomically(options.out_dir / "panicles.csv", csv);
+  return csv;
 }
 
 }  // namespace
 
 void WriteSummary(const BatchOptions& options, const BatchResult& result) {
+  // Read before anything is written, so a malformed plant table leaves the summary as it was.
+  const std::string panicles = PopulationPanicles(options, result);
   std::string csv = "plant,status,reason,views,voting_views,srm,ssrm,pm,spm,height_mm,panicle_volume_mm3";
   csv += ",panicle_count,mean_panicle_length_mm,sd_panicle_length_mm,total_panicle_volume_mm3,mean_greenness";
   for (const char* s : kStages) csv += fmt::format(",{}_s", s);
@@ -96,7 +101,7 @@ void WriteSummary(const BatchOptions& options, const BatchResult& result) {
                                   {"ignored_folders", result.ignored},
                                   {"plants", plants}};
   WriteBytesAtomically(options.out_dir / "summary.csv", csv);
-  WritePopulationPanicles(options, result);
+  WriteBytesAtomically(options.out_dir / "panicles.csv", panicles);
   WriteBytesAtomically(options.out_dir / "summary.json", JsonText(summary));
 }
 

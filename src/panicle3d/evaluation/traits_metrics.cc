@@ -90,7 +90,7 @@ double DroopDeg(const Eigen::Vector3d& base, const Eigen::Vector3d& tip) {
 
 // Per SRM voxel, its predicted panicle (0: not PM), from PM.ply's `panicle`.
 std::vector<std::uint32_t> PredictedIds(const fs::path& run_dir, const VoxelGrid& grid,
-                                        const std::vector<std::uint64_t>& srm) {
+                                        const std::vector<std::uint64_t>& srm, std::size_t panicles) {
   const fs::path path = run_dir / "PM.ply";
   const PointCloud pm = ReadPly(path);
   const PlyScalarField* panicle = pm.FindScalar("panicle");
@@ -106,7 +106,12 @@ std::vector<std::uint32_t> PredictedIds(const fs::path& run_dir, const VoxelGrid
       ThrowInputError("{}: has points that are not in the SRM.ply beside it; PM must be part of its SRM",
                       path.string());
     }
-    ids[std::size_t(at - srm.begin())] = std::uint32_t(panicle->values[i]);
+    const double id = panicle->values[i];
+    if (!(id >= 1 && id <= double(panicles)) || id != std::floor(id)) {
+      ThrowInputError("{}: point {} has panicle {}; PM voxels carry the ids 1 .. {} of the panicles.csv beside it",
+                      path.string(), i, id, panicles);
+    }
+    ids[std::size_t(at - srm.begin())] = std::uint32_t(id);
   }
   return ids;
 }
@@ -114,17 +119,19 @@ std::vector<std::uint32_t> PredictedIds(const fs::path& run_dir, const VoxelGrid
 // Pairs cheapest first while the cost is at most `match_mm` (traits_metrics.h).
 std::vector<PanicleMatch> MatchPanicles(const std::vector<traits::PanicleTraits>& predicted,
                                         const std::vector<TruePanicle>& truth, double match_mm) {
-  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  // (cost, predicted id, truth id, truth position): ties go to the lower ids.
+  std::vector<std::tuple<double, std::uint32_t, std::uint32_t, std::size_t>> pairs;
   for (std::size_t p = 0; p < predicted.size(); ++p) {
     for (std::size_t t = 0; t < truth.size(); ++t) {
       const double cost = (predicted[p].base_mm - truth[t].base).norm() + (predicted[p].tip_mm - truth[t].tip).norm();
-      if (cost <= match_mm) pairs.emplace_back(cost, p, t);
+      if (cost <= match_mm) pairs.emplace_back(cost, predicted[p].panicle, truth[t].id, t);
     }
   }
   std::sort(pairs.begin(), pairs.end());
   std::vector<bool> used_p(predicted.size()), used_t(truth.size());
   std::vector<PanicleMatch> matches;
-  for (const auto& [cost, p, t] : pairs) {
+  for (const auto& [cost, id, truth_id, t] : pairs) {
+    const std::size_t p = id - 1;  // rows are numbered 1, 2, ... (checked when read)
     if (used_p[p] || used_t[t]) continue;
     used_p[p] = used_t[t] = true;
     matches.push_back({predicted[p].panicle, truth[t].id, (predicted[p].base_mm - truth[t].base).norm(),
@@ -182,12 +189,12 @@ struct InstanceVoxels {
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint64_t> overlap;
 };
 
-InstanceVoxels ReadInstanceVoxels(const EvaluateTraitsOptions& options, const VoxelGrid& grid) {
+InstanceVoxels ReadInstanceVoxels(const EvaluateTraitsOptions& options, const VoxelGrid& grid, std::size_t panicles) {
   const fs::path srm_path = options.pred_dir / "SRM.ply";
   std::vector<std::uint64_t> srm = CloudVoxelIndices(ReadPly(srm_path), grid, srm_path);
   std::sort(srm.begin(), srm.end());
   srm.erase(std::unique(srm.begin(), srm.end()), srm.end());
-  const std::vector<std::uint32_t> predicted = PredictedIds(options.pred_dir, grid, srm);
+  const std::vector<std::uint32_t> predicted = PredictedIds(options.pred_dir, grid, srm, panicles);
   const fs::path truth_ply = options.truth_dir / "voxels.ply";
   const TruthVoxels truth_voxels = ReadTruthVoxels(truth_ply, grid);
   if (truth_voxels.panicle.empty()) {
@@ -210,7 +217,8 @@ void CompareMatches(const std::vector<traits::PanicleTraits>& predicted, const s
   std::map<std::string, TraitPairs> pairs;
   for (PanicleMatch& m : e->matches) {
     const std::uint64_t both = voxels->overlap[{m.predicted, m.truth}];
-    m.iou = double(both) / double(voxels->predicted_size[m.predicted] + voxels->truth_size[m.truth] - both);
+    const std::uint64_t either = voxels->predicted_size[m.predicted] + voxels->truth_size[m.truth] - both;
+    m.iou = either > 0 ? double(both) / double(either) : 0.0;
     e->mean_iou += m.iou / double(e->matches.size());
     const traits::PanicleTraits& p = predicted[m.predicted - 1];
     const TruePanicle& t =
@@ -258,7 +266,7 @@ TraitsEvaluation EvaluateTraits(const EvaluateTraitsOptions& options) {
     }
   }
   const std::vector<TruePanicle> truth = ReadTruePanicles(options.truth_dir);
-  InstanceVoxels voxels = ReadInstanceVoxels(options, grid);
+  InstanceVoxels voxels = ReadInstanceVoxels(options, grid, predicted.size());
   TraitsEvaluation e;
   e.predicted = predicted.size();
   e.truth = truth.size();

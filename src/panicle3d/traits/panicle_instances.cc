@@ -313,27 +313,32 @@ std::vector<std::uint32_t> HeadStart(const PlantGraph& g, const std::vector<std:
   return claimed;
 }
 
-// Numbers the surviving instances in the order of their seeds' lowest cell, and labels
-// the PM voxels by their cells.
+// Numbers the surviving instances in the order of their lowest cell, and labels the PM
+// voxels by their cells. A neck's voxels are those in cells its instance kept (another
+// neck's front may have taken some); an instance that kept none, or grew from an
+// unseeded part, has its lowest cell's voxels as its neck.
 PanicleInstances Number(const PlantGraph& g, const std::vector<std::uint32_t>& pm, const VoxelCells& cells,
-                        const std::vector<std::vector<std::uint32_t>>& necks,
-                        const std::vector<std::vector<std::uint32_t>>& seeds, const std::vector<std::uint32_t>& label) {
-  std::vector<std::uint32_t> survivors = label;
-  std::sort(survivors.begin(), survivors.end());
-  survivors.erase(std::unique(survivors.begin(), survivors.end()), survivors.end());
-  std::sort(survivors.begin(), survivors.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return seeds[a].front() < seeds[b].front(); });
-  std::vector<std::uint32_t> id_of(seeds.size(), 0);
+                        const std::vector<std::vector<std::uint32_t>>& necks, const std::vector<std::uint32_t>& label) {
+  std::map<std::uint32_t, std::uint32_t> lowest_cell;  // per surviving seed; cells ascend
+  for (std::uint32_t c = 0; c < label.size(); ++c) lowest_cell.emplace(label[c], c);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> order;  // (lowest cell, seed): no ties
+  for (const auto& [seed, cell] : lowest_cell) order.emplace_back(cell, seed);
+  std::sort(order.begin(), order.end());
+  std::map<std::uint32_t, std::uint32_t> id_of;
   PanicleInstances result;
-  for (const std::uint32_t s : survivors) {
-    id_of[s] = ++result.count;
+  for (const auto& [cell, seed] : order) {
+    id_of[seed] = ++result.count;
     std::vector<std::uint32_t> neck;
-    if (s < necks.size()) {
-      neck = necks[s];
-      ++result.seeded;
-    } else {  // an unseeded part: its lowest cell's voxels
+    if (seed < necks.size()) {
+      for (const std::uint32_t v : necks[seed]) {
+        const auto at = std::size_t(std::lower_bound(pm.begin(), pm.end(), v) - pm.begin());
+        if (label[cells.cell_of[at]] == seed) neck.push_back(v);
+      }
+    }
+    result.seeded += !neck.empty();
+    if (neck.empty()) {
       for (std::uint32_t i = 0; i < pm.size(); ++i) {
-        if (cells.cell_of[i] == seeds[s].front()) neck.push_back(pm[i]);
+        if (cells.cell_of[i] == cell) neck.push_back(pm[i]);
       }
     }
     result.neck_mm.push_back(g.Centroid(neck));
@@ -405,7 +410,7 @@ PanicleInstances SeparatePanicles(const carving::Occupancy& srm, const std::vect
   std::vector<std::uint32_t> label = GrowFromSeeds(cells, claims, &seeds);
   JoinSmall(cells, seeds.size(), std::uint64_t(std::ceil(options.min_volume_mm3 / std::pow(srm.grid.voxel_mm, 3))),
             &label);
-  return Number(g, pm, cells, necks, seeds, label);
+  return Number(g, pm, cells, necks, label);
 }
 
 }  // namespace panicle3d::traits

@@ -24,7 +24,8 @@
 //    panicles split where their geodesic fronts meet.
 // 4. PM parts no neck reaches become panicles of their own, seeded at their lowest
 //    cell, when at least `min_volume_mm3`; smaller pieces, and smaller instances, join
-//    the instance they touch most, or, touching none, the nearest one.
+//    the instance they touch most, or, touching none, the nearest one (when no instance
+//    is that large, all stay).
 #include <cstdint>
 #include <vector>
 
@@ -55,15 +56,15 @@ struct PanicleInstanceOptions {
 struct PanicleInstances {
   std::vector<std::uint32_t> srm_panicle;  // per SRM voxel: 0 outside the PM, else 1..count
   std::uint32_t count = 0;
-  // Per panicle k (element k - 1): the SRM positions of its neck's voxels (the contact
-  // cluster, or the lowest voxel of an unseeded part) and their centroid, mm.
+  // Per panicle k (element k - 1): the SRM positions of its neck's voxels (those of its
+  // neck cluster in cells it kept, else those of its lowest cell) and their centroid, mm.
   std::vector<std::vector<std::uint32_t>> neck_voxels;
   std::vector<Eigen::Vector3d> neck_mm;
   std::uint32_t seeded = 0;  // instances grown from a neck (the rest: unseeded PM parts)
 };
 
-// `srm_is_panicle`: per SRM voxel, member of the PM. Ids follow the index of each neck's
-// lowest cell (z, then y, then x), so they are deterministic.
+// `srm_is_panicle`: per SRM voxel, member of the PM. Ids follow the index of each
+// instance's lowest cell (z, then y, then x), so they are deterministic.
 PanicleInstances SeparatePanicles(const carving::Occupancy& srm, const std::vector<std::uint8_t>& srm_is_panicle,
                                   const PanicleInstanceOptions& options = {});
 

@@ -121,8 +121,13 @@ std::vector<PanicleTraits> ReadPanicleTable(const std::filesystem::path& path) {
     std::vector<double> values;
     for (std::size_t c = 0; c < fields.size(); ++c)
       values.push_back(ParseField(fields[c], path, number, PanicleColumns()[c]));
-    if (!(values[0] >= 1) || values[0] != std::floor(values[0])) {
-      ThrowInputError("{}:{}: panicle id '{}' is not a positive integer", path.string(), number, fields[0]);
+    // panicle, voxels and primary_branches are counts.
+    for (const std::size_t c : {std::size_t(0), std::size_t(1), std::size_t(10)}) {
+      const double low = c == 0 ? 1 : 0, high = c == 0 ? 4294967295.0 : 9007199254740992.0;
+      if (!(values[c] >= low && values[c] <= high) || values[c] != std::floor(values[c])) {
+        ThrowInputError("{}:{}: {} '{}' is not {} integer; see docs/formats.md#panicles-csv", path.string(), number,
+                        PanicleColumns()[c], fields[c], c == 0 ? "a positive" : "a non-negative");
+      }
     }
     panicles.push_back(RowTraits(values));
   }

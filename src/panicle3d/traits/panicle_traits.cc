@@ -291,11 +291,13 @@ std::vector<PanicleTraits> MeasurePanicles(const carving::Occupancy& srm, const 
     t.voxels = p.voxels[k - 1].size();
     t.volume_mm3 = double(t.voxels) * std::pow(voxel_mm, 3);
     t.base_mm = instances.neck_mm[k - 1];
-    std::vector<std::uint32_t> neck;  // cells
+    std::vector<std::uint32_t> neck;  // the panicle's own cells holding its neck voxels
     for (const std::uint32_t v : instances.neck_voxels[k - 1]) {
       const auto at = std::lower_bound(p.pm.indices.begin(), p.pm.indices.end(), srm.indices[v]);
-      neck.push_back(p.cells.cell_of[std::size_t(at - p.pm.indices.begin())]);
+      const std::uint32_t cell = p.cells.cell_of[std::size_t(at - p.pm.indices.begin())];
+      if (p.cell_label[cell] == k) neck.push_back(cell);
     }
+    if (neck.empty()) neck.push_back(p.cells_of[k - 1].front());  // its lowest cell
     geodesic.Grow(neck, 0, p.cell_label, k);
     MeasureShape(in, &t);
     t.convex_hull_mm3 = HullVolume(p, k);
