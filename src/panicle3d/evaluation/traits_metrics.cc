@@ -83,11 +83,6 @@ std::vector<TruePanicle> ReadTruePanicles(const fs::path& truth_dir) {
   return panicles;
 }
 
-double DroopDeg(const Eigen::Vector3d& base, const Eigen::Vector3d& tip) {
-  const Eigen::Vector3d chord = tip - base;
-  return chord.norm() > 0 ? std::acos(std::clamp(chord.z() / chord.norm(), -1.0, 1.0)) * 180.0 / M_PI : 0.0;
-}
-
 // Per SRM voxel, its predicted panicle (0: not PM), from PM.ply's `panicle`.
 std::vector<std::uint32_t> PredictedIds(const fs::path& run_dir, const VoxelGrid& grid,
                                         const std::vector<std::uint64_t>& srm, std::size_t panicles) {
@@ -230,7 +225,7 @@ void CompareMatches(const std::vector<traits::PanicleTraits>& predicted, const s
     add("length_mm", p.length_mm, t.length_mm);
     add("volume_mm3", p.volume_mm3, double(voxels->truth_size[m.truth]) * voxel_mm3);
     add("primary_branches", p.primary_branches, t.primary_branches);
-    add("droop_deg", p.droop_deg, DroopDeg(t.base, t.tip));
+    add("droop_deg", p.droop_deg, traits::DroopDeg(t.base, t.tip));
   }
   for (const char* trait : {"length_mm", "volume_mm3", "primary_branches", "droop_deg"}) {
     if (!pairs.count(trait)) continue;

@@ -204,8 +204,7 @@ void MeasureShape(const ShapeInputs& in, PanicleTraits* t) {
   t->rachis_mm = Smoothed(t->rachis_mm, in.smoothing_passes);
   t->length_mm = PolylineLength(t->rachis_mm);
   t->primary_branches = CountBranches(sets, on_rachis, in.min_bins);
-  const Eigen::Vector3d chord = t->tip_mm - t->base_mm;
-  t->droop_deg = chord.norm() > 0 ? std::acos(std::clamp(chord.z() / chord.norm(), -1.0, 1.0)) * 180.0 / M_PI : 0.0;
+  t->droop_deg = DroopDeg(t->base_mm, t->tip_mm);
   for (const std::uint32_t c : reached) (*in.local)[c] = kNone;
 }
 
@@ -304,6 +303,11 @@ std::vector<PanicleTraits> MeasurePanicles(const carving::Occupancy& srm, const 
   }
   MeasureColours(p, surface, &traits);
   return traits;
+}
+
+double DroopDeg(const Eigen::Vector3d& base, const Eigen::Vector3d& tip) {
+  const Eigen::Vector3d chord = tip - base;
+  return chord.norm() > 0 ? std::acos(std::clamp(chord.z() / chord.norm(), -1.0, 1.0)) * 180.0 / M_PI : 0.0;
 }
 
 PlantPanicleSummary SummarisePanicles(const std::vector<PanicleTraits>& panicles) {

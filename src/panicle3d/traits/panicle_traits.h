@@ -75,4 +75,7 @@ std::vector<PanicleTraits> MeasurePanicles(const carving::Occupancy& srm, const 
 
 PlantPanicleSummary SummarisePanicles(const std::vector<PanicleTraits>& panicles);
 
+// Angle between the neck-to-tip chord and the turntable axis, degrees (0 when they coincide).
+double DroopDeg(const Eigen::Vector3d& base, const Eigen::Vector3d& tip);
+
 }  // namespace panicle3d::traits
