@@ -98,8 +98,9 @@ void RegisterBatch(CLI::App& app, const GlobalFlags& flags, Action* action) {
           const batch::BatchResult r = batch::CollectBatch(*options);
           batch::WriteSummary(*options, r);
           PrintTable(r);
-          fmt::print("{} done, {} failed, {} pending -> {}/summary.csv\n", r.skipped_complete, r.failed,
-                     r.rows.size() - r.skipped_complete - r.failed, options->out_dir.string());
+          fmt::print("{} done, {} failed, {} pending -> {}/summary.csv, {}/report.html\n", r.skipped_complete, r.failed,
+                     r.rows.size() - r.skipped_complete - r.failed, options->out_dir.string(),
+                     options->out_dir.string());
           return;
         }
         const auto start = std::chrono::steady_clock::now();
@@ -123,8 +124,9 @@ void RegisterBatch(CLI::App& app, const GlobalFlags& flags, Action* action) {
           return;
         }
         PrintTable(r);
-        fmt::print("{} computed, {} already complete, {} failed in {:.1f} s -> {}/summary.csv\n", r.computed,
-                   r.skipped_complete, r.failed, r.seconds, options->out_dir.string());
+        fmt::print("{} computed, {} already complete, {} failed in {:.1f} s -> {}/summary.csv, {}/report.html\n",
+                   r.computed, r.skipped_complete, r.failed, r.seconds, options->out_dir.string(),
+                   options->out_dir.string());
         if (!r.ignored.empty()) spdlog::warn("not plants (no images): {}", fmt::join(r.ignored, ", "));
         if (r.failed > 0) {
           ThrowInputError("{} of {} plants failed (reasons in {}/summary.csv); fix them and re-run: complete plants "

@@ -34,6 +34,7 @@ void RegisterSilhouettes(CLI::App& app, const GlobalFlags& flags, Action* action
 void RegisterReconstruct(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterRun(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterBatch(CLI::App& app, const GlobalFlags& flags, Action* action);
+void RegisterReport(CLI::App& app, const GlobalFlags& flags, Action* action);
 // Adds `evaluate 3d`; call after RegisterEvaluate.
 void RegisterEvaluate3d(CLI::App& app, const GlobalFlags& flags, Action* action);
 void RegisterEvaluateTraits(CLI::App& app, const GlobalFlags& flags, Action* action);

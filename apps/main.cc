@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
   cli::RegisterReconstruct(app, flags, &action);
   cli::RegisterRun(app, flags, &action);
   cli::RegisterBatch(app, flags, &action);
+  cli::RegisterReport(app, flags, &action);
   cli::RegisterEvaluate3d(app, flags, &action);
   cli::RegisterEvaluateTraits(app, flags, &action);
   if (ReportUnknownCommand(app, argc, argv)) return 1;

@@ -19,6 +19,7 @@ void PrintRunSummary(const pipeline::RunOptions& options, const pipeline::RunRes
   fmt::print("  PM   {:>9} voxels  {}/PM.ply\n  SPM  {:>9} voxels  {}/SPM.ply\n", r.pm, out, r.spm, out);
   fmt::print("  panicles {:>6}         {}/panicles.csv\n", r.panicles.size(), out);
   fmt::print("  report            {}/report.json\n", out);
+  fmt::print("  report page       {}/report.html\n", out);
   for (const auto& s : r.stages) fmt::print("  {:<12} {:7.2f} s\n", s.name, s.seconds);
 }
 

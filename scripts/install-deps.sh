@@ -17,6 +17,8 @@ packages=(
   slurm-wlm munge  # the batch test's single-node Slurm cluster
   clang libclang-rt-14-dev  # libFuzzer and its sanitizer runtimes for scripts/fuzz
   clang-format  # scripts/check-format.sh
+  libjs-three  # three.js, inlined into report.html (src/CMakeLists.txt)
+  chromium  # the report tests load report.html in headless Chromium
 )
 
 missing=()

@@ -10,5 +10,7 @@ scripts/build.sh asan
 # class operator new on malloc, while our C++17 code deletes clouds PCL created with the
 # global operator delete (glibc frees both the same way). Everything else ASan checks stays on.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:alloc_dealloc_mismatch=0}
+# install-deps.sh installs Chromium, so the report's browser tests must run here, not skip.
+export PANICLE3D_REQUIRE_BROWSER=${PANICLE3D_REQUIRE_BROWSER:-1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 ctest --test-dir build/asan --output-on-failure -j "${PANICLE3D_JOBS:-$(nproc)}" "$@"

@@ -101,9 +101,34 @@ panicle3d_stage(surface STAGES core carving PRIVATE TBB::tbb)
 panicle3d_stage(segmentation3d STAGES core carving surface PRIVATE TBB::tbb)
 panicle3d_stage(traits STAGES core carving segmentation3d PRIVATE TBB::tbb)
 panicle3d_stage(evaluation STAGES core traits PRIVATE TBB::tbb)
-panicle3d_stage(pipeline STAGES core silhouette segmentation2d carving surface segmentation3d traits
+panicle3d_stage(report STAGES core traits PRIVATE opencv_imgproc TBB::tbb OpenSSL::Crypto)
+panicle3d_stage(pipeline STAGES core silhouette segmentation2d carving surface segmentation3d traits report
   PRIVATE opencv_imgproc TBB::tbb)
-panicle3d_stage(batch STAGES core pipeline traits)
+panicle3d_stage(batch STAGES core pipeline traits report)
+
+# The reports inline three.js (Debian's libjs-three, installed by scripts/install-deps.sh)
+# and their own glue, so that report.html opens from disk with no network.
+set(PANICLE3D_THREE_JS_DIR /usr/share/javascript/three CACHE PATH "three.js as Debian's libjs-three installs it")
+set(report_assets
+  three.min.js=${PANICLE3D_THREE_JS_DIR}/three.min.js
+  OrbitControls.js=${PANICLE3D_THREE_JS_DIR}/examples/js/controls/OrbitControls.js
+  plant_report.js=${CMAKE_CURRENT_SOURCE_DIR}/panicle3d/report/assets/plant_report.js
+  batch_report.js=${CMAKE_CURRENT_SOURCE_DIR}/panicle3d/report/assets/batch_report.js
+  report.css=${CMAKE_CURRENT_SOURCE_DIR}/panicle3d/report/assets/report.css)
+foreach(pair IN LISTS report_assets)
+  string(REGEX REPLACE "^[^=]*=" "" path "${pair}")
+  if(NOT EXISTS "${path}")
+    message(FATAL_ERROR "${path} is missing: run scripts/install-deps.sh (it installs libjs-three), or set PANICLE3D_THREE_JS_DIR")
+  endif()
+  list(APPEND report_asset_files "${path}")
+endforeach()
+set(report_assets_cc ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cc)
+add_custom_command(OUTPUT ${report_assets_cc}
+  COMMAND ${CMAKE_COMMAND} "-DOUTPUT=${report_assets_cc}" "-DASSETS=${report_assets}"
+    -P ${PROJECT_SOURCE_DIR}/cmake/embed_report_assets.cmake
+  DEPENDS ${report_asset_files} ${PROJECT_SOURCE_DIR}/cmake/embed_report_assets.cmake
+  COMMENT "Embedding the report's three.js and glue" VERBATIM)
+target_sources(panicle3d_report PRIVATE ${report_assets_cc})
 
 # The header sets already give consumers with CMake 3.23 or newer the installed include
 # path; this gives it to older ones too.

@@ -4,7 +4,7 @@ add_executable(panicle3d_tests ${PANICLE3D_TEST_SOURCES})
 # core_exif_test.cc writes tags the way other cameras do, with libexiv2 itself.
 find_package(exiv2 REQUIRED CONFIG)
 target_link_libraries(panicle3d_tests PRIVATE panicle3d GTest::gtest_main GTest::gmock
-  opencv_imgproc opencv_imgcodecs opencv_calib3d TBB::tbb exiv2lib)
+  opencv_imgproc opencv_imgcodecs opencv_calib3d TBB::tbb exiv2lib panicle3d_headless_chromium)
 target_compile_definitions(panicle3d_tests PRIVATE
   PANICLE3D_CLI_PATH="$<TARGET_FILE:panicle3d_cli>"
   PANICLE3D_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/fuzz/corpus")

@@ -83,7 +83,8 @@ BatchResult RunBatch(const BatchOptions& options, const PlantCallback& on_plant 
 // end of every batch): done = OUT/<plant>/ with a manifest matching its current inputs.
 BatchResult CollectBatch(const BatchOptions& options);
 
-// OUT/summary.csv and OUT/summary.json, written atomically.
+// OUT/summary.csv, OUT/summary.json, OUT/panicles.csv and OUT/report.html (the batch's
+// page, report/batch_report.h), each written atomically.
 void WriteSummary(const BatchOptions& options, const BatchResult& result);
 
 }  // namespace panicle3d::batch

@@ -4,6 +4,7 @@
 #include "panicle3d/batch/batch.h"
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/json_text.h"
+#include "panicle3d/report/batch_report.h"
 #include "panicle3d/traits/panicle_table.h"
 
 namespace panicle3d::batch {
@@ -12,7 +13,7 @@ namespace {
 
 // Stage names as `run` reports them, in pipeline order.
 const char* const kStages[] = {"silhouettes", "segment2d", "voting_masks", "decode", "sfs",
-                               "ssrm",        "segment3d", "traits",       "write"};
+                               "ssrm",        "segment3d", "traits",       "write",  "report"};
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
@@ -100,9 +101,12 @@ void WriteSummary(const BatchOptions& options, const BatchResult& result) {
                                   {"failed", result.failed},
                                   {"ignored_folders", result.ignored},
                                   {"plants", plants}};
+  report::ReportResult page;
+  const std::string html = report::BatchReportHtml(summary, options.out_dir, &page);
   WriteBytesAtomically(options.out_dir / "summary.csv", csv);
   WriteBytesAtomically(options.out_dir / "panicles.csv", panicles);
   WriteBytesAtomically(options.out_dir / "summary.json", JsonText(summary));
+  WriteBytesAtomically(options.out_dir / "report.html", html);
 }
 
 }  // namespace panicle3d::batch

@@ -23,6 +23,7 @@
 #include "panicle3d/core/staging_directory.h"
 #include "panicle3d/core/view_source.h"
 #include "panicle3d/pipeline/peak_rss.h"
+#include "panicle3d/report/plant_report.h"
 #include "panicle3d/segmentation2d/segment.h"
 #include "panicle3d/segmentation3d/voting.h"
 #include "panicle3d/silhouette/silhouette.h"
@@ -242,6 +243,28 @@ nlohmann::json RunReport(const OptionSet& set, RunResult* result, const segmenta
   return report;
 }
 
+// report.json and report.html, the page built from the clouds in memory and timed as the
+// stage `report`, which report.json then records.
+void WriteReports(const fs::path& dir, const fs::path& out_dir, const RunClouds& clouds, RunResult* result) {
+  const auto t0 = Clock::now();
+  report::PlantReportData page;
+  page.title = fs::absolute(out_dir).lexically_normal().filename().string();
+  page.report = result->report;
+  page.srm = &clouds.srm;
+  page.ssrm = &clouds.ssrm;
+  page.pm = &clouds.pm;
+  page.spm = &clouds.spm;
+  page.panicles = result->panicles;
+  page.views = report::RunStripViews(result->report, dir);
+  report::ReportResult written;
+  const std::string html = report::PlantReportHtml(page, {}, &written);
+  result->stages.push_back({"report", SecondsSince(t0)});
+  result->report["stages"] = StagesJson(result->stages);
+  result->report["peak_rss_bytes"] = PeakRssBytes();
+  WriteBytesAtomically(dir / "report.json", JsonText(result->report));
+  WriteBytesAtomically(dir / "report.html", html);
+}
+
 }  // namespace
 
 std::vector<std::size_t> EvenlySpacedViews(std::size_t views, std::size_t n) {
@@ -363,7 +386,7 @@ RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progres
   std::vector<std::string> voting_names;
   for (std::size_t i : voting) voting_names.push_back(posed[i].file_name);
   result.report = RunReport(set, &result, panicles, model.decode_reduction, voting_names);
-  WriteBytesAtomically(staging.path() / "report.json", JsonText(result.report));
+  WriteReports(staging.path(), options.out_dir, clouds, &result);
   staging.Commit();
   return result;
 }

@@ -1,0 +1,161 @@
+#include "panicle3d/report/batch_report.h"
+
+#include <fstream>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "panicle3d/core/atomic_file.h"
+#include "panicle3d/core/error.h"
+#include "panicle3d/report/html.h"
+#include "panicle3d/report/svg_charts.h"
+
+namespace panicle3d::report {
+namespace fs = std::filesystem;
+namespace {
+
+// A numeric column of the plant table: its key in the page's data and where it comes from.
+struct Column {
+  std::string key, heading;
+  nlohmann::json::json_pointer from;
+  int decimals;
+};
+
+std::vector<Column> Columns(const nlohmann::json& plants) {
+  std::vector<Column> columns{{"views", "views", nlohmann::json::json_pointer("/counts/views"), 0}};
+  std::vector<std::string> traits;
+  for (const auto& p : plants) {
+    const nlohmann::json plant_traits = p.value("traits", nlohmann::json::object());  // items() keeps no copy
+    for (const auto& [key, value] : plant_traits.items()) {
+      if (std::find(traits.begin(), traits.end(), key) == traits.end()) traits.push_back(key);
+    }
+  }
+  for (const std::string& t : traits) {
+    const bool count = t.find("count") != std::string::npos;
+    columns.push_back({t, t, nlohmann::json::json_pointer("/traits/" + t), count ? 0 : 2});
+  }
+  columns.push_back({"total_s", "seconds", nlohmann::json::json_pointer("/total_seconds"), 1});
+  columns.push_back({"peak_rss_mb", "peak MiB", nlohmann::json::json_pointer("/peak_rss_mb"), 0});
+  return columns;
+}
+
+double Value(const nlohmann::json& plant, const Column& c) {
+  if (!plant.contains(c.from) || !plant.at(c.from).is_number()) return std::numeric_limits<double>::quiet_NaN();
+  return plant.at(c.from).get<double>();
+}
+
+std::string PlantTable(const nlohmann::json& plants, const std::vector<Column>& columns, const fs::path& batch_dir) {
+  std::string html = R"(<div class="scroll"><table id="plants"><thead><tr><th data-type="text">plant</th>)";
+  html += R"(<th data-type="text">status</th>)";
+  for (const Column& c : columns) html += "<th data-type=\"number\">" + Escape(c.heading) + "</th>";
+  html += "<th data-type=\"text\">reason</th></tr></thead><tbody>\n";
+  for (const auto& p : plants) {
+    const std::string plant = p.value("plant", std::string()), status = p.value("status", std::string());
+    const bool linked = fs::exists(batch_dir / plant / "report.html");
+    html += fmt::format("<tr data-status=\"{}\"><td data-value=\"{}\">", Escape(status), Escape(plant));
+    html += linked ? fmt::format("<a href=\"{}/report.html\">{}</a>", Escape(plant), Escape(plant)) : Escape(plant);
+    html += fmt::format("</td><td data-value=\"{0}\" class=\"status-{0}\">{0}</td>", Escape(status));
+    for (const Column& c : columns) {
+      const std::string v = Number(Value(p, c), c.decimals);
+      html += fmt::format("<td data-value=\"{}\">{}</td>", v, v);
+    }
+    const std::string reason = p.value("reason", std::string());
+    html += fmt::format("<td data-value=\"{0}\">{0}</td></tr>\n", Escape(reason));
+  }
+  return html + "</tbody></table></div>";
+}
+
+std::string FailedSection(const nlohmann::json& plants) {
+  std::string items;
+  std::size_t failed = 0;
+  for (const auto& p : plants) {
+    if (p.value("status", std::string()) != "failed") continue;
+    ++failed;
+    items += "<li><b>" + Escape(p.value("plant", std::string())) + "</b>: " + Escape(p.value("reason", std::string())) +
+             "</li>";
+  }
+  if (failed == 0)
+    return "<section class=\"ok\" id=\"failed\" data-failed=\"0\"><h2>Failed plants</h2><p>None.</p></section>\n";
+  return fmt::format(
+      "<section class=\"failures\" id=\"failed\" data-failed=\"{}\"><h2>{} failed plant{}</h2><ul>{}</ul></section>\n",
+      failed, failed, failed == 1 ? "" : "s", items);
+}
+
+std::string ChartsSection(const nlohmann::json& plants, const std::vector<Column>& columns) {
+  std::string html = "<section><h2>Across the population</h2><div class=\"charts\" id=\"histograms\">";
+  for (const Column& c : columns) {
+    std::vector<double> values;
+    for (const auto& p : plants) values.push_back(Value(p, c));
+    html += HistogramSvg(c.heading, values);
+  }
+  html += "</div><h2>Two traits</h2><div class=\"controls\"><label>x <select id=\"scatter-x\">";
+  std::string options;
+  for (const Column& c : columns)
+    options += "<option value=\"" + Escape(c.key) + "\">" + Escape(c.heading) + "</option>";
+  html += options + "</select></label><label>y <select id=\"scatter-y\">" + options + "</select></label></div>";
+  return html + "<svg id=\"scatter\" width=\"560\" height=\"380\" role=\"img\"></svg></section>\n";
+}
+
+nlohmann::json PlantPoints(const nlohmann::json& plants, const std::vector<Column>& columns) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const auto& p : plants) {
+    nlohmann::json point = {{"plant", p.value("plant", std::string())}};
+    for (const Column& c : columns) point[c.key] = Value(p, c);  // NaN is written null
+    points.push_back(point);
+  }
+  return points;
+}
+
+}  // namespace
+
+std::string BatchReportHtml(const nlohmann::json& summary, const fs::path& batch_dir, ReportResult* result) {
+  nlohmann::json plants = summary.value("plants", nlohmann::json::array());
+  for (auto& p : plants) {
+    if (p.contains("peak_rss_bytes") && p.at("peak_rss_bytes").is_number()) {
+      p["peak_rss_mb"] = p.at("peak_rss_bytes").get<double>() / (1 << 20);
+    }
+  }
+  const std::vector<Column> columns = Columns(plants);
+  const std::string title = fs::absolute(batch_dir).lexically_normal().filename().string();
+  Page page;
+  page.title = "panicle3d batch: " + title;
+  page.body = fmt::format("<header><h1>{}</h1><p>{} plants · {} done · {} failed · from {}</p></header>\n<main>\n",
+                          Escape(title), plants.size(), summary.value("done", 0), summary.value("failed", 0),
+                          Escape(summary.value("plants_root", std::string())));
+  page.body += FailedSection(plants);
+  page.body += "<section><h2>Plants</h2><div class=\"controls\"><label>filter <input type=\"search\" id=\"filter\" "
+               "placeholder=\"plant, status or value\"></label><label>status <select id=\"status-filter\"><option "
+               "value=\"\">all</option><option>done</option><option>failed</option><option>pending</option></select>"
+               "</label><span>click a column heading to sort</span></div>";
+  page.body += PlantTable(plants, columns, batch_dir) + "</section>\n";
+  page.body += ChartsSection(plants, columns);
+  page.body += "</main>\n<script type=\"application/json\" id=\"p3d-data\">" +
+               ScriptJson({{"plants", PlantPoints(plants, columns)}}) + "</script>\n";
+  page.scripts = {"batch_report.js"};
+  result->rows = plants.size();
+  return PageHtml(page);
+}
+
+ReportResult WriteBatchReport(const fs::path& batch_dir) {
+  const fs::path path = batch_dir / "summary.json";
+  std::ifstream in(path);
+  if (!in) ThrowInputError("{}: cannot be read; give a folder `panicle3d batch` wrote", path.string());
+  nlohmann::json summary;
+  try {
+    summary = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    ThrowInputError("{}: not JSON ({}); run `panicle3d batch --collect` to rewrite it", path.string(), e.what());
+  }
+  if (!summary.is_object() || !summary.contains("plants") || !summary.at("plants").is_array()) {
+    ThrowInputError("{}: not a batch summary (no \"plants\" list); give a folder `panicle3d batch` wrote",
+                    path.string());
+  }
+  ReportResult result;
+  const std::string html = BatchReportHtml(summary, batch_dir, &result);
+  result.path = batch_dir / "report.html";
+  WriteBytesAtomically(result.path, html);
+  result.bytes = html.size();
+  return result;
+}
+
+}  // namespace panicle3d::report

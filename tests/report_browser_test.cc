@@ -1,0 +1,173 @@
+// report.html of a small run and of a small batch, loaded from file:// in headless
+// Chromium (tests/browser/headless_chromium.h): no console error, no request off the
+// disk, the viewer draws the clouds' points, the screenshot shows the plant, panicles
+// highlight on click, and the batch table sorts and filters.
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "headless_chromium.h"
+#include "panicle3d/core/image_io.h"
+#include "panicle3d/core/ply.h"
+#include "panicle3d/traits/panicle_table.h"
+#include "simulation_cache.h"
+#include "test_support.h"
+
+namespace panicle3d {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path SmallPlant(int seed) {
+  simulation::SimulateOptions o;
+  o.views = 12;
+  o.rig.width = 600;
+  o.rig.height = 400;
+  o.seed = std::uint64_t(seed);
+  o.plant.min_tillers = 2;
+  o.plant.max_tillers = 4;
+  o.write_truth_voxels = false;
+  return testing::CachedSimulation(o, "batch");
+}
+
+// Tall enough for the panicles at the top of the plant.
+const char kGrid[] = "--voxel-mm 4 --grid-dims 150,150,250 --grid-origin -300,-300,0 --seed-mm 12";
+
+// Skips, naming the reason, where Chromium cannot start, unless the suite is told a browser
+// must be there (scripts/test.sh sets PANICLE3D_REQUIRE_BROWSER=1).
+class ReportBrowser : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string reason = browser::Unavailable();
+    if (reason.empty()) return;
+    if (std::getenv("PANICLE3D_REQUIRE_BROWSER") != nullptr) FAIL() << reason;
+    GTEST_SKIP() << reason;
+  }
+
+  static void ExpectOnlyLocalRequests(const browser::HeadlessChromium& page) {
+    EXPECT_TRUE(page.errors().empty()) << ::testing::PrintToString(page.errors());
+    for (const std::string& url : page.requested_urls()) {
+      EXPECT_TRUE(url.rfind("file://", 0) == 0 || url.rfind("data:", 0) == 0)
+          << "the page asked the network for " << url;
+    }
+  }
+};
+
+// The viewer's pixels from a screenshot: their spread, and the share that differ from the
+// viewer's background.
+void ExpectPlantDrawn(const std::vector<unsigned char>& png, const nlohmann::json& rect) {
+  const cv::Mat shot = cv::imdecode(png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(shot.empty());
+  const cv::Rect box(rect[0].get<int>(), rect[1].get<int>(), rect[2].get<int>(), rect[3].get<int>());
+  const cv::Mat viewer = shot(box & cv::Rect(0, 0, shot.cols, shot.rows));
+  cv::Scalar mean, sd;
+  cv::meanStdDev(viewer, mean, sd);
+  EXPECT_GT(sd[0] + sd[1] + sd[2], 10.0) << "the viewer is blank";
+  cv::Mat background;  // the clear colour #15181c, as BGR
+  cv::inRange(viewer, cv::Scalar(0x1c - 4, 0x18 - 4, 0x15 - 4), cv::Scalar(0x1c + 4, 0x18 + 4, 0x15 + 4), background);
+  const double drawn = 1.0 - cv::countNonZero(background) / double(viewer.total());
+  EXPECT_GT(drawn, 0.005) << "too few pixels of the plant";
+  EXPECT_LT(drawn, 0.9) << "the viewer is filled: the plant is not framed";
+}
+
+TEST_F(ReportBrowser, RunReportDrawsThePlantAndHighlightsAPanicle) {
+  testing::ScratchDir scratch;
+  const fs::path plant = SmallPlant(2), out = scratch / "run";
+  const testing::CommandResult run = testing::RunCli(
+      fmt::format("-q run --images {} --rig {} --timestamps {} --panicle-masks {} --out {} {}",
+                  (plant / "images").string(), (plant / "truth" / "rig.yml").string(),
+                  (plant / "timestamps.txt").string(), (plant / "masks" / "panicle").string(), out.string(), kGrid),
+      scratch.path());
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  ASSERT_TRUE(fs::exists(out / "report.html"));
+  const std::size_t ssrm = ReadPly(out / "SSRM.ply").points.size(), pm = ReadPly(out / "PM.ply").points.size();
+  const std::size_t srm = ReadPly(out / "SRM.ply").points.size();
+  const std::vector<traits::PanicleTraits> panicles = traits::ReadPanicleTable(out / "panicles.csv");
+  ASSERT_GT(pm, 0u);
+  ASSERT_FALSE(panicles.empty());
+
+  browser::HeadlessChromium page(1280, 1000);
+  page.Open("file://" + (out / "report.html").string(), "document.body.dataset.ready === '1'");
+  EXPECT_EQ(page.Evaluate("Number(viewer.dataset.pointsDrawn)"), double(ssrm + pm)) << "SSRM and PM are shown";
+  ExpectPlantDrawn(
+      page.Screenshot(),
+      page.Evaluate("(r => [r.x, r.y, r.width, r.height].map(Math.round))(viewer.getBoundingClientRect())"));
+  page.Evaluate("document.querySelector('input[data-cloud=SRM]').click()");
+  EXPECT_EQ(page.Evaluate("Number(viewer.dataset.pointsDrawn)"), double(srm + ssrm + pm)) << "SRM toggled on";
+  EXPECT_EQ(page.Evaluate("document.querySelectorAll('#panicles tbody tr').length"), double(panicles.size()));
+  page.Evaluate("document.querySelector('tr[data-panicle=\"1\"]').click()");
+  EXPECT_EQ(page.Evaluate("viewer.dataset.selectedPanicle"), "1");
+  EXPECT_EQ(page.Evaluate("document.querySelectorAll('tr.selected').length"), 1.0);
+  EXPECT_EQ(page.Evaluate("[...document.querySelectorAll('#views img')].filter(i => i.naturalWidth > 0).length"), 6.0)
+      << "six voting views, each decoded";
+  EXPECT_EQ(page.Evaluate("document.getElementById('decimated')"), nullptr) << "a small plant is not thinned";
+  ExpectOnlyLocalRequests(page);
+
+  // `panicle3d report` rebuilds the page, the same for the same folder.
+  ASSERT_EQ(testing::RunCli("-q report " + out.string(), scratch.path()).exit_code, 0);
+  const std::string first = testing::Slurp(out / "report.html");
+  ASSERT_EQ(testing::RunCli("-q report " + out.string(), scratch.path()).exit_code, 0);
+  EXPECT_EQ(testing::Slurp(out / "report.html"), first);
+}
+
+TEST_F(ReportBrowser, BatchReportListsEveryPlantSortsAndFilters) {
+  testing::ScratchDir scratch;
+  const fs::path root = scratch / "plants", out = scratch / "out";
+  for (const int seed : {2, 3, 4, 5}) {
+    const fs::path sim = SmallPlant(seed), p = root / fmt::format("plant{:02}", seed);
+    fs::create_directories(p / "masks");
+    fs::copy(sim / "images", p / "images", fs::copy_options::recursive);
+    fs::copy(sim / "masks" / "panicle", p / "masks" / "panicle", fs::copy_options::recursive);
+    fs::copy_file(sim / "timestamps.txt", p / "timestamps.txt");
+  }
+  testing::DamageJpeg(ListImages(root / "plant05" / "images").front());  // a plant that fails, with its reason
+  const testing::CommandResult batch =
+      testing::RunCli(fmt::format("-q batch --plants {} --rig {} --panicle-masks-subdir masks/panicle --out {} {}",
+                                  root.string(), (SmallPlant(2) / "truth" / "rig.yml").string(), out.string(), kGrid),
+                      scratch.path());
+  ASSERT_EQ(batch.exit_code, 1) << "one plant failed: " << batch.stderr_text;
+  ASSERT_TRUE(fs::exists(out / "report.html"));
+
+  browser::HeadlessChromium page(1280, 1000);
+  page.Open("file://" + (out / "report.html").string(), "document.body.dataset.ready === '1'");
+  EXPECT_EQ(page.Evaluate("document.querySelectorAll('#plants tbody tr').length"), 4.0);
+  EXPECT_EQ(page.Evaluate("document.getElementById('failed').dataset.failed"), "1");
+  EXPECT_NE(page.Evaluate("document.getElementById('failed').textContent").get<std::string>().find("plant05"),
+            std::string::npos);
+  EXPECT_EQ(page.Evaluate("document.querySelectorAll('#plants a[href$=\"/report.html\"]').length"), 3.0);
+  for (const char* p : {"plant02", "plant03", "plant04"}) EXPECT_TRUE(fs::exists(out / p / "report.html")) << p;
+
+  // Sorting by a column orders the rows by it, ascending then descending, with the failed
+  // plant (no value) last both ways.
+  const std::string column =
+      "[...document.querySelectorAll('#plants th')].findIndex(h => h.textContent === 'height_mm')";
+  const std::string values =
+      "[...document.querySelectorAll('#plants tbody tr')].map(r => r.cells[" + column + "].dataset.value)";
+  page.Evaluate("document.querySelectorAll('#plants th')[" + column + "].click()");
+  nlohmann::json sorted = page.Evaluate(values);
+  ASSERT_EQ(sorted.size(), 4u);
+  EXPECT_LE(std::stod(sorted[0].get<std::string>()), std::stod(sorted[1].get<std::string>()));
+  EXPECT_LE(std::stod(sorted[1].get<std::string>()), std::stod(sorted[2].get<std::string>()));
+  EXPECT_EQ(sorted[3], "");
+  page.Evaluate("document.querySelectorAll('#plants th')[" + column + "].click()");
+  sorted = page.Evaluate(values);
+  EXPECT_GE(std::stod(sorted[0].get<std::string>()), std::stod(sorted[2].get<std::string>()));
+  EXPECT_EQ(sorted[3], "");
+
+  page.Evaluate(
+      "(s => { s.value = 'failed'; s.dispatchEvent(new Event('change')); })(document.getElementById('status-filter'))");
+  EXPECT_EQ(page.Evaluate("document.getElementById('plants').dataset.shownRows"), "1");
+  EXPECT_EQ(page.Evaluate("document.querySelectorAll('#histograms svg').length").get<int>() >= 5, true);
+  page.Evaluate(
+      "(s => { s.value = 'height_mm'; s.dispatchEvent(new Event('change')); })(document.getElementById('scatter-y'))");
+  EXPECT_EQ(page.Evaluate("document.getElementById('scatter').dataset.points"), "3") << "the three plants done";
+  const cv::Mat shot = cv::imdecode(page.Screenshot(), cv::IMREAD_COLOR);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(shot, mean, sd);
+  EXPECT_GT(sd[0], 10.0) << "the page is blank";
+  ExpectOnlyLocalRequests(page);
+}
+
+}  // namespace
+}  // namespace panicle3d
