@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The demo: installs dependencies, builds panicle3d (build/release/panicle3d), simulates
 # a potted rice plant with exact ground truth and runs the whole method on it, ending
-# with the four clouds, report.json and the 3D IoU against the truth.
+# with the four clouds, report.json, the 3D IoU against the truth and the path of report.html.
 #   scripts/demo.sh                 90 views at 1500x1000 (minutes on 2 cores)
 #   scripts/demo.sh --paper-scale   90 views at 6000x4000, as in the paper (much longer)
 set -euo pipefail
@@ -37,3 +37,6 @@ echo
 echo "== 2/2 run the method ($source_note) -> $out/run"
 "$bin" run --images "$plant/images" --rig "$plant/truth/rig.yml" --timestamps "$plant/timestamps.txt" \
   "${masks[@]}" --truth "$plant/truth/voxels.ply" --out "$out/run" --overwrite
+echo
+echo "== the plant's report: open it in a web browser (one self-contained file, no network needed)"
+echo "$(pwd)/$out/run/report.html"

@@ -16,6 +16,7 @@
 #include "panicle3d/evaluation/metrics2d.h"
 #include "panicle3d/evaluation/metrics3d.h"
 #include "panicle3d/evaluation/traits_metrics.h"
+#include "panicle3d/report/report_options.h"
 #include "panicle3d/segmentation2d/colour_threshold.h"
 #include "panicle3d/segmentation2d/segment.h"
 #include "panicle3d/segmentation2d/train.h"
@@ -114,6 +115,7 @@ TEST(CommandOptions, EachStructDeclaresItsOptionsSoundly) {
   ExpectSoundDeclarations<batch::BatchOptions>("BatchOptions");
   ExpectSoundDeclarations<batch::SlurmOptions>("SlurmOptions");
   ExpectSoundDeclarations<batch::BatchCommandOptions>("BatchCommandOptions");
+  ExpectSoundDeclarations<report::ReportOptions>("ReportOptions");
 }
 
 template <typename T>

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -109,6 +110,21 @@ TEST_F(ReportBrowser, RunReportDrawsThePlantAndHighlightsAPanicle) {
   const std::string first = testing::Slurp(out / "report.html");
   ASSERT_EQ(testing::RunCli("-q report " + out.string(), scratch.path()).exit_code, 0);
   EXPECT_EQ(testing::Slurp(out / "report.html"), first);
+
+  // Photos that have moved since the run: the page still has everything else and says why
+  // the views are missing.
+  nlohmann::json report = nlohmann::json::parse(testing::Slurp(out / "report.json"));
+  report["options"]["images"] = (scratch / "moved").string();
+  testing::WriteText(out / "report.json", report.dump());
+  const testing::CommandResult moved = testing::RunCli("report " + out.string(), scratch.path());
+  ASSERT_EQ(moved.exit_code, 0) << moved.stderr_text;
+  EXPECT_NE(moved.stderr_text.find("view not shown"), std::string::npos) << moved.stderr_text;
+  page.Open("file://" + (out / "report.html").string(), "document.body.dataset.ready === '1'");
+  EXPECT_EQ(page.Evaluate("document.querySelectorAll('#views img').length"), 0.0);
+  EXPECT_NE(page.Evaluate("document.getElementById('warnings').textContent").get<std::string>().find("moved"),
+            std::string::npos);
+  EXPECT_EQ(page.Evaluate("Number(viewer.dataset.pointsDrawn)"), double(ssrm + pm));
+  ExpectOnlyLocalRequests(page);
 }
 
 TEST_F(ReportBrowser, BatchReportListsEveryPlantSortsAndFilters) {

@@ -4,11 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/image_io.h"
 #include "panicle3d/report/cloud_payload.h"
 #include "panicle3d/report/html.h"
 #include "panicle3d/report/plant_report.h"
 #include "panicle3d/report/rebuild.h"
+#include "panicle3d/report/view_strip.h"
 #include "test_support.h"
 
 namespace panicle3d::report {
@@ -115,6 +120,46 @@ TEST(ReportHtml, PaperScaleCloudsKeepThePageSmall) {
   for (const char* fetch : {"src=\"http", "href=\"http", "src=\"//", "<link"}) {
     EXPECT_EQ(html.find(fetch), std::string::npos) << fetch;
   }
+}
+
+// A grey photo with a plant rectangle and a panicle square inside it: the strip's image
+// is `view_width` wide, the panicle tinted magenta, the plant's outline drawn, and a view
+// whose photo is gone gives a note instead of an image.
+TEST(ReportStrip, ViewsAreSmallWithTheirMasksOverlaid) {
+  testing::ScratchDir scratch;
+  cv::Mat photo(800, 1200, CV_8UC3, cv::Scalar(40, 40, 40)), plant(800, 1200, CV_8UC1, cv::Scalar(0));
+  cv::Mat panicle = plant.clone();
+  cv::rectangle(plant, cv::Rect(300, 200, 600, 400), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(panicle, cv::Rect(500, 300, 200, 200), cv::Scalar(255), cv::FILLED);
+  WriteImage(scratch / "view.jpg", photo);
+  WriteMask(scratch / "silhouette.png", plant);
+  WriteMask(scratch / "panicle.png", panicle);
+  ReportOptions o;
+  o.view_width = 300;
+  const std::vector<StripImage> strip =
+      RenderStrip({{"view.jpg", scratch / "view.jpg", scratch / "silhouette.png", scratch / "panicle.png"},
+                   {"gone.jpg", scratch / "gone.jpg", {}, {}}},
+                  o);
+  ASSERT_EQ(strip.size(), 2u);
+  EXPECT_EQ(strip[0].width, 300);
+  EXPECT_EQ(strip[0].height, 200);
+  EXPECT_TRUE(strip[0].note.empty()) << strip[0].note;
+  const std::vector<std::uint8_t> jpeg = Decode(strip[0].jpeg_base64);
+  const cv::Mat image = cv::imdecode(jpeg, cv::IMREAD_COLOR);
+  ASSERT_EQ(image.size(), cv::Size(300, 200));
+  const cv::Vec3b centre = image.at<cv::Vec3b>(100, 150), background = image.at<cv::Vec3b>(20, 20);
+  EXPECT_GT(centre[0], 120) << "panicle tinted magenta (blue and red high, green low)";
+  EXPECT_GT(centre[2], 120);
+  EXPECT_LT(centre[1], 60);
+  EXPECT_NEAR(background[1], 40, 8) << "outside the plant the photo is unchanged";
+  int cyan = 0;  // across the plant's top edge (y 200/4): blue and green high, red low
+  for (int y = 46; y <= 54; ++y) {
+    const cv::Vec3b p = image.at<cv::Vec3b>(y, 115);
+    if (p[2] < 80) cyan = std::max(cyan, std::min(int(p[0]), int(p[1])));
+  }
+  EXPECT_GT(cyan, 100) << "the silhouette's outline is drawn in cyan";
+  EXPECT_TRUE(strip[1].jpeg_base64.empty());
+  EXPECT_NE(strip[1].note.find("gone.jpg"), std::string::npos) << strip[1].note;
 }
 
 TEST(ReportCli, RejectsAFolderThatIsNeitherARunNorABatch) {

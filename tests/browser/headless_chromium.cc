@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -29,16 +30,6 @@ std::vector<unsigned char> DecodeBase64(const std::string& text) {
   for (std::size_t i = text.size(); i > 0 && text[i - 1] == '='; --i) ++padding;
   bytes.resize(std::size_t(n) - padding);
   return bytes;
-}
-
-// The child's end of a pipe at `target` (3: commands to Chromium, 4: its replies).
-void MoveTo(int fd, int target) {
-  if (fd != target) {
-    dup2(fd, target);
-    close(fd);
-  } else {
-    fcntl(fd, F_SETFD, 0);
-  }
 }
 
 std::string Text(const nlohmann::json& remote_object) {
@@ -76,12 +67,16 @@ HeadlessChromium::HeadlessChromium(int width, int height) {
   char dir_template[] = "/tmp/panicle3d-chromium-XXXXXX";
   if (mkdtemp(dir_template) == nullptr) throw BrowserError("cannot create a profile folder in /tmp");
   profile_ = dir_template;
-  int commands[2], replies[2];
-  if (pipe(commands) != 0 || pipe(replies) != 0) throw BrowserError("cannot create pipes");
-  // Both ends above 4 first, so that moving them to 3 and 4 cannot overwrite one another.
-  const int command_read = fcntl(commands[0], F_DUPFD, 10), reply_write = fcntl(replies[1], F_DUPFD, 10);
-  close(commands[0]);
-  close(replies[1]);
+  // One socket pair for both directions: the child's end becomes fd 3 (commands) and fd 4
+  // (replies), and send() with MSG_NOSIGNAL turns a browser that died into an error
+  // rather than a SIGPIPE.
+  int ends[2];
+  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, ends) != 0) {
+    fs::remove_all(profile_);
+    throw BrowserError("cannot create a socket pair");
+  }
+  const int child_end = fcntl(ends[1], F_DUPFD_CLOEXEC, 10);  // above 4, so moving it cannot clobber it
+  close(ends[1]);
   const std::vector<std::string> args{exe,
                                       "--headless",
                                       "--no-sandbox",
@@ -100,45 +95,64 @@ HeadlessChromium::HeadlessChromium(int width, int height) {
   const std::string log = (profile_ / "chromium.log").string();
   pid_ = fork();
   if (pid_ == 0) {
-    MoveTo(command_read, 3);
-    MoveTo(reply_write, 4);
+    dup2(child_end, 3);
+    dup2(child_end, 4);
     const int null_in = open("/dev/null", O_RDONLY), out = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(null_in, 0);
     dup2(out, 1);
     dup2(out, 2);
+    // Its scratch files land in the profile, which Stop() removes.
+    setenv("TMPDIR", profile_.c_str(), 1);
     std::vector<char*> argv;
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     execv(exe.c_str(), argv.data());
     _exit(127);
   }
-  close(command_read);
-  close(reply_write);
-  to_browser_ = commands[1];
-  from_browser_ = replies[0];
-  if (pid_ < 0) throw BrowserError("cannot fork");
-  const std::string target = Call("Target.createTarget", {{"url", "about:blank"}}, false, 60).at("targetId");
-  session_ = Call("Target.attachToTarget", {{"targetId", target}, {"flatten", true}}, false).at("sessionId");
-  for (const char* domain : {"Runtime.enable", "Log.enable", "Network.enable", "Page.enable"}) Call(domain);
-  Call("Emulation.setDeviceMetricsOverride",
-       {{"width", width}, {"height", height}, {"deviceScaleFactor", 1}, {"mobile", false}});
+  close(child_end);
+  socket_ = ends[0];
+  try {
+    if (pid_ < 0) throw BrowserError("cannot fork");
+    const std::string target = Call("Target.createTarget", {{"url", "about:blank"}}, false, 60).at("targetId");
+    session_ = Call("Target.attachToTarget", {{"targetId", target}, {"flatten", true}}, false).at("sessionId");
+    for (const char* domain : {"Runtime.enable", "Log.enable", "Network.enable", "Page.enable"}) Call(domain);
+    Call("Emulation.setDeviceMetricsOverride",
+         {{"width", width}, {"height", height}, {"deviceScaleFactor", 1}, {"mobile", false}});
+  } catch (...) {
+    Stop();  // no destructor runs for an object whose constructor threw
+    throw;
+  }
 }
 
-HeadlessChromium::~HeadlessChromium() {
-  if (to_browser_ >= 0) close(to_browser_);
-  if (from_browser_ >= 0) close(from_browser_);
-  if (pid_ > 0) {
-    kill(pid_, SIGTERM);
-    for (int i = 0; i < 50 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) {
+HeadlessChromium::~HeadlessChromium() { Stop(); }
+
+void HeadlessChromium::Stop() {
+  // Whether the browser has ended (and been reaped) within `seconds`.
+  const auto exited = [this](double seconds) {
+    for (int i = 0; i <= int(seconds * 50); ++i) {
+      if (waitpid(pid_, nullptr, WNOHANG) != 0) return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    if (waitpid(pid_, nullptr, WNOHANG) == 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
+    return false;
+  };
+  if (pid_ > 0) {
+    // Asked first, so that it removes its own scratch files; then told.
+    const std::string close_browser = nlohmann::json{{"id", next_id_++}, {"method", "Browser.close"}}.dump() + '\0';
+    if (socket_ >= 0) send(socket_, close_browser.data(), close_browser.size(), MSG_NOSIGNAL);
+    if (!exited(5)) {
+      kill(pid_, SIGTERM);
+      if (!exited(1)) {
+        kill(pid_, SIGKILL);
+        waitpid(pid_, nullptr, 0);
+      }
     }
   }
+  if (socket_ >= 0) close(socket_);
+  socket_ = -1;
+  pid_ = -1;
   std::error_code ignored;
   if (!profile_.empty()) fs::remove_all(profile_, ignored);
+  profile_.clear();
 }
 
 nlohmann::json HeadlessChromium::ReadMessage(double timeout_s) {
@@ -152,10 +166,10 @@ nlohmann::json HeadlessChromium::ReadMessage(double timeout_s) {
     }
     const double left = timeout_s - Since(start);
     if (left <= 0) throw BrowserError(fmt::format("no reply from Chromium within {:.0f} s", timeout_s));
-    pollfd p{from_browser_, POLLIN, 0};
+    pollfd p{socket_, POLLIN, 0};
     if (poll(&p, 1, int(left * 1000) + 1) <= 0) continue;
     char chunk[1 << 16];
-    const ssize_t n = read(from_browser_, chunk, sizeof chunk);
+    const ssize_t n = recv(socket_, chunk, sizeof chunk, 0);
     if (n <= 0) {
       std::string tail;
       std::ifstream in(profile_ / "chromium.log");
@@ -192,8 +206,10 @@ nlohmann::json HeadlessChromium::Call(const std::string& method, const nlohmann:
   nlohmann::json message = {{"id", id}, {"method", method}, {"params", params}};
   if (in_page) message["sessionId"] = session_;
   const std::string text = message.dump() + '\0';
-  if (write(to_browser_, text.data(), text.size()) != ssize_t(text.size())) {
-    throw BrowserError("cannot write to Chromium's pipe");
+  for (std::size_t sent = 0; sent < text.size();) {
+    const ssize_t n = send(socket_, text.data() + sent, text.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) throw BrowserError("Chromium is gone: cannot send it " + method);
+    sent += std::size_t(n);
   }
   const auto start = Clock::now();
   for (;;) {

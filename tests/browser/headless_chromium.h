@@ -1,6 +1,6 @@
 #pragma once
 // A page in a real headless Chromium (Debian's `chromium`), driven over the DevTools
-// protocol on a pipe (--remote-debugging-pipe): the report tests and bench_report open
+// protocol on fds 3 and 4 (--remote-debugging-pipe): the report tests and bench_report open
 // report.html from file://, read what the page says about itself, click, and take
 // screenshots. It records every console error, uncaught exception and error log entry,
 // and every URL the page requested.
@@ -57,9 +57,10 @@ class HeadlessChromium {
                       bool in_page = true, double timeout_s = 60);
   nlohmann::json ReadMessage(double timeout_s);
   void Note(const nlohmann::json& event);
+  void Stop();  // ends the browser and removes its profile
 
   pid_t pid_ = -1;
-  int to_browser_ = -1, from_browser_ = -1;
+  int socket_ = -1;  // our end of the DevTools pipe
   std::string buffer_;
   int next_id_ = 1;
   std::string session_;
