@@ -42,6 +42,14 @@ int main(int argc, char** argv) {
     const auto drawn = page.Evaluate("(document.getElementById('viewer') || {dataset: {}}).dataset.pointsDrawn");
     fmt::print("load {}: browser start {:.2f} s, open and draw {:.2f} s, points drawn {}, console errors {}\n", i + 1,
                start.back(), open.back(), drawn.is_null() ? "-" : drawn.get<std::string>(), page.errors().size());
+    // Where the time went, in ms from navigation: the HTML read, parsed, the clouds decoded,
+    // the first frame drawn (plant_report.js marks).
+    const auto phases = page.Evaluate(
+        "(() => { const n = performance.getEntriesByType('navigation')[0]; const m = k => "
+        "(performance.getEntriesByName(k)[0] || {startTime: NaN}).startTime; return [n.responseEnd, n.domInteractive, "
+        "m('p3d-start'), m('p3d-decoded'), m('p3d-drawn')].map(Math.round); })()");
+    fmt::print("  ms from navigation: HTML read {}, parsed {}, script start {}, clouds decoded {}, first frame {}\n",
+               phases[0].dump(), phases[1].dump(), phases[2].dump(), phases[3].dump(), phases[4].dump());
     for (const std::string& e : page.errors()) fmt::print("  error: {}\n", e);
     if (i + 1 == repeat && !screenshot.empty()) {
       const std::vector<unsigned char> png = page.Screenshot(full_page);

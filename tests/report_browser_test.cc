@@ -103,6 +103,8 @@ TEST_F(ReportBrowser, RunReportDrawsThePlantAndHighlightsAPanicle) {
   EXPECT_EQ(page.Evaluate("[...document.querySelectorAll('#views img')].filter(i => i.naturalWidth > 0).length"), 6.0)
       << "six voting views, each decoded";
   EXPECT_EQ(page.Evaluate("document.getElementById('decimated')"), nullptr) << "a small plant is not thinned";
+  EXPECT_EQ(page.Evaluate("document.querySelector('h1').textContent"), plant.filename().string())
+      << "named after the plant folder that holds images/";
   ExpectOnlyLocalRequests(page);
 
   // `panicle3d report` rebuilds the page, the same for the same folder.

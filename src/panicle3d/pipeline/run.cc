@@ -245,10 +245,10 @@ nlohmann::json RunReport(const OptionSet& set, RunResult* result, const segmenta
 
 // report.json and report.html, the page built from the clouds in memory and timed as the
 // stage `report`, which report.json then records.
-void WriteReports(const fs::path& dir, const fs::path& out_dir, const RunClouds& clouds, RunResult* result) {
+void WriteReports(const fs::path& dir, const RunClouds& clouds, RunResult* result) {
   const auto t0 = Clock::now();
   report::PlantReportData page;
-  page.title = fs::absolute(out_dir).lexically_normal().filename().string();
+  page.title = report::PlantTitle(result->report);
   page.report = result->report;
   page.srm = &clouds.srm;
   page.ssrm = &clouds.ssrm;
@@ -386,7 +386,7 @@ RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progres
   std::vector<std::string> voting_names;
   for (std::size_t i : voting) voting_names.push_back(posed[i].file_name);
   result.report = RunReport(set, &result, panicles, model.decode_reduction, voting_names);
-  WriteReports(staging.path(), options.out_dir, clouds, &result);
+  WriteReports(staging.path(), clouds, &result);
   staging.Commit();
   return result;
 }

@@ -9,6 +9,7 @@
 #include "panicle3d/core/error.h"
 #include "panicle3d/report/html.h"
 #include "panicle3d/report/svg_charts.h"
+#include "panicle3d/report/trait_order.h"
 
 namespace panicle3d::report {
 namespace fs = std::filesystem;
@@ -30,9 +31,10 @@ std::vector<Column> Columns(const nlohmann::json& plants) {
       if (std::find(traits.begin(), traits.end(), key) == traits.end()) traits.push_back(key);
     }
   }
-  for (const std::string& t : traits) {
-    const bool count = t.find("count") != std::string::npos;
-    columns.push_back({t, t, nlohmann::json::json_pointer("/traits/" + t), count ? 0 : 2});
+  for (const std::string& t : OrderTraits(traits)) {
+    // Counts and volumes (mm³, in the thousands) as whole numbers.
+    const bool whole = t.find("count") != std::string::npos || t.find("mm3") != std::string::npos;
+    columns.push_back({t, t, nlohmann::json::json_pointer("/traits/" + t), whole ? 0 : 2});
   }
   columns.push_back({"total_s", "seconds", nlohmann::json::json_pointer("/total_seconds"), 1});
   columns.push_back({"peak_rss_mb", "peak MiB", nlohmann::json::json_pointer("/peak_rss_mb"), 0});
@@ -89,10 +91,18 @@ std::string ChartsSection(const nlohmann::json& plants, const std::vector<Column
     html += HistogramSvg(c.heading, values);
   }
   html += "</div><h2>Two traits</h2><div class=\"controls\"><label>x <select id=\"scatter-x\">";
-  std::string options;
-  for (const Column& c : columns)
-    options += "<option value=\"" + Escape(c.key) + "\">" + Escape(c.heading) + "</option>";
-  html += options + "</select></label><label>y <select id=\"scatter-y\">" + options + "</select></label></div>";
+  // x: the first trait, y: the second (columns[0] is the views).
+  const auto options = [&](std::size_t selected) {
+    std::string list;
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      list += fmt::format("<option value=\"{}\"{}>{}</option>", Escape(columns[i].key),
+                          i == selected ? " selected" : "", Escape(columns[i].heading));
+    }
+    return list;
+  };
+  html += options(std::min<std::size_t>(1, columns.size() - 1)) +
+          "</select></label><label>y <select id=\"scatter-y\">" +
+          options(std::min<std::size_t>(2, columns.size() - 1)) + "</select></label></div>";
   return html + "<svg id=\"scatter\" width=\"560\" height=\"380\" role=\"img\"></svg></section>\n";
 }
 

@@ -63,6 +63,14 @@ std::vector<std::string> Warnings(const nlohmann::json& report) {
 
 }  // namespace
 
+std::string PlantTitle(const nlohmann::json& report) {
+  fs::path images = fs::path(OptionPath(report, "images")).lexically_normal();
+  if (images.filename().empty()) images = images.parent_path();  // a trailing slash
+  if (images.filename() == "images" && images.has_parent_path()) images = images.parent_path();
+  const std::string name = images.filename().string();
+  return name.empty() ? "plant" : name;
+}
+
 std::vector<StripView> RunStripViews(const nlohmann::json& report, const fs::path& run_dir) {
   const fs::path images = OptionPath(report, "images");
   const std::string silhouettes = OptionPath(report, "silhouettes");
@@ -99,8 +107,7 @@ RunFolder ReadRunFolder(const fs::path& run_dir) {
 
 PlantReportData PlantData(const RunFolder& folder, const fs::path& run_dir) {
   PlantReportData data;
-  data.title = fs::absolute(run_dir).lexically_normal().filename().string();
-  if (data.title.empty()) data.title = fs::absolute(run_dir).lexically_normal().parent_path().filename().string();
+  data.title = PlantTitle(folder.report);
   data.report = folder.report;
   data.srm = &folder.srm;
   data.ssrm = &folder.ssrm;

@@ -19,13 +19,17 @@ namespace panicle3d::report {
 // What a plant report shows; the clouds are the caller's (in memory in `run`, read from
 // the folder by ReadRunFolder).
 struct PlantReportData {
-  std::string title;      // the plant, usually its output folder's name
+  std::string title;      // the plant (PlantTitle)
   nlohmann::json report;  // report.json of `run`
   const PointCloud *srm = nullptr, *ssrm = nullptr, *pm = nullptr, *spm = nullptr;
   std::vector<traits::PanicleTraits> panicles;
   std::vector<StripView> views;    // every voting view; the strip shows options.views of them
   std::vector<std::string> notes;  // what the page cannot show, and why
 };
+
+// The plant's name as its photos' folder gives it: that folder's name, or its parent's
+// when it is called `images` (ROOT/<plant>/images, as `batch` and the simulator lay out).
+std::string PlantTitle(const nlohmann::json& report);
 
 // The voting views of a `run` folder with their silhouettes and 2D panicle masks: the
 // images from report.json's `images`, the masks given to the run or else those it wrote

@@ -4,6 +4,7 @@
 
 #include "panicle3d/report/html.h"
 #include "panicle3d/report/svg_charts.h"
+#include "panicle3d/report/trait_order.h"
 
 namespace panicle3d::report {
 namespace {
@@ -70,8 +71,10 @@ std::string ViewerSection(const PackedClouds& packed) {
 
 std::string TraitsSection(const nlohmann::json& traits, const std::vector<traits::PanicleTraits>& panicles) {
   std::string html = "<section><h2>Traits</h2><dl class=\"facts\" id=\"plant-traits\">";
-  for (const auto& [key, value] : traits.items()) {
-    html += "<dt>" + Escape(key) + "</dt><dd>" + Escape(JsonValueText(value)) + "</dd>";
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : traits.items()) keys.push_back(key);
+  for (const std::string& key : OrderTraits(keys)) {
+    html += "<dt>" + Escape(key) + "</dt><dd>" + Escape(JsonValueText(traits.at(key))) + "</dd>";
   }
   html += "</dl>\n";
   if (panicles.empty()) return html + "<p>No panicle instance was found.</p></section>\n";

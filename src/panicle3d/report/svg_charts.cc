@@ -8,6 +8,13 @@
 #include "panicle3d/report/html.h"
 
 namespace panicle3d::report {
+namespace {
+
+// An axis value short enough for a small chart: whole numbers from 1000 up, else three
+// significant digits.
+std::string Tick(double v) { return std::abs(v) >= 1000 ? fmt::format("{:.0f}", v) : fmt::format("{:.3g}", v); }
+
+}  // namespace
 
 std::string BarChartSvg(const std::vector<std::pair<std::string, double>>& bars, const std::string& unit) {
   const int row = 22, label_width = 120, bar_width = 420, height = int(bars.size()) * row + 8;
@@ -28,7 +35,7 @@ std::string BarChartSvg(const std::vector<std::pair<std::string, double>>& bars,
   return svg + "</svg>";
 }
 
-std::string HistogramSvg(const std::string& title, const std::vector<double>& values, int bins) {
+std::string HistogramSvg(const std::string& title, const std::vector<double>& values) {
   std::vector<double> finite;
   for (const double v : values) {
     if (std::isfinite(v)) finite.push_back(v);
@@ -38,6 +45,7 @@ std::string HistogramSvg(const std::string& title, const std::vector<double>& va
       fmt::format(R"(<svg class="histogram" width="{}" height="{}" role="img" data-values="{}">)", w, h, finite.size());
   svg += fmt::format(R"(<text class="axis" x="{}" y="14" text-anchor="middle">{}</text>)", w / 2, Escape(title));
   if (finite.empty()) return svg + R"(<text x="150" y="90" text-anchor="middle">no values</text></svg>)";
+  const int bins = std::clamp(int(std::ceil(std::sqrt(double(finite.size())))) + 2, 4, 20);
   const auto [lo_it, hi_it] = std::minmax_element(finite.begin(), finite.end());
   double lo = *lo_it, hi = *hi_it;
   if (!(hi > lo)) {
@@ -54,8 +62,8 @@ std::string HistogramSvg(const std::string& title, const std::vector<double>& va
         R"(<rect class="bar" x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}"><title>{}</title></rect>)",
         left + b * bar, h - bottom - bh, std::max(1.0, bar - 1), bh, counts[std::size_t(b)]);
   }
-  svg += fmt::format(R"(<text x="{}" y="{}" text-anchor="middle">{:.4g}</text>)", left, h - bottom + 14, lo);
-  svg += fmt::format(R"(<text x="{}" y="{}" text-anchor="middle">{:.4g}</text>)", w - 8, h - bottom + 14, hi);
+  svg += fmt::format(R"(<text x="{}" y="{}" text-anchor="start">{}</text>)", left, h - bottom + 14, Tick(lo));
+  svg += fmt::format(R"(<text x="{}" y="{}" text-anchor="end">{}</text>)", w - 8, h - bottom + 14, Tick(hi));
   svg += fmt::format(R"(<text x="{}" y="{}" text-anchor="end">{}</text>)", left - 4, top_margin + 8, most);
   return svg + "</svg>";
 }

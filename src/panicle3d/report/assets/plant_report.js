@@ -71,6 +71,7 @@
   const camera = new THREE.PerspectiveCamera(40, 1, 1, 100000);
   camera.up.set(0, 0, 1);
   const controls = new THREE.OrbitControls(camera, renderer.domElement);
+  performance.mark('p3d-start');
   const clouds = data.clouds.map(function (spec) {
     const points = buildCloud(spec, decodeBase64(document.getElementById('cloud-' + spec.name).textContent));
     scene.add(points);
@@ -82,14 +83,21 @@
     viewer.dataset.pointsDrawn = String(renderer.info.render.points);
   }
 
+  // From the side and a little above, at the distance where the plant's height (or its
+  // width, in a narrow viewer) fills the view.
   function frame() {
     const lo = new THREE.Vector3().fromArray(data.bbox_min_mm), hi = new THREE.Vector3().fromArray(data.bbox_max_mm);
     const centre = lo.clone().add(hi).multiplyScalar(0.5);
-    const radius = Math.max(1, hi.distanceTo(lo) / 2);
+    const size = hi.clone().sub(lo);
+    const tan = Math.tan(camera.fov * Math.PI / 360);
+    const aspect = Math.max(0.1, viewer.clientWidth / Math.max(1, viewer.clientHeight));
+    const distance = 1.1 * Math.max(1, size.z / 2 / tan, Math.max(size.x, size.y) / 2 / (tan * aspect)) +
+                     Math.max(size.x, size.y) / 2;
+    const direction = new THREE.Vector3(0.45, -1, 0.25).normalize();
     controls.target.copy(centre);
-    camera.position.set(centre.x + 1.2 * radius, centre.y - 2.2 * radius, centre.z + 0.5 * radius);
-    camera.near = radius / 100;
-    camera.far = radius * 20;
+    camera.position.copy(centre).addScaledVector(direction, distance);
+    camera.near = distance / 100;
+    camera.far = distance * 20;
     camera.updateProjectionMatrix();
     controls.update();
   }
@@ -101,7 +109,6 @@
     renderer.domElement.style.height = h + 'px';
     camera.aspect = w / Math.max(1, h);
     camera.updateProjectionMatrix();
-    render();
   }
 
   document.querySelectorAll('input[data-cloud]').forEach(function (box) {
@@ -131,9 +138,13 @@
     });
   });
 
-  controls.addEventListener('change', render);
-  window.addEventListener('resize', resize);
-  frame();
+  performance.mark('p3d-decoded');
+  window.addEventListener('resize', function () { resize(); render(); });
   resize();
+  frame();
+  render();
+  controls.addEventListener('change', render);
+  renderer.getContext().finish();  // the first frame drawn, not just submitted
+  performance.mark('p3d-drawn');
   document.body.dataset.ready = '1';
 })();
