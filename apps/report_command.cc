@@ -21,7 +21,7 @@ void RegisterReport(CLI::App& app, const GlobalFlags& /*flags*/, Action* action)
         ApplyFlags(*declared, options.get(), "report");
         const report::ReportResult r = report::RebuildReport(*dir, *options);
         for (const auto& note : r.notes) spdlog::warn("{}", note);
-        if (r.points_total > 0) {
+        if (!r.batch) {
           fmt::print("{} ({:.1f} MB): {} of {} points in the viewer\n", r.path.string(), double(r.bytes) / 1e6,
                      r.points_shown, r.points_total);
         } else {

@@ -72,6 +72,15 @@ void ExpectPlantDrawn(const std::vector<unsigned char>& png, const nlohmann::jso
   EXPECT_LT(drawn, 0.9) << "the viewer is filled: the plant is not framed";
 }
 
+// Pixels of the viewer in the grey (70, 70, 70) that a highlight gives the other panicles.
+int GreyPixels(const std::vector<unsigned char>& png, const nlohmann::json& rect) {
+  const cv::Mat shot = cv::imdecode(png, cv::IMREAD_COLOR);
+  const cv::Rect box(rect[0].get<int>(), rect[1].get<int>(), rect[2].get<int>(), rect[3].get<int>());
+  cv::Mat grey;
+  cv::inRange(shot(box & cv::Rect(0, 0, shot.cols, shot.rows)), cv::Scalar(64, 64, 64), cv::Scalar(76, 76, 76), grey);
+  return cv::countNonZero(grey);
+}
+
 TEST_F(ReportBrowser, RunReportDrawsThePlantAndHighlightsAPanicle) {
   testing::ScratchDir scratch;
   const fs::path plant = SmallPlant(2), out = scratch / "run";
@@ -97,9 +106,18 @@ TEST_F(ReportBrowser, RunReportDrawsThePlantAndHighlightsAPanicle) {
   page.Evaluate("document.querySelector('input[data-cloud=SRM]').click()");
   EXPECT_EQ(page.Evaluate("Number(viewer.dataset.pointsDrawn)"), double(srm + ssrm + pm)) << "SRM toggled on";
   EXPECT_EQ(page.Evaluate("document.querySelectorAll('#panicles tbody tr').length"), double(panicles.size()));
+  // A click on a panicle's row greys the others in the viewer; a second click undoes it.
+  const std::string viewer_box = "(r => [r.x, r.y, r.width, r.height].map(Math.round))(viewer.getBoundingClientRect())";
+  const auto grey_pixels = [&] { return GreyPixels(page.Screenshot(), page.Evaluate(viewer_box)); };
+  const int grey_before = grey_pixels();
   page.Evaluate("document.querySelector('tr[data-panicle=\"1\"]').click()");
   EXPECT_EQ(page.Evaluate("viewer.dataset.selectedPanicle"), "1");
   EXPECT_EQ(page.Evaluate("document.querySelectorAll('tr.selected').length"), 1.0);
+  const int grey_selected = grey_pixels();
+  EXPECT_GT(grey_selected, grey_before + 200) << "the other panicles are greyed";
+  page.Evaluate("document.querySelector('tr[data-panicle=\"1\"]').click()");
+  EXPECT_EQ(page.Evaluate("viewer.dataset.selectedPanicle"), "0");
+  EXPECT_LT(grey_pixels(), grey_before + 50) << "their colours are back";
   EXPECT_EQ(page.Evaluate("[...document.querySelectorAll('#views img')].filter(i => i.naturalWidth > 0).length"), 6.0)
       << "six voting views, each decoded";
   EXPECT_EQ(page.Evaluate("document.getElementById('decimated')"), nullptr) << "a small plant is not thinned";
@@ -107,9 +125,20 @@ TEST_F(ReportBrowser, RunReportDrawsThePlantAndHighlightsAPanicle) {
       << "named after the plant folder that holds images/";
   ExpectOnlyLocalRequests(page);
 
-  // `panicle3d report` rebuilds the page, the same for the same folder.
+  // `panicle3d report` rebuilds the page, the same for the same folder, and the same as the
+  // run's but for the stage `report` (docs/formats.md#report-html).
+  const std::string by_run = testing::Slurp(out / "report.html");
   ASSERT_EQ(testing::RunCli("-q report " + out.string(), scratch.path()).exit_code, 0);
   const std::string first = testing::Slurp(out / "report.html");
+  const auto part = [](const std::string& html, const std::string& from, const std::string& to) {
+    const std::size_t a = html.find(from);
+    return a == std::string::npos ? std::string() : html.substr(a, html.find(to, a) - a);
+  };
+  for (const char* id :
+       {"<table id=\"panicles\">", "<div class=\"strip\"", "<script type=\"application/octet-stream\""}) {
+    EXPECT_FALSE(part(by_run, id, "</section>").empty()) << id;
+    EXPECT_EQ(part(by_run, id, "</section>"), part(first, id, "</section>")) << id;
+  }
   ASSERT_EQ(testing::RunCli("-q report " + out.string(), scratch.path()).exit_code, 0);
   EXPECT_EQ(testing::Slurp(out / "report.html"), first);
 
@@ -127,6 +156,15 @@ TEST_F(ReportBrowser, RunReportDrawsThePlantAndHighlightsAPanicle) {
             std::string::npos);
   EXPECT_EQ(page.Evaluate("Number(viewer.dataset.pointsDrawn)"), double(ssrm + pm));
   ExpectOnlyLocalRequests(page);
+
+  // A report.json whose fields have the wrong type: a one-line input error, the page kept.
+  const std::string kept = testing::Slurp(out / "report.html");
+  report["traits"] = nlohmann::json::array({1, 2});
+  testing::WriteText(out / "report.json", report.dump());
+  const testing::CommandResult odd = testing::RunCli("report " + out.string(), scratch.path());
+  EXPECT_EQ(odd.exit_code, 1);
+  EXPECT_NE(odd.stderr_text.find("report.json: unexpected content"), std::string::npos) << odd.stderr_text;
+  EXPECT_EQ(testing::Slurp(out / "report.html"), kept);
 }
 
 TEST_F(ReportBrowser, BatchReportListsEveryPlantSortsAndFilters) {
@@ -184,6 +222,31 @@ TEST_F(ReportBrowser, BatchReportListsEveryPlantSortsAndFilters) {
   cv::Scalar mean, sd;
   cv::meanStdDev(shot, mean, sd);
   EXPECT_GT(sd[0], 10.0) << "the page is blank";
+  ExpectOnlyLocalRequests(page);
+}
+
+// A batch with nothing done (every plant failed, names a browser could misread): the page
+// still loads without an error, lists the reasons, links nothing and plots nothing.
+TEST_F(ReportBrowser, BatchOfFailedPlantsShowsTheirReasons) {
+  testing::ScratchDir scratch;
+  const nlohmann::json summary = {
+      {"plants_root", "/plants"},
+      {"done", 0},
+      {"failed", 2},
+      {"plants",
+       {{{"plant", "<!--<script>"}, {"status", "failed"}, {"reason", "images/a.jpg: corrupt JPEG data"}},
+        {{"plant", "javascript:alert(1)"}, {"status", "failed"}, {"reason", "no silhouettes </script>"}}}}};
+  testing::WriteText(scratch / "summary.json", summary.dump());
+  const testing::CommandResult r = testing::RunCli("report " + scratch.path().string(), scratch.path());
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  browser::HeadlessChromium page(1280, 900);
+  page.Open("file://" + (scratch / "report.html").string(), "document.body.dataset.ready === '1'");
+  EXPECT_EQ(page.Evaluate("document.querySelectorAll('#plants tbody tr').length"), 2.0);
+  EXPECT_EQ(page.Evaluate("document.getElementById('failed').dataset.failed"), "2");
+  EXPECT_NE(page.Evaluate("document.getElementById('failed').textContent").get<std::string>().find("</script>"),
+            std::string::npos);
+  EXPECT_EQ(page.Evaluate("document.querySelectorAll('#plants a').length"), 0.0);
+  EXPECT_EQ(page.Evaluate("document.getElementById('scatter').dataset.points"), "0");
   ExpectOnlyLocalRequests(page);
 }
 

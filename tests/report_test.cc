@@ -85,9 +85,10 @@ TEST(ReportPayload, CloudsAreThinnedToTheBudgetInProportionAndDecodeToTheirPosit
 
 TEST(ReportHtml, TextAndJsonCannotBreakOutOfThePage) {
   EXPECT_EQ(Escape("<a href=\"x\">&'"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
-  const std::string json = ScriptJson({{"warning", "</script><script>alert(1)</script>"}, {"nan", std::nan("")}});
-  EXPECT_EQ(json.find("</"), std::string::npos);
-  EXPECT_EQ(nlohmann::json::parse(json)["warning"], "</script><script>alert(1)</script>");
+  const std::string evil = "<!--<script></script><script>alert(1)</script>&amp;";
+  const std::string json = ScriptJson({{"warning", evil}, {"nan", std::nan("")}});
+  EXPECT_EQ(json.find_first_of("<>&"), std::string::npos) << json;
+  EXPECT_EQ(nlohmann::json::parse(json)["warning"], evil);
   EXPECT_TRUE(nlohmann::json::parse(json)["nan"].is_null());
   EXPECT_EQ(Base64("panicle", 7), "cGFuaWNsZQ==");
   EXPECT_EQ(Number(std::nan(""), 2), "");
@@ -181,6 +182,17 @@ TEST(ReportCli, RejectsAFolderThatIsNeitherARunNorABatch) {
   r = testing::RunCli("report " + (scratch / "empty").string(), scratch.path());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.stderr_text.find("summary.json: not JSON"), std::string::npos) << r.stderr_text;
+
+  testing::WriteText(scratch / "empty" / "summary.json", R"({"plants": [5]})");
+  r = testing::RunCli("report " + (scratch / "empty").string(), scratch.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.stderr_text.find("a plant entry is not"), std::string::npos) << r.stderr_text;
+  fs::remove(scratch / "empty" / "summary.json");
+  testing::WriteText(scratch / "empty" / "report.json", "[]");
+  r = testing::RunCli("report " + (scratch / "empty").string(), scratch.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.stderr_text.find("not a report of `panicle3d run`"), std::string::npos) << r.stderr_text;
+  EXPECT_FALSE(fs::exists(scratch / "empty" / "report.html"));
 
   r = testing::RunCli("report " + (scratch / "missing").string(), scratch.path());
   EXPECT_EQ(r.exit_code, 1);

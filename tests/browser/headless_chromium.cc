@@ -3,12 +3,15 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <thread>
 
@@ -61,58 +64,54 @@ std::string Unavailable() {
   return "";
 }
 
+namespace {
+
+// Everything execve needs, made before fork: a process with threads (TBB's, in the test
+// binary) may not allocate between fork and exec.
+struct ChromiumCommand {
+  std::vector<std::string> args, env;
+  std::vector<char*> argv, envp;
+};
+
+ChromiumCommand MakeCommand(const std::string& exe, const fs::path& profile, int width, int height) {
+  ChromiumCommand c;
+  c.args = {exe,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--use-angle=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--remote-debugging-pipe",
+            "--user-data-dir=" + profile.string(),
+            "--no-first-run",
+            "--no-default-browser-check",
+            "--disable-extensions",
+            "--hide-scrollbars",
+            "--mute-audio",
+            fmt::format("--window-size={},{}", width, height),
+            "about:blank"};
+  // Its scratch files land in the profile, which Stop() removes.
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (std::strncmp(*e, "TMPDIR=", 7) != 0) c.env.emplace_back(*e);
+  }
+  c.env.push_back("TMPDIR=" + profile.string());
+  for (std::string& a : c.args) c.argv.push_back(a.data());
+  for (std::string& e : c.env) c.envp.push_back(e.data());
+  c.argv.push_back(nullptr);
+  c.envp.push_back(nullptr);
+  return c;
+}
+
+}  // namespace
+
 HeadlessChromium::HeadlessChromium(int width, int height) {
   const std::string exe = ChromiumExecutable();
   if (exe.empty()) throw BrowserError("no Chromium executable");
   char dir_template[] = "/tmp/panicle3d-chromium-XXXXXX";
   if (mkdtemp(dir_template) == nullptr) throw BrowserError("cannot create a profile folder in /tmp");
   profile_ = dir_template;
-  // One socket pair for both directions: the child's end becomes fd 3 (commands) and fd 4
-  // (replies), and send() with MSG_NOSIGNAL turns a browser that died into an error
-  // rather than a SIGPIPE.
-  int ends[2];
-  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, ends) != 0) {
-    fs::remove_all(profile_);
-    throw BrowserError("cannot create a socket pair");
-  }
-  const int child_end = fcntl(ends[1], F_DUPFD_CLOEXEC, 10);  // above 4, so moving it cannot clobber it
-  close(ends[1]);
-  const std::vector<std::string> args{exe,
-                                      "--headless",
-                                      "--no-sandbox",
-                                      "--disable-gpu",
-                                      "--use-angle=swiftshader",
-                                      "--enable-unsafe-swiftshader",
-                                      "--remote-debugging-pipe",
-                                      "--user-data-dir=" + profile_.string(),
-                                      "--no-first-run",
-                                      "--no-default-browser-check",
-                                      "--disable-extensions",
-                                      "--hide-scrollbars",
-                                      "--mute-audio",
-                                      fmt::format("--window-size={},{}", width, height),
-                                      "about:blank"};
-  const std::string log = (profile_ / "chromium.log").string();
-  pid_ = fork();
-  if (pid_ == 0) {
-    dup2(child_end, 3);
-    dup2(child_end, 4);
-    const int null_in = open("/dev/null", O_RDONLY), out = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(null_in, 0);
-    dup2(out, 1);
-    dup2(out, 2);
-    // Its scratch files land in the profile, which Stop() removes.
-    setenv("TMPDIR", profile_.c_str(), 1);
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  close(child_end);
-  socket_ = ends[0];
   try {
-    if (pid_ < 0) throw BrowserError("cannot fork");
+    Launch(exe, width, height);
     const std::string target = Call("Target.createTarget", {{"url", "about:blank"}}, false, 60).at("targetId");
     session_ = Call("Target.attachToTarget", {{"targetId", target}, {"flatten", true}}, false).at("sessionId");
     for (const char* domain : {"Runtime.enable", "Log.enable", "Network.enable", "Page.enable"}) Call(domain);
@@ -122,6 +121,39 @@ HeadlessChromium::HeadlessChromium(int width, int height) {
     Stop();  // no destructor runs for an object whose constructor threw
     throw;
   }
+}
+
+void HeadlessChromium::Launch(const std::string& exe, int width, int height) {
+  ChromiumCommand command = MakeCommand(exe, profile_, width, height);
+  // One socket pair for both directions: the child's end becomes fd 3 (commands) and fd 4
+  // (replies), and send() with MSG_NOSIGNAL turns a browser that died into an error
+  // rather than a SIGPIPE. Every descriptor is close-on-exec but the ones dup2 makes.
+  int ends[2];
+  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, ends) != 0) throw BrowserError("cannot create a socket pair");
+  socket_ = ends[0];
+  const int child_end = fcntl(ends[1], F_DUPFD_CLOEXEC, 10);  // above 4, so moving it cannot clobber it
+  close(ends[1]);
+  const int null_in = open("/dev/null", O_RDONLY | O_CLOEXEC);
+  const int log = open((profile_ / "chromium.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (child_end < 0 || null_in < 0 || log < 0) throw BrowserError("cannot open Chromium's descriptors");
+  pid_ = fork();
+  if (pid_ == 0) {
+    // Its own process group, so that Stop() can end its renderers and GPU process too, and
+    // killed with the test if the test dies first.
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    dup2(child_end, 3);
+    dup2(child_end, 4);
+    dup2(null_in, 0);
+    dup2(log, 1);
+    dup2(log, 2);
+    execve(command.argv[0], command.argv.data(), command.envp.data());
+    _exit(127);
+  }
+  close(child_end);
+  close(null_in);
+  close(log);
+  if (pid_ < 0) throw BrowserError("cannot fork");
 }
 
 HeadlessChromium::~HeadlessChromium() { Stop(); }
@@ -140,9 +172,9 @@ void HeadlessChromium::Stop() {
     const std::string close_browser = nlohmann::json{{"id", next_id_++}, {"method", "Browser.close"}}.dump() + '\0';
     if (socket_ >= 0) send(socket_, close_browser.data(), close_browser.size(), MSG_NOSIGNAL);
     if (!exited(5)) {
-      kill(pid_, SIGTERM);
+      kill(-pid_, SIGTERM);
       if (!exited(1)) {
-        kill(pid_, SIGKILL);
+        kill(-pid_, SIGKILL);
         waitpid(pid_, nullptr, 0);
       }
     }
@@ -167,7 +199,9 @@ nlohmann::json HeadlessChromium::ReadMessage(double timeout_s) {
     const double left = timeout_s - Since(start);
     if (left <= 0) throw BrowserError(fmt::format("no reply from Chromium within {:.0f} s", timeout_s));
     pollfd p{socket_, POLLIN, 0};
-    if (poll(&p, 1, int(left * 1000) + 1) <= 0) continue;
+    const int ready = poll(&p, 1, int(left * 1000) + 1);
+    if (ready < 0 && errno != EINTR) throw BrowserError(fmt::format("poll: {}", std::strerror(errno)));
+    if (ready <= 0) continue;
     char chunk[1 << 16];
     const ssize_t n = recv(socket_, chunk, sizeof chunk, 0);
     if (n <= 0) {

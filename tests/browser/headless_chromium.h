@@ -57,7 +57,8 @@ class HeadlessChromium {
                       bool in_page = true, double timeout_s = 60);
   nlohmann::json ReadMessage(double timeout_s);
   void Note(const nlohmann::json& event);
-  void Stop();  // ends the browser and removes its profile
+  void Launch(const std::string& exe, int width, int height);  // forks and execs Chromium
+  void Stop();                                                 // ends the browser and removes its profile
 
   pid_t pid_ = -1;
   int socket_ = -1;  // our end of the DevTools pipe

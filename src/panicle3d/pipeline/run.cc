@@ -243,26 +243,35 @@ nlohmann::json RunReport(const OptionSet& set, RunResult* result, const segmenta
   return report;
 }
 
-// report.json and report.html, the page built from the clouds in memory and timed as the
-// stage `report`, which report.json then records.
+// report.json and report.html, the page built from the clouds in memory (as written) and
+// the panicles as panicles.csv holds them, so that `panicle3d report` rebuilds the same
+// page; timed as the stage `report`, which report.json then records. The run's outputs
+// are complete by now: a page that cannot be built is a warning, not a failed run.
 void WriteReports(const fs::path& dir, const RunClouds& clouds, RunResult* result) {
   const auto t0 = Clock::now();
-  report::PlantReportData page;
-  page.title = report::PlantTitle(result->report);
-  page.report = result->report;
-  page.srm = &clouds.srm;
-  page.ssrm = &clouds.ssrm;
-  page.pm = &clouds.pm;
-  page.spm = &clouds.spm;
-  page.panicles = result->panicles;
-  page.views = report::RunStripViews(result->report, dir);
-  report::ReportResult written;
-  const std::string html = report::PlantReportHtml(page, {}, &written);
+  std::string html;
+  try {
+    report::PlantReportData page;
+    page.title = report::PlantTitle(result->report);
+    page.report = result->report;
+    page.srm = &clouds.srm;
+    page.ssrm = &clouds.ssrm;
+    page.pm = &clouds.pm;
+    page.spm = &clouds.spm;
+    page.panicles = traits::ReadPanicleTable(dir / "panicles.csv");
+    page.views = report::RunStripViews(result->report, dir);
+    report::ReportResult written;
+    html = report::PlantReportHtml(page, {}, &written);
+  } catch (const std::exception& e) {
+    result->warnings.push_back(fmt::format(
+        "report.html not written ({}); the clouds and tables are complete: try `panicle3d report OUT`", e.what()));
+    result->report["warnings"] = result->warnings;
+  }
   result->stages.push_back({"report", SecondsSince(t0)});
   result->report["stages"] = StagesJson(result->stages);
   result->report["peak_rss_bytes"] = PeakRssBytes();
   WriteBytesAtomically(dir / "report.json", JsonText(result->report));
-  WriteBytesAtomically(dir / "report.html", html);
+  if (!html.empty()) WriteBytesAtomically(dir / "report.html", html);
 }
 
 }  // namespace

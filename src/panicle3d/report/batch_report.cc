@@ -1,5 +1,6 @@
 #include "panicle3d/report/batch_report.h"
 
+#include <cctype>
 #include <fstream>
 #include <set>
 
@@ -18,12 +19,12 @@ namespace {
 // A numeric column of the plant table: its key in the page's data and where it comes from.
 struct Column {
   std::string key, heading;
-  nlohmann::json::json_pointer from;
+  std::string section;  // the plant's "counts" or "traits", or "" for the plant itself
   int decimals;
 };
 
 std::vector<Column> Columns(const nlohmann::json& plants) {
-  std::vector<Column> columns{{"views", "views", nlohmann::json::json_pointer("/counts/views"), 0}};
+  std::vector<Column> columns{{"views", "views", "counts", 0}};
   std::vector<std::string> traits;
   for (const auto& p : plants) {
     const nlohmann::json plant_traits = p.value("traits", nlohmann::json::object());  // items() keeps no copy
@@ -34,16 +35,36 @@ std::vector<Column> Columns(const nlohmann::json& plants) {
   for (const std::string& t : OrderTraits(traits)) {
     // Counts and volumes (mm³, in the thousands) as whole numbers.
     const bool whole = t.find("count") != std::string::npos || t.find("mm3") != std::string::npos;
-    columns.push_back({t, t, nlohmann::json::json_pointer("/traits/" + t), whole ? 0 : 2});
+    columns.push_back({t, t, "traits", whole ? 0 : 2});
   }
-  columns.push_back({"total_s", "seconds", nlohmann::json::json_pointer("/total_seconds"), 1});
-  columns.push_back({"peak_rss_mb", "peak MiB", nlohmann::json::json_pointer("/peak_rss_mb"), 0});
+  columns.push_back({"total_seconds", "seconds", "", 1});
+  columns.push_back({"peak_rss_mb", "peak MiB", "", 0});
   return columns;
 }
 
 double Value(const nlohmann::json& plant, const Column& c) {
-  if (!plant.contains(c.from) || !plant.at(c.from).is_number()) return std::numeric_limits<double>::quiet_NaN();
-  return plant.at(c.from).get<double>();
+  const nlohmann::json* section = &plant;
+  if (!c.section.empty()) {
+    const auto it = plant.find(c.section);
+    if (it == plant.end() || !it->is_object()) return std::numeric_limits<double>::quiet_NaN();
+    section = &*it;
+  }
+  const auto it = section->find(c.key);
+  return it != section->end() && it->is_number() ? it->get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+// A relative link to <plant>/report.html: "./" first (no scheme such as javascript:) and
+// the name percent-encoded, so that any folder name links to its own folder.
+std::string PlantLink(const std::string& plant) {
+  std::string href = "./";
+  for (const unsigned char c : plant) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
+      href += char(c);
+    } else {
+      href += fmt::format("%{:02X}", c);
+    }
+  }
+  return href + "/report.html";
 }
 
 std::string PlantTable(const nlohmann::json& plants, const std::vector<Column>& columns, const fs::path& batch_dir) {
@@ -55,7 +76,7 @@ std::string PlantTable(const nlohmann::json& plants, const std::vector<Column>& 
     const std::string plant = p.value("plant", std::string()), status = p.value("status", std::string());
     const bool linked = fs::exists(batch_dir / plant / "report.html");
     html += fmt::format("<tr data-status=\"{}\"><td data-value=\"{}\">", Escape(status), Escape(plant));
-    html += linked ? fmt::format("<a href=\"{}/report.html\">{}</a>", Escape(plant), Escape(plant)) : Escape(plant);
+    html += linked ? fmt::format("<a href=\"{}\">{}</a>", PlantLink(plant), Escape(plant)) : Escape(plant);
     html += fmt::format("</td><td data-value=\"{0}\" class=\"status-{0}\">{0}</td>", Escape(status));
     for (const Column& c : columns) {
       const std::string v = Number(Value(p, c), c.decimals);
@@ -116,6 +137,25 @@ nlohmann::json PlantPoints(const nlohmann::json& plants, const std::vector<Colum
   return points;
 }
 
+// The shape BatchReportHtml relies on: an object with a list of plants, each an object
+// whose plant, status and reason are text.
+void CheckSummary(const nlohmann::json& summary, const fs::path& path) {
+  if (!summary.is_object() || !summary.contains("plants") || !summary.at("plants").is_array()) {
+    ThrowInputError("{}: not a batch summary (no \"plants\" list); give a folder `panicle3d batch` wrote",
+                    path.string());
+  }
+  for (const auto& p : summary.at("plants")) {
+    const bool texts = p.is_object() && p.contains("plant") && p.at("plant").is_string() &&
+                       p.value("status", nlohmann::json("")).is_string() &&
+                       p.value("reason", nlohmann::json("")).is_string();
+    if (!texts) {
+      ThrowInputError("{}: a plant entry is not {{\"plant\": text, \"status\": text, ...}}: {}; run `panicle3d batch "
+                      "--collect` to rewrite it",
+                      path.string(), p.dump().substr(0, 80));
+    }
+  }
+}
+
 }  // namespace
 
 std::string BatchReportHtml(const nlohmann::json& summary, const fs::path& batch_dir, ReportResult* result) {
@@ -126,7 +166,7 @@ std::string BatchReportHtml(const nlohmann::json& summary, const fs::path& batch
     }
   }
   const std::vector<Column> columns = Columns(plants);
-  const std::string title = fs::absolute(batch_dir).lexically_normal().filename().string();
+  const std::string title = fs::weakly_canonical(fs::absolute(batch_dir)).filename().string();
   Page page;
   page.title = "panicle3d batch: " + title;
   page.body = fmt::format("<header><h1>{}</h1><p>{} plants · {} done · {} failed · from {}</p></header>\n<main>\n",
@@ -142,6 +182,7 @@ std::string BatchReportHtml(const nlohmann::json& summary, const fs::path& batch
   page.body += "</main>\n<script type=\"application/json\" id=\"p3d-data\">" +
                ScriptJson({{"plants", PlantPoints(plants, columns)}}) + "</script>\n";
   page.scripts = {"batch_report.js"};
+  result->batch = true;
   result->rows = plants.size();
   return PageHtml(page);
 }
@@ -156,12 +197,15 @@ ReportResult WriteBatchReport(const fs::path& batch_dir) {
   } catch (const nlohmann::json::exception& e) {
     ThrowInputError("{}: not JSON ({}); run `panicle3d batch --collect` to rewrite it", path.string(), e.what());
   }
-  if (!summary.is_object() || !summary.contains("plants") || !summary.at("plants").is_array()) {
-    ThrowInputError("{}: not a batch summary (no \"plants\" list); give a folder `panicle3d batch` wrote",
-                    path.string());
-  }
+  CheckSummary(summary, path);
   ReportResult result;
-  const std::string html = BatchReportHtml(summary, batch_dir, &result);
+  std::string html;
+  try {
+    html = BatchReportHtml(summary, batch_dir, &result);
+  } catch (const nlohmann::json::exception& e) {
+    ThrowInputError("{}: unexpected content ({}); run `panicle3d batch --collect` to rewrite it", path.string(),
+                    e.what());
+  }
   result.path = batch_dir / "report.html";
   WriteBytesAtomically(result.path, html);
   result.bytes = html.size();

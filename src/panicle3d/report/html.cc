@@ -41,16 +41,18 @@ std::string Base64(const void* bytes, std::size_t size) {
 }
 
 std::string ScriptJson(const nlohmann::json& value) {
-  // nlohmann writes NaN and infinities as null already; "/" is left as it is.
+  // nlohmann writes NaN and infinities as null. Outside strings JSON has no <, > or &, so
+  // writing them as \u escapes everywhere keeps the text's meaning, and then neither
+  // "</script" nor "<!--" can change how the HTML parser ends the element.
   const std::string text = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   std::string out;
   out.reserve(text.size());
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    if (text[i] == '<' && i + 1 < text.size() && text[i + 1] == '/') {
-      out += "<\\/";
-      ++i;
-    } else {
-      out += text[i];
+  for (const char c : text) {
+    switch (c) {
+      case '<': out += "\\u003c"; break;
+      case '>': out += "\\u003e"; break;
+      case '&': out += "\\u0026"; break;
+      default: out += c;
     }
   }
   return out;

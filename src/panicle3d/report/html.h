@@ -17,8 +17,9 @@ std::string Escape(std::string_view text);
 std::string Base64(const void* bytes, std::size_t size);
 inline std::string Base64(const std::vector<std::uint8_t>& bytes) { return Base64(bytes.data(), bytes.size()); }
 
-// JSON text for a <script type="application/json"> element: "</" is written "<\/" so no
-// string in it can close the element. Non-finite numbers are null.
+// JSON text for a <script type="application/json"> element: <, > and & are written as
+// \u escapes, so no string in it can end the element or put the parser in a comment
+// state. Non-finite numbers are null.
 std::string ScriptJson(const nlohmann::json& value);
 
 // A number as a report shows it: `decimals` places, "" for NaN (a missing value).

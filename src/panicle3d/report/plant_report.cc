@@ -93,9 +93,11 @@ std::vector<StripView> RunStripViews(const nlohmann::json& report, const fs::pat
 RunFolder ReadRunFolder(const fs::path& run_dir) {
   RunFolder folder;
   folder.report = ReadJsonFile(run_dir / "report.json");
-  if (folder.report.value("command", std::string()) != "run") {
-    ThrowInputError("{}: not a report of `panicle3d run` (command \"{}\"); give a run's output folder",
-                    (run_dir / "report.json").string(), folder.report.value("command", std::string()));
+  const nlohmann::json command =
+      folder.report.is_object() ? folder.report.value("command", nlohmann::json()) : nlohmann::json();
+  if (command != "run") {
+    ThrowInputError("{}: not a report of `panicle3d run` (command {}); give a run's output folder",
+                    (run_dir / "report.json").string(), command.dump());
   }
   folder.srm = ReadPly(run_dir / "SRM.ply");
   folder.ssrm = ReadPly(run_dir / "SSRM.ply");
@@ -120,10 +122,12 @@ PlantReportData PlantData(const RunFolder& folder, const fs::path& run_dir) {
 
 std::string PlantReportHtml(const PlantReportData& data, const ReportOptions& options, ReportResult* result) {
   options.Check();
+  // PM last, so that it and a highlighted panicle draw over the surface clouds; the
+  // colours are for clouds without their own (an SSRM or PM from elsewhere).
   const PackedClouds packed = PackClouds({{"SRM", data.srm, false, "#8a9a8c", false},
-                                          {"SSRM", data.ssrm, true, "", false},
-                                          {"PM", data.pm, true, "", true},
-                                          {"SPM", data.spm, false, "", false}},
+                                          {"SSRM", data.ssrm, true, "#7a9a5a", false},
+                                          {"SPM", data.spm, false, "#e0b030", false},
+                                          {"PM", data.pm, true, "#e0c020", true}},
                                          std::size_t(options.max_points));
   const std::vector<StripImage> strip = RenderStrip(StripChoice(data.views, options.views), options);
   std::vector<std::string> notes = data.notes;

@@ -20,7 +20,7 @@ std::string TraitsSection(const nlohmann::json& traits, const std::vector<traits
 std::string StripSection(const std::vector<StripImage>& strip);
 // Stage timings as bars, peak memory and the counts.
 std::string RunSection(const nlohmann::json& report);
-// Every resolved option with its value, and the inputs' checksums.
+// Every resolved option with its value, and how many input files report.json checksums.
 std::string OptionsSection(const nlohmann::json& report);
 
 }  // namespace panicle3d::report

@@ -1,5 +1,7 @@
 #include "panicle3d/report/rebuild.h"
 
+#include <nlohmann/json.hpp>
+
 #include "panicle3d/core/error.h"
 #include "panicle3d/report/batch_report.h"
 #include "panicle3d/report/plant_report.h"
@@ -18,7 +20,12 @@ ReportResult RebuildReport(const fs::path& dir, const ReportOptions& options) {
                     dir.string());
   }
   const RunFolder folder = ReadRunFolder(dir);
-  return WritePlantReport(dir / "report.html", PlantData(folder, dir), options);
+  // report.json is read as it is: a field of an unexpected type is the file's fault.
+  try {
+    return WritePlantReport(dir / "report.html", PlantData(folder, dir), options);
+  } catch (const nlohmann::json::exception& e) {
+    ThrowInputError("{}: unexpected content ({}); run the plant again", (dir / "report.json").string(), e.what());
+  }
 }
 
 }  // namespace panicle3d::report

@@ -24,6 +24,7 @@ struct ReportResult {
   std::filesystem::path path;  // the report.html written
   std::size_t bytes = 0;
   std::size_t points_total = 0, points_shown = 0;  // in the viewer (plant reports)
+  bool batch = false;                              // a batch's page, not a plant's
   std::size_t rows = 0;                            // plants (batch reports)
   std::vector<std::string> notes;                  // what the report could not show, and why
 };

@@ -52,6 +52,9 @@ std::string HistogramSvg(const std::string& title, const std::vector<double>& va
     lo -= 0.5;
     hi += 0.5;
   }
+  if (!std::isfinite(hi - lo) || !(hi > lo)) {  // a span no double can hold, or none ±0.5 widens
+    return svg + R"(<text x="150" y="90" text-anchor="middle">no spread to show</text></svg>)";
+  }
   std::vector<int> counts(std::size_t(bins), 0);
   for (const double v : finite) ++counts[std::size_t(std::min(bins - 1, int((v - lo) / (hi - lo) * bins)))];
   const int most = *std::max_element(counts.begin(), counts.end());

@@ -21,8 +21,8 @@ cv::Mat ReadSmall(const std::filesystem::path& path, int width) {
   }
   if (image.cols <= width) return image;
   cv::Mat small;
-  cv::resize(image, small, cv::Size(width, int(std::lround(double(image.rows) * width / image.cols))), 0, 0,
-             cv::INTER_AREA);
+  const int height = std::max(1, int(std::lround(double(image.rows) * width / image.cols)));
+  cv::resize(image, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
   return small;
 }
 
@@ -38,7 +38,7 @@ void Overlay(const StripView& view, cv::Mat* image, std::string* note) {
     if (path.empty()) return;
     try {
       draw(SmallMask(path, image->size()));
-    } catch (const InputError& e) {
+    } catch (const std::exception& e) {
       *note += fmt::format("{}{} not shown: {}", note->empty() ? "" : "; ", what, e.what());
     }
   };
@@ -67,7 +67,7 @@ std::vector<StripImage> RenderStrip(const std::vector<StripView>& views, const R
     cv::Mat image;
     try {
       image = ReadSmall(views[i].image, options.view_width);
-    } catch (const InputError& e) {
+    } catch (const std::exception& e) {  // InputError, or OpenCV's own on a degenerate image
       out.note = fmt::format("view not shown: {}", e.what());
       return;
     }

@@ -64,6 +64,12 @@
     const points = data.plants.filter(function (p) {
       return typeof p[xSelect.value] === 'number' && typeof p[ySelect.value] === 'number';
     });
+    plot.dataset.points = String(points.length);
+    if (points.length === 0) {
+      plot.appendChild(element('text', { x: w / 2, y: h / 2, 'text-anchor': 'middle' },
+                               'no plant has both ' + xSelect.value + ' and ' + ySelect.value));
+      return;
+    }
     function range(key) {
       let lo = Infinity, hi = -Infinity;
       points.forEach(function (p) { lo = Math.min(lo, p[key]); hi = Math.max(hi, p[key]); });
@@ -87,7 +93,6 @@
       dot.appendChild(element('title', {}, p.plant + ': ' + p[xSelect.value] + ', ' + p[ySelect.value]));
       plot.appendChild(dot);
     });
-    plot.dataset.points = String(points.length);
   }
   xSelect.addEventListener('change', drawScatter);
   ySelect.addEventListener('change', drawScatter);
