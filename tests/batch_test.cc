@@ -27,29 +27,17 @@ using testing::Slurp;
 
 const char* const kClouds[] = {"SRM.ply", "SSRM.ply", "PM.ply", "SPM.ply"};
 
-fs::path TinyPlant(int seed) {
-  simulation::SimulateOptions o;
-  o.views = 12;
-  o.rig.width = 600;
-  o.rig.height = 400;
-  o.seed = std::uint64_t(seed);
-  o.plant.min_tillers = 2;
-  o.plant.max_tillers = 4;
-  o.write_truth_voxels = false;
-  return testing::CachedSimulation(o, "batch");
-}
-
 // ROOT/<name>/{images, timestamps.txt, masks/panicle} copied from cached simulations,
 // so a test may corrupt them.
 fs::path MakePopulation(const fs::path& root, const std::vector<int>& seeds) {
   for (const int seed : seeds) {
-    const fs::path sim = TinyPlant(seed), plant = root / fmt::format("plant{:02}", seed);
+    const fs::path sim = testing::TinyPlant(seed), plant = root / fmt::format("plant{:02}", seed);
     fs::create_directories(plant / "masks");
     fs::copy(sim / "images", plant / "images", fs::copy_options::recursive);
     fs::copy(sim / "masks" / "panicle", plant / "masks" / "panicle", fs::copy_options::recursive);
     fs::copy_file(sim / "timestamps.txt", plant / "timestamps.txt");
   }
-  return TinyPlant(seeds.front()) / "truth" / "rig.yml";
+  return testing::TinyPlant(seeds.front()) / "truth" / "rig.yml";
 }
 
 std::string BatchArguments(const fs::path& root, const fs::path& rig, const fs::path& out) {
@@ -122,7 +110,7 @@ TEST(Batch, ComputesResumesAndRecordsFailuresWithoutStopping) {
   EXPECT_NE(r.stdout_text.find("0 computed, 2 already complete, 1 failed"), std::string::npos) << r.stdout_text;
 
   // Fixing the input recomputes only that plant and clears its failure record.
-  fs::copy_file(TinyPlant(2) / "images" / "view_004.jpg", root / "plant02" / "images" / "view_004.jpg",
+  fs::copy_file(testing::TinyPlant(2) / "images" / "view_004.jpg", root / "plant02" / "images" / "view_004.jpg",
                 fs::copy_options::overwrite_existing);
   r = testing::RunCli(BatchArguments(root, rig, out), scratch.path());
   EXPECT_EQ(r.exit_code, 0) << r.stderr_text;

@@ -20,18 +20,6 @@ namespace panicle3d {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path SmallPlant(int seed) {
-  simulation::SimulateOptions o;
-  o.views = 12;
-  o.rig.width = 600;
-  o.rig.height = 400;
-  o.seed = std::uint64_t(seed);
-  o.plant.min_tillers = 2;
-  o.plant.max_tillers = 4;
-  o.write_truth_voxels = false;
-  return testing::CachedSimulation(o, "batch");
-}
-
 // Tall enough for the panicles at the top of the plant.
 const char kGrid[] = "--voxel-mm 4 --grid-dims 150,150,250 --grid-origin -300,-300,0 --seed-mm 12";
 
@@ -83,7 +71,7 @@ int GreyPixels(const std::vector<unsigned char>& png, const nlohmann::json& rect
 
 TEST_F(ReportBrowser, RunReportDrawsThePlantAndHighlightsAPanicle) {
   testing::ScratchDir scratch;
-  const fs::path plant = SmallPlant(2), out = scratch / "run";
+  const fs::path plant = testing::TinyPlant(2), out = scratch / "run";
   const testing::CommandResult run = testing::RunCli(
       fmt::format("-q run --images {} --rig {} --timestamps {} --panicle-masks {} --out {} {}",
                   (plant / "images").string(), (plant / "truth" / "rig.yml").string(),
@@ -171,17 +159,17 @@ TEST_F(ReportBrowser, BatchReportListsEveryPlantSortsAndFilters) {
   testing::ScratchDir scratch;
   const fs::path root = scratch / "plants", out = scratch / "out";
   for (const int seed : {2, 3, 4, 5}) {
-    const fs::path sim = SmallPlant(seed), p = root / fmt::format("plant{:02}", seed);
+    const fs::path sim = testing::TinyPlant(seed), p = root / fmt::format("plant{:02}", seed);
     fs::create_directories(p / "masks");
     fs::copy(sim / "images", p / "images", fs::copy_options::recursive);
     fs::copy(sim / "masks" / "panicle", p / "masks" / "panicle", fs::copy_options::recursive);
     fs::copy_file(sim / "timestamps.txt", p / "timestamps.txt");
   }
   testing::DamageJpeg(ListImages(root / "plant05" / "images").front());  // a plant that fails, with its reason
-  const testing::CommandResult batch =
-      testing::RunCli(fmt::format("-q batch --plants {} --rig {} --panicle-masks-subdir masks/panicle --out {} {}",
-                                  root.string(), (SmallPlant(2) / "truth" / "rig.yml").string(), out.string(), kGrid),
-                      scratch.path());
+  const testing::CommandResult batch = testing::RunCli(
+      fmt::format("-q batch --plants {} --rig {} --panicle-masks-subdir masks/panicle --out {} {}", root.string(),
+                  (testing::TinyPlant(2) / "truth" / "rig.yml").string(), out.string(), kGrid),
+      scratch.path());
   ASSERT_EQ(batch.exit_code, 1) << "one plant failed: " << batch.stderr_text;
   ASSERT_TRUE(fs::exists(out / "report.html"));
 

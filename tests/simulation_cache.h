@@ -55,4 +55,18 @@ inline std::filesystem::path SmallCliPlant() {
   return CachedSimulation(o, "provenance");
 }
 
+// The tiny plants of the batch and report tests: 12 views of 600x400, 2-4 tillers, no
+// truth voxels.
+inline std::filesystem::path TinyPlant(int seed) {
+  simulation::SimulateOptions o;
+  o.views = 12;
+  o.rig.width = 600;
+  o.rig.height = 400;
+  o.seed = std::uint64_t(seed);
+  o.plant.min_tillers = 2;
+  o.plant.max_tillers = 4;
+  o.write_truth_voxels = false;
+  return CachedSimulation(o, "batch");
+}
+
 }  // namespace panicle3d::testing
