@@ -1,7 +1,5 @@
 #include "option_flags.h"
 
-#include <regex>
-
 #include <fmt/format.h>
 
 #include "panicle3d/core/error.h"
@@ -45,14 +43,6 @@ std::string HelpText(const Option& o, const OptionSet& declared) {
 }
 
 }  // namespace
-
-std::string FlagName(const std::string& option) {
-  std::string flag = "--" + option;
-  for (char& c : flag) {
-    if (c == '_') c = '-';
-  }
-  return flag;
-}
 
 DeclaredFlags::DeclaredFlags(CLI::App* command, const OptionSet& declared, bool replay) {
   for (const Option& o : declared.options()) {
@@ -103,25 +93,6 @@ void DeclaredFlags::Apply(OptionSet& target, const std::string& command) const {
       }
     }
   });
-}
-
-std::string WithFlagNames(const std::string& message, const OptionSet& set) {
-  return WithFlagNames(message, [&set](const std::string& name) { return set.Find(name) != nullptr; });
-}
-
-std::string WithFlagNames(const std::string& message, const std::function<bool(const std::string&)>& is_option) {
-  static const std::regex quoted("`([a-z0-9_]+)`");
-  std::string out;
-  auto begin = std::sregex_iterator(message.begin(), message.end(), quoted);
-  std::size_t last = 0;
-  for (auto it = begin; it != std::sregex_iterator(); ++it) {
-    const std::smatch& m = *it;
-    out += message.substr(last, std::size_t(m.position()) - last);
-    const std::string name = m[1].str();
-    out += is_option(name) ? FlagName(name) : m.str();
-    last = std::size_t(m.position() + m.length());
-  }
-  return out + message.substr(last);
 }
 
 void ThrowWithFlagNames(const InputError& e, const OptionSet& set) {

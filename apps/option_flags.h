@@ -15,7 +15,8 @@
 
 namespace panicle3d::cli {
 
-std::string FlagName(const std::string& option);  // "seed_mm" -> "--seed-mm"
+using ::panicle3d::FlagName;  // core/options.h, as the library's reports use them too
+using ::panicle3d::WithFlagNames;
 
 class DeclaredFlags {
  public:
@@ -50,12 +51,6 @@ void ApplyFlags(const DeclaredFlags& flags, T* options, const std::string& comma
   OptionSet set = OptionSet::Declared(options);
   flags.Apply(set, command);
 }
-
-// `message` with every `name` of an option of `set` written as its flag: how library
-// errors and warnings that name options read on the command line.
-std::string WithFlagNames(const std::string& message, const OptionSet& set);
-// The same for the options `is_option` accepts (e.g. those that are flags of a command).
-std::string WithFlagNames(const std::string& message, const std::function<bool(const std::string&)>& is_option);
 
 // The same InputError with options written as flags (an OptionError's subject too).
 [[noreturn]] void ThrowWithFlagNames(const InputError& e, const OptionSet& set);

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <regex>
 #include <type_traits>
 
 namespace panicle3d {
@@ -307,6 +308,33 @@ void OptionSet::FromJson(const nlohmann::json& object, const std::string& source
     }
     it->set(item.value());
   }
+}
+
+std::string FlagName(const std::string& option) {
+  std::string flag = "--" + option;
+  for (char& c : flag) {
+    if (c == '_') c = '-';
+  }
+  return flag;
+}
+
+std::string WithFlagNames(const std::string& message, const OptionSet& set) {
+  return WithFlagNames(message, [&set](const std::string& name) { return set.Find(name) != nullptr; });
+}
+
+std::string WithFlagNames(const std::string& message, const std::function<bool(const std::string&)>& is_option) {
+  static const std::regex quoted("`([a-z0-9_]+)`");
+  std::string out;
+  auto begin = std::sregex_iterator(message.begin(), message.end(), quoted);
+  std::size_t last = 0;
+  for (auto it = begin; it != std::sregex_iterator(); ++it) {
+    const std::smatch& m = *it;
+    out += message.substr(last, std::size_t(m.position()) - last);
+    const std::string name = m[1].str();
+    out += is_option(name) ? FlagName(name) : m.str();
+    last = std::size_t(m.position() + m.length());
+  }
+  return out + message.substr(last);
 }
 
 }  // namespace panicle3d

@@ -186,6 +186,16 @@ OptionSet OptionSet::Declared(T* target) {
   return set;
 }
 
+// The command-line flag of an option: "seed_mm" -> "--seed-mm".
+std::string FlagName(const std::string& option);
+
+// `message` with every `name` in backquotes that `is_option` accepts written as its flag:
+// how library errors and warnings that name options read to someone typing commands (the
+// CLI's messages, the warnings a report page shows).
+std::string WithFlagNames(const std::string& message, const std::function<bool(const std::string&)>& is_option);
+// The same for the options of `set`.
+std::string WithFlagNames(const std::string& message, const OptionSet& set);
+
 // The range checks of every option of `options`, for its Check().
 template <typename T>
 void CheckDeclaredRanges(const T& options) {

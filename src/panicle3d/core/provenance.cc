@@ -1,12 +1,11 @@
 #include "panicle3d/core/provenance.h"
 
-#include <fstream>
-
 #include <tbb/parallel_for.h>
 
 #include "panicle3d/core/checksum.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
+#include "panicle3d/core/json_text.h"
 
 namespace panicle3d {
 namespace fs = std::filesystem;
@@ -67,14 +66,7 @@ nlohmann::json ResolvedOptions(const OptionSet& set) {
 }
 
 nlohmann::json ReadOptionsFile(const fs::path& path, const std::string& command) {
-  std::ifstream in(path);
-  if (!in) ThrowInputError("{}: cannot be read; give a report.json or a JSON object of options", path.string());
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    ThrowInputError("{}: not JSON ({}); give a report.json or a JSON object of options", path.string(), e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path, "give a report.json or a JSON object of options");
   if (!j.is_object()) ThrowInputError("{}: not a JSON object of options (docs/formats.md#options)", path.string());
   if (!j.contains("options")) return j;
   const std::string written_by = j.value("command", command);

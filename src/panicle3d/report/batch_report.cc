@@ -1,13 +1,13 @@
 #include "panicle3d/report/batch_report.h"
 
 #include <cctype>
-#include <fstream>
 #include <set>
 
 #include <fmt/format.h>
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/json_text.h"
 #include "panicle3d/report/html.h"
 #include "panicle3d/report/svg_charts.h"
 #include "panicle3d/report/trait_order.h"
@@ -189,14 +189,8 @@ std::string BatchReportHtml(const nlohmann::json& summary, const fs::path& batch
 
 ReportResult WriteBatchReport(const fs::path& batch_dir) {
   const fs::path path = batch_dir / "summary.json";
-  std::ifstream in(path);
-  if (!in) ThrowInputError("{}: cannot be read; give a folder `panicle3d batch` wrote", path.string());
-  nlohmann::json summary;
-  try {
-    summary = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    ThrowInputError("{}: not JSON ({}); run `panicle3d batch --collect` to rewrite it", path.string(), e.what());
-  }
+  const nlohmann::json summary =
+      ReadJsonFile(path, "give a folder `panicle3d batch` wrote; `panicle3d batch --collect` rewrites its summary");
   CheckSummary(summary, path);
   ReportResult result;
   std::string html;

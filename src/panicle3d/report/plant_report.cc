@@ -1,12 +1,13 @@
 #include "panicle3d/report/plant_report.h"
 
 #include <algorithm>
-#include <fstream>
 
 #include <fmt/format.h>
 
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
+#include "panicle3d/core/json_text.h"
+#include "panicle3d/core/options.h"
 #include "panicle3d/report/cloud_payload.h"
 #include "panicle3d/report/html.h"
 #include "panicle3d/report/plant_sections.h"
@@ -15,16 +16,6 @@
 namespace panicle3d::report {
 namespace fs = std::filesystem;
 namespace {
-
-nlohmann::json ReadJsonFile(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) ThrowInputError("{}: cannot be read; is this a finished run folder?", path.string());
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    ThrowInputError("{}: not JSON ({}); run the plant again", path.string(), e.what());
-  }
-}
 
 std::string OptionPath(const nlohmann::json& report, const char* name) {
   const nlohmann::json options = report.value("options", nlohmann::json::object());
@@ -39,24 +30,15 @@ std::vector<StripView> StripChoice(const std::vector<StripView>& views, int coun
   return chosen;
 }
 
-// "`voxel_mm`" -> "--voxel-mm" for each option report.json names: the flags a user types.
-std::string WithFlags(std::string text, const nlohmann::json& options) {
-  for (const auto& [name, value] : options.items()) {
-    std::string flag = "--" + name;
-    std::replace(flag.begin(), flag.end(), '_', '-');
-    const std::string quoted = "`" + name + "`";
-    for (std::size_t at = text.find(quoted); at != std::string::npos; at = text.find(quoted, at + flag.size())) {
-      text.replace(at, quoted.size(), flag);
-    }
-  }
-  return text;
-}
-
 std::vector<std::string> Warnings(const nlohmann::json& report) {
   const nlohmann::json options = report.value("options", nlohmann::json::object());
   std::vector<std::string> warnings;
   for (const auto& w : report.value("warnings", nlohmann::json::array())) {
-    if (w.is_string()) warnings.push_back(WithFlags(w.get<std::string>(), options));
+    if (w.is_string()) {
+      // The flags a user types, for each option report.json names.
+      warnings.push_back(
+          WithFlagNames(w.get<std::string>(), [&](const std::string& name) { return options.contains(name); }));
+    }
   }
   return warnings;
 }
@@ -92,7 +74,7 @@ std::vector<StripView> RunStripViews(const nlohmann::json& report, const fs::pat
 
 RunFolder ReadRunFolder(const fs::path& run_dir) {
   RunFolder folder;
-  folder.report = ReadJsonFile(run_dir / "report.json");
+  folder.report = ReadJsonFile(run_dir / "report.json", "give the output folder of a finished `panicle3d run`");
   const nlohmann::json command =
       folder.report.is_object() ? folder.report.value("command", nlohmann::json()) : nlohmann::json();
   if (command != "run") {
