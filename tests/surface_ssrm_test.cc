@@ -78,6 +78,7 @@ TEST(SurfaceSsrm, SplattingEqualsRayMarching) {
     EXPECT_EQ(fast.indices, reference.indices) << "trial " << trial;
     EXPECT_EQ(fast.samples, reference.samples) << "trial " << trial;
     EXPECT_EQ(fast.views, reference.views) << "trial " << trial;
+    EXPECT_EQ(fast.unexplained_pixels, reference.unexplained_pixels) << "trial " << trial;
     EXPECT_TRUE(fast.colours == reference.colours) << "trial " << trial;
     std::uint64_t samples = 0, hits = 0;
     for (const auto s : fast.samples) samples += s;
@@ -124,6 +125,7 @@ TEST(SurfaceSsrm, SplattingEqualsRayMarchingUnderStrongDistortionAndLargeFootpri
   EXPECT_EQ(fast.indices, reference.indices);
   EXPECT_EQ(fast.samples, reference.samples);
   EXPECT_EQ(fast.views, reference.views);
+  EXPECT_EQ(fast.unexplained_pixels, reference.unexplained_pixels);
   EXPECT_TRUE(fast.colours == reference.colours);
 }
 

@@ -381,6 +381,8 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
   CheckViews(views, colours, srm);
   SurfaceModel model;
   model.grid = srm.grid;
+  model.unexplained_pixels.resize(views.size());
+  for (std::size_t v = 0; v < views.size(); ++v) model.unexplained_pixels[v] = views[v].foreground_pixels();
   if (views.empty() || srm.indices.empty()) return model;
   const SurfaceCandidates candidates = FindSurfaceCandidates(srm);
   const std::size_t n = candidates.voxels.size();
@@ -395,6 +397,9 @@ SurfaceModel ColourSurface(const std::vector<CarvingView>& views, const std::vec
     if (pixels != colours[vi].size()) ThrowInternalError("ColourSurface: the silhouette of {} changed", view.name());
     SplatCandidates(view, geometry, rays, srm.grid, candidates.voxels, &worker.silhouette);
     TallyFirstHits(worker.silhouette.depth, colours[vi], vi, &worker.tally);
+    model.unexplained_pixels[std::size_t(vi)] =
+        std::size_t(std::count_if(worker.silhouette.depth.begin(), worker.silhouette.depth.end(),
+                                  [](const PixelRay& ray) { return ray.slot < 0; }));
     // Last: the callback may run TBB work, during which this thread can start another
     // view with the same Worker.
     if (on_view_hits) {
@@ -456,6 +461,7 @@ SurfaceModel ColourSurfaceByDda(const std::vector<CarvingView>& views, const std
     int last_view = -1;
   };
   std::map<std::uint64_t, Accumulator> accumulators;
+  std::vector<std::uint64_t> unexplained(views.size(), 0);
   for (int vi = 0; vi < int(views.size()); ++vi) {
     const CarvingView& view = views[vi];
     const Eigen::Vector3d centre = CameraCentreInPlant(view);
@@ -468,7 +474,10 @@ SurfaceModel ColourSurfaceByDda(const std::vector<CarvingView>& views, const std
         const Eigen::Vector3d d =
             view.rotation().transpose() * view.camera().Unproject({double(x + box.x), double(y + box.y)});
         Eigen::Vector3i v;
-        if (!FirstOccupiedVoxel(occupancy, centre, d, &v)) continue;
+        if (!FirstOccupiedVoxel(occupancy, centre, d, &v)) {
+          ++unexplained[std::size_t(vi)];
+          continue;
+        }
         Accumulator& acc = accumulators[srm.grid.Index(v.x(), v.y(), v.z())];
         for (int ch = 0; ch < 3; ++ch) acc.sum[ch] += rgb[ch];
         ++acc.count;
@@ -480,6 +489,7 @@ SurfaceModel ColourSurfaceByDda(const std::vector<CarvingView>& views, const std
   }
   SurfaceModel model;
   model.grid = srm.grid;
+  model.unexplained_pixels = unexplained;
   for (const auto& [index, acc] : accumulators) {
     model.indices.push_back(index);
     Rgb rgb;

@@ -53,6 +53,9 @@ struct SurfaceModel {
   std::vector<Rgb> colours;            // mean colour of the samples, rounded
   std::vector<std::uint32_t> samples;  // pixels that saw the voxel first
   std::vector<std::uint16_t> views;    // views in which it is some pixel's first hit
+  // Per view: silhouette pixels whose ray meets no SRM voxel, the part of the silhouette
+  // the carved model does not explain (the view-consistency check reads it).
+  std::vector<std::uint64_t> unexplained_pixels;
 };
 
 // All views must share one camera (one rig, one decode reduction); `colours[v]` comes
