@@ -12,8 +12,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // Stage names as `run` reports them, in pipeline order.
-const char* const kStages[] = {"silhouettes", "segment2d", "voting_masks", "decode", "sfs",
-                               "ssrm",        "segment3d", "traits",       "write",  "report"};
+const char* const kStages[] = {"silhouettes", "segment2d", "voting_masks", "decode", "sfs",   "view_check",
+                               "ssrm",        "recarve",   "segment3d",    "traits", "write", "report"};
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
@@ -44,12 +44,26 @@ std::string PopulationPanicles(const BatchOptions& options, const BatchResult& r
   return csv;
 }
 
+// The views the plant's view check found inconsistent, separated by spaces; empty where
+// the report has no check.
+std::string InconsistentViews(const nlohmann::json& report) {
+  const nlohmann::json::json_pointer at("/view_consistency/inconsistent");
+  if (!report.is_object() || !report.contains(at) || !report.at(at).is_array()) return "";
+  std::string names;
+  for (const auto& name : report.at(at)) {
+    if (!name.is_string()) continue;
+    names += (names.empty() ? "" : " ") + name.get<std::string>();
+  }
+  return CsvField(names);
+}
+
 }  // namespace
 
 void WriteSummary(const BatchOptions& options, const BatchResult& result) {
   // Read before anything is written, so a malformed plant table leaves the summary as it was.
   const std::string panicles = PopulationPanicles(options, result);
-  std::string csv = "plant,status,reason,views,voting_views,srm,ssrm,pm,spm,height_mm,panicle_volume_mm3";
+  std::string csv =
+      "plant,status,reason,views,voting_views,inconsistent_views,srm,ssrm,pm,spm,height_mm,panicle_volume_mm3";
   csv += ",panicle_count,mean_panicle_length_mm,sd_panicle_length_mm,total_panicle_volume_mm3,mean_greenness";
   for (const char* s : kStages) csv += fmt::format(",{}_s", s);
   csv += ",total_s,peak_rss_mb,version,parameters_hash\n";
@@ -66,7 +80,10 @@ void WriteSummary(const BatchOptions& options, const BatchResult& result) {
       }
     }
     csv += fmt::format("{},{},{}", CsvField(row.plant), ToString(row.status), CsvField(row.reason));
-    for (const char* key : {"views", "voting_views", "SRM", "SSRM", "PM", "SPM"}) {
+    for (const char* key : {"views", "voting_views"})
+      csv += "," + Field<std::uint64_t>(r, P("/counts/" + std::string(key)), "{}");
+    csv += "," + InconsistentViews(r);
+    for (const char* key : {"SRM", "SSRM", "PM", "SPM"}) {
       csv += "," + Field<std::uint64_t>(r, P("/counts/" + std::string(key)), "{}");
     }
     csv += "," + Field<double>(r, P("/traits/height_mm"), "{:.1f}");

@@ -9,12 +9,15 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <utility>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <tbb/parallel_for.h>
 #include <opencv2/imgproc.hpp>
 
 #include "panicle3d/carving/reduced_camera.h"
+#include "panicle3d/carving/sole_carving.h"
 #include "panicle3d/core/atomic_file.h"
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/image_io.h"
@@ -113,6 +116,7 @@ void ReconstructOptions::Declare(OptionSet& set) {
   set.Flag("allow_corrupt_images", &allow_corrupt_images,
            "use views whose JPEG data is corrupt, with a warning in report.json, instead of refusing them");
   sfs.Declare(set);
+  view_check.Declare(set);
   set.Number("memory_gb", &memory_gb, "memory the stage may use, GiB (0: 3/4 of physical memory)")
       .Range(0, 1 << 20)
       .NoEffectOnOutput();
@@ -138,6 +142,7 @@ void ReconstructOptions::Check() const {
     ThrowOptionError("decode_reduction", "{} is invalid; give 0 (automatic), 1, 2, 4 or 8", decode_reduction);
   }
   sfs.Check();
+  view_check.Check();
 }
 
 LoadedViews LoadViews(const ReconstructOptions& options, const Rig& rig, const std::vector<PosedView>& posed,
@@ -327,8 +332,90 @@ void CheckCarvedModel(const ReconstructOptions& options, const carving::Occupanc
 
 }  // namespace
 
+namespace {
+
+// The views decoded (silhouettes included), timed as the stage `decode`; corrupt views
+// that the options accept become warnings.
+LoadedViews DecodeViews(const ReconstructOptions& options, const std::vector<PosedView>& posed,
+                        const ProgressCallback& progress, ReconstructResult* result) {
+  const auto start = Clock::now();
+  CorruptImageLog corrupt;
+  LoadedViews loaded = LoadViews(options, result->rig, posed, result->decode_reduction, progress,
+                                 options.allow_corrupt_images ? &corrupt : nullptr);
+  for (const std::string& line : corrupt.Lines()) result->warnings.push_back(line);
+  result->stages.push_back({"decode", SecondsSince(start)});
+  CheckSilhouettesFound(options, loaded.views, &result->warnings);
+  CheckGridSeen(options, loaded.views, &result->warnings);
+  return loaded;
+}
+
+// SFS, then each view's sole carving (stage `view_check`), then SSRM, then the views
+// measured against both; the inconsistent ones are marked dropped when the options say so.
+void CarveAndColour(const ReconstructOptions& options, const carving::SfsOptions& sfs, const LoadedViews& loaded,
+                    const surface::FirstHitCallback& on_view_hits, const ProgressCallback& progress,
+                    ReconstructResult* result) {
+  auto start = Clock::now();
+  result->srm = carving::CarveHierarchical(loaded.views, sfs, progress);
+  result->stages.push_back({"sfs", SecondsSince(start)});
+  CheckCarvedModel(options, result->srm, &result->warnings);
+
+  carving::SoleCarving alone;
+  alone.carved_alone.assign(loaded.views.size(), 0);
+  if (options.view_check.max_z > 0) {
+    start = Clock::now();
+    alone = carving::CountSoleCarving(loaded.views, sfs, progress);
+    if (alone.survivors != result->srm.indices.size()) {
+      ThrowInternalError("the view check kept {} voxels where carving kept {}", alone.survivors,
+                         result->srm.indices.size());
+    }
+    result->stages.push_back({"view_check", SecondsSince(start)});
+  }
+
+  start = Clock::now();
+  result->ssrm = surface::ColourSurface(loaded.views, loaded.colours, result->srm, on_view_hits, progress);
+  result->stages.push_back({"ssrm", SecondsSince(start)});
+  result->view_check =
+      CheckViews(loaded.views, alone, result->ssrm, result->srm.indices.size(), options.view_check, &result->warnings);
+  if (!options.view_check.drop_inconsistent) return;
+  for (const std::size_t v : result->view_check.consistency.inconsistent) {
+    result->view_check.dropped.push_back(loaded.views[v].name());
+  }
+}
+
+// SFS and SSRM again without the dropped views, timed as the stage `recarve`; first hits
+// go to on_view_hits under the views' capture-order indices.
+void RecarveWithoutDropped(const ReconstructOptions& options, const carving::SfsOptions& sfs, LoadedViews* loaded,
+                           const surface::FirstHitCallback& on_view_hits, const ProgressCallback& progress,
+                           ReconstructResult* result) {
+  const auto start = Clock::now();
+  const std::vector<std::size_t>& dropped = result->view_check.consistency.inconsistent;
+  LoadedViews kept;
+  std::vector<int> original;
+  for (std::size_t v = 0; v < loaded->views.size(); ++v) {
+    if (std::binary_search(dropped.begin(), dropped.end(), v)) continue;
+    kept.views.push_back(std::move(loaded->views[v]));
+    kept.colours.push_back(std::move(loaded->colours[v]));
+    original.push_back(int(v));
+  }
+  *loaded = LoadedViews();
+  result->srm = carving::CarveHierarchical(kept.views, sfs, progress);
+  CheckCarvedModel(options, result->srm, &result->warnings);
+  surface::FirstHitCallback forward;
+  if (on_view_hits) {
+    forward = [&](int view, const std::vector<surface::FirstHit>& hits) {
+      on_view_hits(original[std::size_t(view)], hits);
+    };
+  }
+  result->ssrm = surface::ColourSurface(kept.views, kept.colours, result->srm, forward, progress);
+  result->stages.push_back({"recarve", SecondsSince(start)});
+  result->warnings.push_back(fmt::format("carved again without {} inconsistent view{}: {}", dropped.size(),
+                                         dropped.size() == 1 ? "" : "s", fmt::join(result->view_check.dropped, ", ")));
+}
+
+}  // namespace
+
 ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressCallback& progress,
-                              const surface::FirstHitCallback& on_view_hits) {
+                              const surface::FirstHitCallback& on_view_hits, const std::function<void()>& on_recolour) {
   options.Check();
   ReconstructResult result;
   result.rig = ReadRigYaml(options.rig_path);
@@ -338,23 +425,12 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
   const carving::SfsOptions sfs =
       BudgetCarving(options, carving::ReduceCamera(result.rig.camera, result.decode_reduction), posed.size());
 
-  auto start = Clock::now();
-  CorruptImageLog corrupt;
-  LoadedViews loaded = LoadViews(options, result.rig, posed, result.decode_reduction, progress,
-                                 options.allow_corrupt_images ? &corrupt : nullptr);
-  for (const std::string& line : corrupt.Lines()) result.warnings.push_back(line);
-  result.stages.push_back({"decode", SecondsSince(start)});
-  CheckSilhouettesFound(options, loaded.views, &result.warnings);
-  CheckGridSeen(options, loaded.views, &result.warnings);
-
-  start = Clock::now();
-  result.srm = carving::CarveHierarchical(loaded.views, sfs, progress);
-  result.stages.push_back({"sfs", SecondsSince(start)});
-  CheckCarvedModel(options, result.srm, &result.warnings);
-
-  start = Clock::now();
-  result.ssrm = surface::ColourSurface(loaded.views, loaded.colours, result.srm, on_view_hits, progress);
-  result.stages.push_back({"ssrm", SecondsSince(start)});
+  LoadedViews loaded = DecodeViews(options, posed, progress, &result);
+  CarveAndColour(options, sfs, loaded, on_view_hits, progress, &result);
+  if (!result.view_check.dropped.empty()) {
+    if (on_recolour) on_recolour();
+    RecarveWithoutDropped(options, sfs, &loaded, on_view_hits, progress, &result);
+  }
   return result;
 }
 
@@ -391,6 +467,7 @@ ReconstructResult ReconstructAndWrite(const ReconstructCommandOptions& options, 
   report["decode_reduction"] = result.decode_reduction;
   report["counts"] = {
       {"views", result.view_names.size()}, {"SRM", result.srm.indices.size()}, {"SSRM", result.ssrm.indices.size()}};
+  report["view_consistency"] = ViewCheckJson(result.view_check);
   report["warnings"] = result.warnings;
   WriteBytesAtomically(staging.path() / "report.json", JsonText(report));
   staging.Commit();

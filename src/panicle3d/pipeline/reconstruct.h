@@ -5,6 +5,7 @@
 // it and gets every view's per-pixel first-hit voxels through `on_view_hits`.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -13,11 +14,13 @@
 #include "panicle3d/carving/carving_view.h"
 #include "panicle3d/carving/occupancy.h"
 #include "panicle3d/carving/sfs.h"
+#include "panicle3d/carving/view_consistency.h"
 #include "panicle3d/core/image_io.h"
 #include "panicle3d/core/options.h"
 #include "panicle3d/core/progress.h"
 #include "panicle3d/core/rig.h"
 #include "panicle3d/core/view_source.h"
+#include "panicle3d/pipeline/view_check.h"
 #include "panicle3d/silhouette/silhouette.h"
 #include "panicle3d/surface/ssrm.h"
 
@@ -42,7 +45,8 @@ struct ReconstructOptions {
   // Views whose JPEG data libjpeg reports as corrupt are refused (InputError naming the
   // file); true uses them as decoded, with a warning each (ReconstructResult::warnings).
   bool allow_corrupt_images = false;
-  carving::SfsOptions sfs;  // grid (default 1 mm voxels) and carving details
+  carving::SfsOptions sfs;               // grid (default 1 mm voxels) and carving details
+  carving::ViewCheckOptions view_check;  // views inconsistent with the others: warned, or dropped
   // Memory the stage may use, GiB; 0 (default) = 3/4 of the machine's physical memory.
   double memory_gb = 0;
 
@@ -63,16 +67,24 @@ struct ReconstructResult {
   std::vector<std::string> view_names;  // image file names, capture order
   carving::Occupancy srm;
   surface::SurfaceModel ssrm;
-  std::vector<StageTime> stages;  // decode (includes silhouettes), sfs, ssrm
+  std::vector<StageTime> stages;  // decode (includes silhouettes), sfs, view_check, ssrm[, recarve]
   std::vector<std::string> warnings;
+  // The views measured against the first carving; with view_check.drop_inconsistent, srm
+  // and ssrm come from the views kept.
+  ViewCheck view_check;
 };
 
 // Depth (mm) of the grid corner farthest from the camera over all views: the worst
 // case for how many pixels a voxel spans.
 double MaxGridDepth(const Rig& rig, const std::vector<PosedView>& views, const VoxelGrid& grid);
 
+// on_view_hits is called once per view with the first hits of the final SSRM (view
+// indices in capture order). When inconsistent views are dropped, the first colouring
+// has already delivered its hits: on_recolour is called before the views kept deliver
+// theirs again, so the caller can discard the first ones.
 ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressCallback& progress = {},
-                              const surface::FirstHitCallback& on_view_hits = {});
+                              const surface::FirstHitCallback& on_view_hits = {},
+                              const std::function<void()>& on_recolour = {});
 
 // Views at 1/reduction resolution with the camera scaled to match (carving::ReduceCamera);
 // `colours` (if not null) receives each view's silhouette pixel colours. Shared by

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <utility>
 
@@ -319,6 +320,24 @@ void RunOptions::Check() const {
   }
 }
 
+namespace {
+
+// The reconstruction, each voting view's first hits voted through its mask; the votes
+// start over when the reconstruction drops inconsistent views and colours again.
+ReconstructResult ReconstructAndVote(const ReconstructOptions& reconstruct, const std::vector<cv::Mat>& voting_masks,
+                                     const ProgressCallback& progress,
+                                     std::unique_ptr<segmentation3d::VoteAccumulator>* votes) {
+  *votes = std::make_unique<segmentation3d::VoteAccumulator>();
+  return Reconstruct(
+      reconstruct, progress,
+      [&](int view, const std::vector<surface::FirstHit>& hits) {
+        if (!voting_masks[std::size_t(view)].empty()) (*votes)->AddView(hits, voting_masks[std::size_t(view)]);
+      },
+      [&] { *votes = std::make_unique<segmentation3d::VoteAccumulator>(); });
+}
+
+}  // namespace
+
 RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progress) {
   options.Check();
   RunOptions declared = options;
@@ -356,16 +375,13 @@ RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progres
   const std::vector<cv::Mat> voting_masks =
       VotingMasksAtDecodeSize(options, rig, posed, voting, masks_dir, &segmented, reconstruct.decode_reduction);
   result.stages.push_back({"voting_masks", SecondsSince(t0)});
-  segmentation3d::VoteAccumulator votes;
-  const ReconstructResult model =
-      Reconstruct(reconstruct, progress, [&](int view, const std::vector<surface::FirstHit>& hits) {
-        if (!voting_masks[std::size_t(view)].empty()) votes.AddView(hits, voting_masks[std::size_t(view)]);
-      });
+  std::unique_ptr<segmentation3d::VoteAccumulator> votes;
+  const ReconstructResult model = ReconstructAndVote(reconstruct, voting_masks, progress, &votes);
   result.stages.insert(result.stages.end(), model.stages.begin(), model.stages.end());
   result.warnings.insert(result.warnings.end(), model.warnings.begin(), model.warnings.end());
 
   t0 = Clock::now();
-  const segmentation3d::VoxelVotes tally = votes.Tally(model.srm.indices);
+  const segmentation3d::VoxelVotes tally = votes->Tally(model.srm.indices);
   const segmentation3d::PanicleSegmentation panicles =
       segmentation3d::SegmentPanicles(model.srm, model.ssrm, tally, options.segmentation, progress);
   result.stages.push_back({"segment3d", SecondsSince(t0)});
@@ -395,6 +411,7 @@ RunResult RunPipeline(const RunOptions& options, const ProgressCallback& progres
   std::vector<std::string> voting_names;
   for (std::size_t i : voting) voting_names.push_back(posed[i].file_name);
   result.report = RunReport(set, &result, panicles, model.decode_reduction, voting_names);
+  result.report["view_consistency"] = ViewCheckJson(model.view_check);
   WriteReports(staging.path(), clouds, &result);
   staging.Commit();
   return result;
