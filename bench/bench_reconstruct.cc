@@ -147,15 +147,12 @@ int main(int argc, char** argv) {
       carving::SfsOptions sfs;
       sfs.grid.voxel_mm = voxel_mm;
       sfs.grid.dims = (Eigen::Vector3d(1024, 1024, 1000) / voxel_mm).cast<int>();
-      // The rule `reconstruct` applies by default: the far corner of the grid decides.
-      double max_depth = 0;
-      for (const PosedView& v : posed) {
-        for (int c = 0; c < 8; ++c) {
-          const Eigen::Vector3d corner((c & 1) ? 512 : -512, (c & 2) ? 512 : -512, (c & 4) ? 1000 : 0);
-          max_depth = std::max(max_depth, (rig.CameraFromPlant(v.theta_deg) * corner).z());
-        }
-      }
-      row.reduction = surface::ChooseDecodeReduction(std::max(rig.camera.fx, rig.camera.fy), voxel_mm, max_depth);
+      // The reduction `reconstruct` uses by default (full resolution; 0 would be the
+      // footprint rule, which bench_decode_reduction measures).
+      row.reduction = options.decode_reduction != 0
+                          ? options.decode_reduction
+                          : surface::ChooseDecodeReduction(std::max(rig.camera.fx, rig.camera.fy), voxel_mm,
+                                                           pipeline::MaxGridDepth(rig, posed, sfs.grid));
       auto t = Clock::now();
       pipeline::LoadedViews loaded = pipeline::LoadViews(options, rig, posed, row.reduction);
       row.decode_s = Since(t);

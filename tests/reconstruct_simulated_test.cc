@@ -77,7 +77,7 @@ TEST(ReconstructSimulated, TruthRigAndSilhouettesMeetAccuracyTargets) {
     stage_names.push_back(s["name"]);
     EXPECT_GE(s["seconds"].get<double>(), 0.0);
   }
-  EXPECT_EQ(stage_names, (std::vector<std::string>{"decode", "sfs", "ssrm", "write", "checksums"}));
+  EXPECT_EQ(stage_names, (std::vector<std::string>{"decode", "sfs", "view_check", "ssrm", "write", "checksums"}));
   EXPECT_EQ(report["options"]["voxel_mm"], 1.0);
 
   // Both clouds read back with PCL.

@@ -111,7 +111,8 @@ void ReconstructOptions::Declare(OptionSet& set) {
   set.Path("background", &background, PathRole::kInputFile,
            "background: photo of the empty booth (same size as the images)");
   set.Int("decode_reduction", &decode_reduction,
-          "decode images at 1/R size: 1, 2, 4, 8, or 0 = automatic from the voxel size")
+          "decode images at 1/R size: 1 (exact), 2, 4, 8, or 0 = the smallest size the voxel footprint allows "
+          "(faster, not exact)")
       .Range(0, 8);
   set.Flag("allow_corrupt_images", &allow_corrupt_images,
            "use views whose JPEG data is corrupt, with a warning in report.json, instead of refusing them");
