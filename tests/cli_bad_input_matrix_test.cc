@@ -1,4 +1,4 @@
-// The bad-input matrix of issues 3-6 through the CLI: every case must exit 1 with exactly
+// The bad-input matrix of issues 3-6 and 27 through the CLI: every case must exit 1 with exactly
 // one line on stderr naming the offending file or option, and leave no output behind.
 // Each case runs on a handful of tiny files (64x48 views, a 16^3 grid), so one case costs
 // about one CLI start, which under ASan is ~3.5 s of CPU (loading and initialising
@@ -176,6 +176,10 @@ std::vector<Case> Cases() {
        kRun, ViewName(3, ".jpg")},
       {false, "ImageOfAnotherSize", [](const fs::path& d) { WriteImage(d / "images" / ViewName(2), View(32, 24)); },
        kReconstruct, ViewName(2)},
+      {true, "ExifTimesFromViewsWithoutExif", Nothing,
+       Replace(kReconstruct, "--timestamps {d}/timestamps.txt", "--timestamps exif"), ViewName(0)},
+      {true, "DropInconsistentViewsWithTheCheckOff", Nothing,
+       kReconstruct + " --inconsistent-view-z 0 --drop-inconsistent-views", "--drop-inconsistent-views"},
       {true, "TimestampsNameAnAbsentFile", write_text("timestamps.txt", Timestamps() + "view_009.png 200000\n"),
        kReconstruct, "view_009.png"},
       {false, "TimestampsMissAnImage", write_text("timestamps.txt", Timestamps(kViews - 1)), kReconstruct, ViewName(3)},
