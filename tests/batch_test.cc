@@ -91,6 +91,11 @@ TEST(Batch, ComputesResumesAndRecordsFailuresWithoutStopping) {
   EXPECT_GT(std::stoi(srm[0]), 100);
   EXPECT_GT(std::stod(height[0]), 100.0);
   EXPECT_EQ(CsvColumn(out / "summary.csv", "parameters_hash")[0].size(), 64u);
+  // The done plants' rows (the failed plant's quoted reason holds a comma, which this
+  // test's simple CSV split does not read).
+  const auto inconsistent = CsvColumn(out / "summary.csv", "inconsistent_views");
+  EXPECT_EQ(inconsistent[0], "");
+  EXPECT_EQ(inconsistent[2], "");
   // Panicles: the count per plant, and every panicle of the population with its plant.
   const auto counts = CsvColumn(out / "summary.csv", "panicle_count");
   const auto plant_of_panicle = CsvColumn(out / "panicles.csv", "plant");

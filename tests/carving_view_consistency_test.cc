@@ -18,9 +18,9 @@
 namespace panicle3d::carving {
 namespace {
 
-// Views of a few balls from evenly spaced angles; view `shifted` sees them 6 px to the
-// right, as a moved camera would.
-std::vector<CarvingView> BallViews(int views, int shifted, std::mt19937* rng) {
+// Views of a few balls from evenly spaced angles over `turn_deg`; view `shifted` sees them
+// 6 px to the right, as a moved camera would.
+std::vector<CarvingView> BallViews(int views, int shifted, std::mt19937* rng, double turn_deg = 360.0) {
   simulation::SimulatedRigOptions ro;
   ro.width = 240;
   ro.height = 160;
@@ -30,7 +30,7 @@ std::vector<CarvingView> BallViews(int views, int shifted, std::mt19937* rng) {
   for (int b = 0; b < 4; ++b) balls.push_back({{xy(*rng), xy(*rng), z(*rng)}, r(*rng)});
   std::vector<CarvingView> out;
   for (int v = 0; v < views; ++v) {
-    const double theta = 360.0 * v / views;
+    const double theta = turn_deg * v / views;
     const Eigen::Isometry3d pose = rig.CameraFromPlant(theta);
     cv::Mat mask = cv::Mat::zeros(rig.camera.height, rig.camera.width, CV_8UC1);
     for (const auto& [centre, radius] : balls) {
@@ -108,8 +108,8 @@ TEST(CarvingViewConsistency, RobustZScoresFlagTheOutlierOnly) {
   // MAD tiny, so the floor 0.005 is the scale.
   EXPECT_NEAR(c.views[4].carved_alone_share, 0.11, 1e-12);
   EXPECT_NEAR(c.views[4].carved_alone_z, (0.11 - 0.0106) / kCarvedAloneScaleFloor, 1e-9);
-  // Unexplained shares: 0.095, 0.1, 0.105 repeating; median 0.1, MAD 0.005, scale
-  // 1.4826 * 0.005 = 0.0074 (above the floor 0.01? no: the floor wins).
+  // Unexplained shares: 0.095, 0.1, 0.105 repeating; median 0.1, MAD 0.005, and
+  // 1.4826 * 0.005 = 0.0074 is below the floor 0.01, which is the scale.
   EXPECT_NEAR(c.views[7].unexplained_z, (0.3 - 0.1) / kUnexplainedScaleFloor, 1e-9);
   EXPECT_NEAR(c.views[0].unexplained_z, (0.095 - 0.1) / kUnexplainedScaleFloor, 1e-9);
   const std::string warning = InconsistentViewWarning(m[4], c.views[4], {});
@@ -145,6 +145,27 @@ TEST(CarvingViewConsistency, ViewsWithoutSilhouetteAndSmallSetsAreNotJudged) {
   c = AssessViews(EvenMeasures(12), 10000, off);
   EXPECT_FALSE(c.assessed);
   EXPECT_TRUE(c.inconsistent.empty());
+}
+
+TEST(CarvingViewConsistency, TheEndsOfAPartialTurnAreItsEdges) {
+  std::mt19937 rng(3);
+  const std::vector<bool> full = TurnEdgeViews(BallViews(12, -1, &rng));
+  EXPECT_EQ(std::count(full.begin(), full.end(), true), 0);
+  // 10 views 10 deg apart, over 90 deg: a gap of 270 deg between the last and the first.
+  const std::vector<bool> partial = TurnEdgeViews(BallViews(10, -1, &rng, 100.0));
+  for (std::size_t v = 0; v < partial.size(); ++v) EXPECT_EQ(partial[v], v == 0 || v == 9) << v;
+
+  // An edge view that carves much alone is not flagged for it; its unexplained share
+  // still can flag it.
+  std::vector<ViewMeasures> m = EvenMeasures(10);
+  m[0].carved_alone = 1100;
+  m[0].at_turn_edge = true;
+  ViewConsistency c = AssessViews(m, 10000, {});
+  EXPECT_GT(c.views[0].carved_alone_z, 6.0);
+  EXPECT_TRUE(c.inconsistent.empty());
+  m[0].unexplained_pixels = 3000;
+  c = AssessViews(m, 10000, {});
+  EXPECT_EQ(c.inconsistent, (std::vector<std::size_t>{0}));
 }
 
 TEST(CarvingViewConsistency, OptionsAreChecked) {

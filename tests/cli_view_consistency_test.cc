@@ -190,6 +190,25 @@ TEST(CliViewConsistency, CleanPlantsRaiseNoWarning) {
               worst_alone);
 }
 
+// The tiny plants of the other CLI tests span 44 deg in 12 views: the first and last see
+// parts no other view sees and carve more on their own, which must not flag them.
+TEST(CliViewConsistency, ThePartialTurnsEndViewsAreNotFlagged) {
+  testing::ScratchDir scratch;
+  for (const int seed : {1, 2, 3}) {
+    const fs::path plant = testing::TinyPlant(seed), out = scratch / fmt::format("seed{}", seed);
+    const auto r = Reconstruct(plant, {plant / "images", plant / "timestamps.txt"}, out);
+    ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+    const nlohmann::json check = ViewConsistency(out);
+    ASSERT_TRUE(check.at("assessed").get<bool>());
+    EXPECT_TRUE(check.at("inconsistent").empty()) << "seed " << seed << ": " << check.at("inconsistent").dump();
+    const nlohmann::json& views = check.at("views");
+    ASSERT_EQ(views.size(), 12u);
+    for (std::size_t v = 0; v < views.size(); ++v) {
+      EXPECT_EQ(views[v].at("at_turn_edge").get<bool>(), v == 0 || v == 11) << views[v].dump();
+    }
+  }
+}
+
 TEST(CliViewConsistency, ACaptureTimeFiveDegreesOffIsNamed) {
   testing::ScratchDir scratch;
   const fs::path plant = Plant(1);
@@ -234,6 +253,10 @@ TEST(CliViewConsistency, ABitFlippedJpegIsRefusedOrNamed) {
   ExpectOnlyBrokenViewFlagged(accepted, scratch / "out", "");
 }
 
+void ExpectSameFiles(const fs::path& a, const fs::path& b, const std::vector<std::string>& files) {
+  for (const std::string& file : files) EXPECT_EQ(testing::Slurp(a / file), testing::Slurp(b / file)) << file;
+}
+
 // Dropping the view gives the SRM and SSRM of the plant photographed without it, byte
 // for byte, and report.json says which view was dropped.
 TEST(CliViewConsistency, DroppingAnInconsistentViewCarvesAsIfItWereNeverTaken) {
@@ -251,9 +274,7 @@ TEST(CliViewConsistency, DroppingAnInconsistentViewCarvesAsIfItWereNeverTaken) {
   const auto without = Reconstruct(plant, fewer, scratch / "without");
   ASSERT_EQ(without.exit_code, 0) << without.stderr_text;
   EXPECT_TRUE(ViewConsistency(scratch / "without").at("inconsistent").empty());
-  for (const char* cloud : {"SRM.ply", "SSRM.ply"}) {
-    EXPECT_EQ(testing::Slurp(scratch / "dropped" / cloud), testing::Slurp(scratch / "without" / cloud)) << cloud;
-  }
+  ExpectSameFiles(scratch / "dropped", scratch / "without", {"SRM.ply", "SSRM.ply"});
 }
 
 // In `run` the dropped view's votes go too: the panicle models equal those of a run
@@ -275,10 +296,9 @@ TEST(CliViewConsistency, RunDropsTheViewFromVotingToo) {
   const auto without = run(fewer, scratch / "without", "");
   ASSERT_EQ(without.exit_code, 0) << without.stderr_text;
   EXPECT_EQ(ViewConsistency(scratch / "dropped").at("dropped"), nlohmann::json::array({kBroken}));
-  EXPECT_FALSE(testing::Slurp(scratch / "without" / "PM.ply").empty());
-  for (const char* cloud : {"SRM.ply", "SSRM.ply", "PM.ply", "SPM.ply"}) {
-    EXPECT_EQ(testing::Slurp(scratch / "dropped" / cloud), testing::Slurp(scratch / "without" / cloud)) << cloud;
-  }
+  const nlohmann::json counts = nlohmann::json::parse(testing::Slurp(scratch / "without" / "report.json")).at("counts");
+  EXPECT_GT(counts.at("PM").get<int>(), 0) << "a run with panicles to compare";
+  ExpectSameFiles(scratch / "dropped", scratch / "without", {"SRM.ply", "SSRM.ply", "PM.ply", "SPM.ply"});
 }
 
 TEST(CliViewConsistency, TheCheckCanBeTurnedOffButNotDroppedWithout) {
@@ -290,7 +310,11 @@ TEST(CliViewConsistency, TheCheckCanBeTurnedOffButNotDroppedWithout) {
   ASSERT_EQ(off.exit_code, 0) << off.stderr_text;
   const nlohmann::json check = ViewConsistency(scratch / "off");
   EXPECT_FALSE(check.at("assessed").get<bool>());
+  EXPECT_TRUE(check.at("views").empty()) << "nothing measured, nothing listed";
   EXPECT_TRUE(InconsistencyWarnings(scratch / "off").empty());
+  for (const auto& stage : nlohmann::json::parse(testing::Slurp(scratch / "off" / "report.json")).at("stages")) {
+    EXPECT_NE(stage.at("name"), "view_check");
+  }
   const auto conflict =
       Reconstruct(plant, views, scratch / "conflict", " --inconsistent-view-z 0 --drop-inconsistent-views");
   EXPECT_EQ(conflict.exit_code, 1) << conflict.stderr_text;

@@ -44,15 +44,15 @@ std::string PopulationPanicles(const BatchOptions& options, const BatchResult& r
   return csv;
 }
 
-// The views the plant's view check found inconsistent, separated by spaces; empty where
-// the report has no check.
+// The views the plant's view check found inconsistent, separated by semicolons (file
+// names may hold spaces); empty where the report has no check.
 std::string InconsistentViews(const nlohmann::json& report) {
   const nlohmann::json::json_pointer at("/view_consistency/inconsistent");
   if (!report.is_object() || !report.contains(at) || !report.at(at).is_array()) return "";
   std::string names;
   for (const auto& name : report.at(at)) {
     if (!name.is_string()) continue;
-    names += (names.empty() ? "" : " ") + name.get<std::string>();
+    names += (names.empty() ? "" : ";") + name.get<std::string>();
   }
   return CsvField(names);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -87,10 +88,35 @@ ViewConsistency AssessViews(const std::vector<ViewMeasures>& measures, std::uint
     ViewAssessment& a = result.views[v];
     a.unexplained_z = zu[v];
     a.carved_alone_z = za[v];
-    a.inconsistent = counted[v] && (a.unexplained_z > options.max_z || a.carved_alone_z > options.max_z);
+    const bool alone_flags = a.carved_alone_z > options.max_z && !measures[v].at_turn_edge;
+    a.inconsistent = counted[v] && (a.unexplained_z > options.max_z || alone_flags);
     if (a.inconsistent) result.inconsistent.push_back(v);
   }
   return result;
+}
+
+std::vector<bool> TurnEdgeViews(const std::vector<CarvingView>& views) {
+  const std::size_t n = views.size();
+  std::vector<bool> edge(n, false);
+  if (n < 3) return edge;
+  std::vector<std::pair<double, std::size_t>> azimuth;  // of the optical axis, plant frame
+  for (std::size_t v = 0; v < n; ++v) {
+    const Eigen::Vector3d d = views[v].rotation().transpose() * Eigen::Vector3d::UnitZ();
+    azimuth.emplace_back(std::atan2(d.y(), d.x()), v);
+  }
+  std::sort(azimuth.begin(), azimuth.end());
+  std::vector<double> gap(n);  // gap[k]: from azimuth[k] to the next, around the circle
+  for (std::size_t k = 0; k < n; ++k) {
+    const double next = k + 1 < n ? azimuth[k + 1].first : azimuth[0].first + 2.0 * M_PI;
+    gap[k] = next - azimuth[k].first;
+  }
+  const double median = Median(gap);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(gap[k] > kTurnGapFactor * median)) continue;
+    edge[azimuth[k].second] = true;            // before the gap
+    edge[azimuth[(k + 1) % n].second] = true;  // after it
+  }
+  return edge;
 }
 
 std::string InconsistentViewWarning(const ViewMeasures& measures, const ViewAssessment& a,

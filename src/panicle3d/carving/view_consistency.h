@@ -8,10 +8,15 @@
 // A view is inconsistent when one of them lies far above the other views', as a robust
 // z-score: (x - median) / max(1.4826 MAD, floor). The floors keep views that agree to
 // within a few percent from being flagged for tiny differences when the MAD is near zero.
+// A view at the edge of a gap in the turn (the first or last of a partial turn) sees parts
+// of the plant that no other view sees and so carves more on its own: its carved-alone
+// share is reported but does not flag it.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "panicle3d/carving/carving_view.h"
 
 namespace panicle3d {
 class OptionSet;
@@ -21,7 +26,8 @@ namespace panicle3d::carving {
 
 struct ViewCheckOptions {
   // Robust z-score above which a view is inconsistent; 0 turns the check off. Clean
-  // simulated plants stay far below it (docs/benchmarks.md#view-consistency).
+  // simulated plants stayed below it, the largest by a margin of 1.6x
+  // (docs/benchmarks.md#view-consistency).
   double max_z = 6;
   bool drop_inconsistent = false;  // carve again without the inconsistent views
 
@@ -40,7 +46,14 @@ struct ViewMeasures {
   std::uint64_t silhouette_pixels = 0;
   std::uint64_t unexplained_pixels = 0;
   std::uint64_t carved_alone = 0;  // voxels
+  bool at_turn_edge = false;       // next to a gap in the turn (TurnEdgeViews)
 };
+
+// Views next to a gap in the turn: an angular gap (between the views' viewing directions
+// about the turntable axis, z) wider than kTurnGapFactor times the median gap. None for
+// views spread evenly over a full turn; the first and last of a partial turn.
+inline constexpr double kTurnGapFactor = 3.0;
+std::vector<bool> TurnEdgeViews(const std::vector<CarvingView>& views);
 
 struct ViewAssessment {
   double unexplained_share = 0;   // of its silhouette pixels

@@ -352,13 +352,13 @@ LoadedViews DecodeViews(const ReconstructOptions& options, const std::vector<Pos
 
 // SFS, then each view's sole carving (stage `view_check`), then SSRM, then the views
 // measured against both; the inconsistent ones are marked dropped when the options say so.
+// The carved model is checked by the caller, once it is final.
 void CarveAndColour(const ReconstructOptions& options, const carving::SfsOptions& sfs, const LoadedViews& loaded,
                     const surface::FirstHitCallback& on_view_hits, const ProgressCallback& progress,
                     ReconstructResult* result) {
   auto start = Clock::now();
   result->srm = carving::CarveHierarchical(loaded.views, sfs, progress);
   result->stages.push_back({"sfs", SecondsSince(start)});
-  CheckCarvedModel(options, result->srm, &result->warnings);
 
   carving::SoleCarving alone;
   alone.carved_alone.assign(loaded.views.size(), 0);
@@ -400,7 +400,6 @@ void RecarveWithoutDropped(const ReconstructOptions& options, const carving::Sfs
   }
   *loaded = LoadedViews();
   result->srm = carving::CarveHierarchical(kept.views, sfs, progress);
-  CheckCarvedModel(options, result->srm, &result->warnings);
   surface::FirstHitCallback forward;
   if (on_view_hits) {
     forward = [&](int view, const std::vector<surface::FirstHit>& hits) {
@@ -432,6 +431,7 @@ ReconstructResult Reconstruct(const ReconstructOptions& options, const ProgressC
     if (on_recolour) on_recolour();
     RecarveWithoutDropped(options, sfs, &loaded, on_view_hits, progress, &result);
   }
+  CheckCarvedModel(options, result.srm, &result.warnings);  // the final model's
   return result;
 }
 

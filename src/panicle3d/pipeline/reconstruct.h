@@ -41,8 +41,8 @@ struct ReconstructOptions {
   std::filesystem::path background;  // photo of the empty booth, for the background method
   // 1 (default), 2, 4 or 8; 0 picks the largest one at which a voxel still spans sqrt(2)
   // px at the far side of the grid (surface::ChooseDecodeReduction). Full resolution is
-  // the default because carving at a reduced scale drifts from it, far past Jaccard 0.98,
-  // at every voxel size measured (docs/benchmarks.md#decode-reduction): eq. 1 on a pixel
+  // the default because carving at a reduced scale falls well below Jaccard 0.98 against
+  // it at every voxel size measured (docs/benchmarks.md#decode-reduction): eq. 1 on a pixel
   // that mixes a thin leaf with the booth is not eq. 1 on the leaf.
   int decode_reduction = 1;
   // Views whose JPEG data libjpeg reports as corrupt are refused (InputError naming the

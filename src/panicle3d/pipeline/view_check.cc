@@ -13,9 +13,10 @@ ViewCheck CheckViews(const std::vector<carving::CarvingView>& views, const carvi
   }
   ViewCheck check;
   check.options = options;
+  const std::vector<bool> edge = carving::TurnEdgeViews(views);
   for (std::size_t v = 0; v < views.size(); ++v) {
     check.measures.push_back(
-        {views[v].name(), views[v].foreground_pixels(), ssrm.unexplained_pixels[v], alone.carved_alone[v]});
+        {views[v].name(), views[v].foreground_pixels(), ssrm.unexplained_pixels[v], alone.carved_alone[v], edge[v]});
   }
   check.consistency = carving::AssessViews(check.measures, srm_voxels, options);
   for (const std::size_t v : check.consistency.inconsistent) {
@@ -29,7 +30,9 @@ nlohmann::json ViewCheckJson(const ViewCheck& check) {
   if (!check.consistency.assessed) j["not_assessed"] = check.consistency.not_assessed;
   nlohmann::json views = nlohmann::json::array();
   std::vector<std::string> inconsistent;
-  for (std::size_t v = 0; v < check.measures.size(); ++v) {
+  // With the check off nothing was measured (no sole carving), so no view is listed.
+  const std::size_t listed = check.options.max_z > 0 ? check.measures.size() : 0;
+  for (std::size_t v = 0; v < listed; ++v) {
     const carving::ViewMeasures& m = check.measures[v];
     const carving::ViewAssessment& a = check.consistency.views[v];
     views.push_back({{"name", m.name},
@@ -40,6 +43,7 @@ nlohmann::json ViewCheckJson(const ViewCheck& check) {
                      {"carved_alone_share", a.carved_alone_share},
                      {"unexplained_z", a.unexplained_z},
                      {"carved_alone_z", a.carved_alone_z},
+                     {"at_turn_edge", m.at_turn_edge},
                      {"inconsistent", a.inconsistent}});
     if (a.inconsistent) inconsistent.push_back(m.name);
   }
