@@ -312,9 +312,9 @@ TEST(CliViewConsistency, TheCheckCanBeTurnedOffButNotDroppedWithout) {
   EXPECT_FALSE(check.at("assessed").get<bool>());
   EXPECT_TRUE(check.at("views").empty()) << "nothing measured, nothing listed";
   EXPECT_TRUE(InconsistencyWarnings(scratch / "off").empty());
-  for (const auto& stage : nlohmann::json::parse(testing::Slurp(scratch / "off" / "report.json")).at("stages")) {
-    EXPECT_NE(stage.at("name"), "view_check");
-  }
+  const nlohmann::json report = nlohmann::json::parse(testing::Slurp(scratch / "off" / "report.json"));
+  ASSERT_FALSE(report.at("stages").empty());
+  for (const auto& stage : report.at("stages")) EXPECT_NE(stage.at("name"), "view_check");
   const auto conflict =
       Reconstruct(plant, views, scratch / "conflict", " --inconsistent-view-z 0 --drop-inconsistent-views");
   EXPECT_EQ(conflict.exit_code, 1) << conflict.stderr_text;
