@@ -167,10 +167,14 @@ void ExpectOnlyBrokenViewFlagged(const testing::CommandResult& r, const fs::path
   EXPECT_NE(r.stderr_text.find("--drop-inconsistent-views"), std::string::npos) << "the flag, named as typed";
 }
 
-TEST(CliViewConsistency, CleanPlantsRaiseNoWarning) {
+// Clean plants, seeds 1-20 in four blocks of five: each block renders its plants, which
+// under the sanitizers takes most of a test's time limit.
+class CleanPlants : public ::testing::TestWithParam<int> {};
+
+TEST_P(CleanPlants, RaiseNoWarning) {
   testing::ScratchDir scratch;
   double worst_unexplained = 0, worst_alone = 0;
-  for (int seed = 1; seed <= 20; ++seed) {
+  for (int seed = GetParam(); seed < GetParam() + 5; ++seed) {
     const fs::path plant = Plant(seed), out = scratch / fmt::format("seed{}", seed);
     const auto r = Reconstruct(plant, {plant / "images", plant / "timestamps.txt"}, out);
     ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
@@ -186,9 +190,11 @@ TEST(CliViewConsistency, CleanPlantsRaiseNoWarning) {
   }
   RecordProperty("worst_unexplained_z", fmt::format("{:.2f}", worst_unexplained));
   RecordProperty("worst_carved_alone_z", fmt::format("{:.2f}", worst_alone));
-  std::printf("clean plants, 20 seeds: largest robust z unexplained %.2f, carved alone %.2f\n", worst_unexplained,
-              worst_alone);
+  std::printf("clean plants, seeds %d-%d: largest robust z unexplained %.2f, carved alone %.2f\n", GetParam(),
+              GetParam() + 4, worst_unexplained, worst_alone);
 }
+
+INSTANTIATE_TEST_SUITE_P(CliViewConsistency, CleanPlants, ::testing::Values(1, 6, 11, 16));
 
 // The tiny plants of the other CLI tests span 44 deg in 12 views: the first and last see
 // parts no other view sees and carve more on their own, which must not flag them.
