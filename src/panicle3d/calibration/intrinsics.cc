@@ -108,12 +108,6 @@ void RequireTiltSpread(double tilt_spread_deg, int used_views, const IntrinsicsO
 
 }  // namespace
 
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 OutlierVerdict FindOutliers(const std::vector<double>& errors, const IntrinsicsOptions& options) {
   OutlierVerdict verdict;
   verdict.threshold = std::max(options.outlier_ratio * Median(errors), options.outlier_min_px);

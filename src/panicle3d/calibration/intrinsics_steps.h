@@ -8,11 +8,11 @@
 #include <opencv2/core.hpp>
 
 #include "panicle3d/calibration/intrinsics.h"
+#include "panicle3d/core/statistics.h"
 
 namespace panicle3d::calibration {
 
-// The median of `values` (the mean of the middle two for an even count).
-double Median(std::vector<double> values);
+using panicle3d::Median;  // core/statistics.h
 
 // The views to drop after a solve: those whose RMS exceeds the threshold
 // max(outlier_ratio x median RMS, outlier_min_px). `outliers` are positions in `errors`.

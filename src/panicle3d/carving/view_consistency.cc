@@ -9,6 +9,7 @@
 
 #include "panicle3d/core/error.h"
 #include "panicle3d/core/options.h"
+#include "panicle3d/core/statistics.h"
 
 namespace panicle3d::carving {
 
@@ -28,14 +29,6 @@ void ViewCheckOptions::Check() const {
 }
 
 namespace {
-
-double Median(std::vector<double> values) {
-  const std::size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(mid), values.end());
-  const double upper = values[mid];
-  if (values.size() % 2 == 1) return upper;
-  return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + std::ptrdiff_t(mid)));
-}
 
 // Robust z-scores of `values` over the entries where `counted` is set (others get 0).
 std::vector<double> RobustZ(const std::vector<double>& values, const std::vector<bool>& counted, double floor) {
